@@ -1,0 +1,41 @@
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(Qhull REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(ZLIB REQUIRED)
+
+# Always list ITK components: without them every module's dependencies get linked.
+find_package(ITK REQUIRED COMPONENTS
+  ITKCommon ITKIOImageBase ITKIOGDCM ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOTIFF
+  ITKImageIntensity ITKImageGrid ITKSmoothing ITKCurvatureFlow ITKThresholding
+  ITKConnectedComponents ITKImageStatistics ITKImageFunction ITKLabelMap)
+# ITK_USE_FILE would add non-SYSTEM include paths globally; we register IO factories
+# explicitly (src/volume/itk_factories.cpp) and include ITK headers as SYSTEM.
+add_library(boodle_itk INTERFACE)
+target_include_directories(boodle_itk SYSTEM INTERFACE ${ITK_INCLUDE_DIRS} ${ITKGDCM_INCLUDE_DIRS})
+target_link_libraries(boodle_itk INTERFACE ${ITK_LIBRARIES} ${ITKGDCM_LIBRARIES})
+# One Eigen per translation unit: ITK's bundled Eigen 3.3 and Debian's Eigen 3.4 share include
+# guards, so make ITK use the system one that Boodle uses everywhere else.
+target_compile_definitions(boodle_itk INTERFACE ITK_USE_SYSTEM_EIGEN)
+if(BOODLE_SANITIZE)
+  # ITK 5.2's neighbourhood iterators offset null pointers in header templates that get
+  # instantiated in our translation units; UBSan would abort on ITK's code, not ours.
+  target_compile_options(boodle_itk INTERFACE -fno-sanitize=pointer-overflow)
+endif()
+
+find_package(VTK 9.1 REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonExecutionModel FiltersCore FiltersPoints FiltersGeneral
+  IOXML IOPLY)
+
+# xxHash ships no CMake config on Debian 12.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY NAMES xxhash REQUIRED)
+add_library(boodle_xxhash INTERFACE)
+target_include_directories(boodle_xxhash SYSTEM INTERFACE ${XXHASH_INCLUDE_DIR})
+target_link_libraries(boodle_xxhash INTERFACE ${XXHASH_LIBRARY})

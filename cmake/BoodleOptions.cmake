@@ -1,0 +1,26 @@
+# Compile flags for project targets. Third-party headers are included as SYSTEM,
+# so -Werror applies to our code only.
+set(BOODLE_SANITIZER_FLAGS "")
+if(BOODLE_SANITIZE)
+  # vptr is off: ITK/VTK objects cross shared-library boundaries and trip it falsely.
+  set(BOODLE_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize=vptr
+      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+elseif(BOODLE_TSAN)
+  set(BOODLE_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+endif()
+if(BOODLE_SANITIZER_FLAGS)
+  add_compile_options(${BOODLE_SANITIZER_FLAGS})
+  add_link_options(${BOODLE_SANITIZER_FLAGS})
+endif()
+
+function(boodle_target_defaults target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-missing-field-initializers)
+endfunction()
+
+# Version string stored with every scan, so cached results know which code made them.
+execute_process(COMMAND git rev-parse --short HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE BOODLE_GIT_HASH
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT BOODLE_GIT_HASH)
+  set(BOODLE_GIT_HASH "unknown")
+endif()

@@ -1,0 +1,235 @@
+#pragma once
+/// The project store: one folder holding a SQLite catalogue (`boodle.sqlite`) of series,
+/// simulation states and processed scans, plus content-addressed blob files under `blobs/`.
+///
+/// Crash consistency: blob files are written and renamed into place (fsynced) *before* the
+/// catalogue transaction that references them commits, and blob rows are only written inside that
+/// transaction. A crash therefore leaves at worst an orphan file (removed by collect_garbage()),
+/// never a row that points at a missing or partial file.
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "boodle/core/error.hpp"
+
+struct sqlite3;
+
+namespace boodle::store {
+
+/// File name of the catalogue inside a project folder.
+inline constexpr std::string_view kCatalogueFileName = "boodle.sqlite";
+/// Folder of blob files inside a project folder (`blobs/<2 hex>/<hash><ext>`, temp files in
+/// `blobs/tmp/`).
+inline constexpr std::string_view kBlobFolderName = "blobs";
+
+enum class OpenMode {
+  kOpenExisting,     ///< the folder must already hold a boodle.sqlite
+  kCreateIfMissing,  ///< create the folder and an empty catalogue when absent
+};
+
+/// A content-addressed blob file of the project.
+struct BlobRef {
+  std::string hash;           ///< XXH3-128 of the file's bytes, 32 lowercase hex digits
+  std::string relative_path;  ///< relative to the project folder, '/'-separated
+  std::int64_t size_bytes = 0;
+  std::string media_type;  ///< e.g. "application/x-nrrd", "model/ply"
+  friend bool operator==(const BlobRef&, const BlobRef&) = default;
+};
+
+/// A blob attached to a scan under a free-text role ("grey", "labels", "mesh", "cloud").
+struct ScanBlob {
+  std::string role;
+  BlobRef blob;
+  friend bool operator==(const ScanBlob&, const ScanBlob&) = default;
+};
+
+/// One processed scan: where it came from, how it was processed, and its output blobs.
+struct ScanRecord {
+  std::int64_t id = 0;               ///< set by the store; ignored when passed in for insertion
+  std::string source_path;           ///< the input file or folder as the user named it
+  std::string content_hash;          ///< hex hash of the input's bytes
+  std::string pipeline_params_json;  ///< JSON text of the pipeline parameters ("" means {})
+  int pipeline_version = 0;
+  std::string code_version;     ///< e.g. the git hash of the build that processed it
+  std::string cache_key;        ///< unique over all scans: (input hash, params, code version)
+  std::string stats_json;       ///< JSON text of the pipeline's statistics ("" means {})
+  std::vector<ScanBlob> blobs;  ///< at most one per role; returned in role order
+};
+
+/// One simulation state: a position `index` in a named series, referencing a scan.
+struct StateRecord {
+  std::int64_t id = 0;
+  std::string series;
+  int index = 0;
+  std::optional<double> time_h;  ///< developmental time in hours, when known
+  std::string label;
+  std::int64_t scan_id = 0;
+};
+
+/// Refers to a scan that is already in the catalogue (a cache hit).
+struct ExistingScan {
+  std::int64_t id = 0;
+};
+
+/// Everything `boodle import` records for one imported scan.
+struct ImportRecord {
+  std::string series;  ///< created when missing
+  int index = 0;       ///< position in the series, >= 0, unique per series
+  std::optional<double> time_h;
+  std::string label;
+  bool replace = false;  ///< allow pointing an occupied index at a different scan
+  /// A scan already stored, or a new one whose blobs were stored with Project::put_blob. A new
+  /// scan whose cache_key is already stored reuses the stored scan (its blobs become orphans).
+  std::variant<ExistingScan, ScanRecord> scan;
+};
+
+struct ImportResult {
+  std::int64_t state_id = 0;
+  std::int64_t scan_id = 0;
+  std::int64_t series_id = 0;
+  bool already_present = false;  ///< the index already referenced this scan; nothing changed
+  bool scan_inserted = false;    ///< a new scan row was written (false on a cache hit)
+  std::optional<std::int64_t> replaced_scan_id;  ///< the scan the state referenced before --replace
+};
+
+/// A state as listed by `boodle info`: the state plus the scan it references.
+struct CatalogueState {
+  int index = 0;
+  std::optional<double> time_h;
+  std::string label;
+  std::int64_t scan_id = 0;
+  std::string cache_key;
+  std::string source_path;
+  std::vector<ScanBlob> blobs;  ///< role order
+  std::string stats_json;
+};
+
+struct CatalogueSeries {
+  std::string name;
+  std::vector<CatalogueState> states;  ///< index order
+};
+
+/// The whole catalogue of one project, for display.
+struct Catalogue {
+  std::string project_name;
+  std::filesystem::path dir;  ///< absolute project folder
+  int schema_version = 0;
+  std::vector<CatalogueSeries> series;  ///< name order
+};
+
+/// Renders a catalogue for `boodle info --json`:
+/// `{"project": {"name", "path", "schema_version"}, "series": [{"name", "states": [{"index",
+/// "time_h" (number or null), "label", "scan": {"id", "cache_key", "source_path", "stats" (object),
+/// "blobs": {role: {"hash", "path", "size_bytes", "media_type"}}}}]}]}`.
+[[nodiscard]] nlohmann::json to_json(const Catalogue& catalogue);
+
+/// How thoroughly check_integrity() looks at blob files.
+enum class BlobCheck {
+  kSize,     ///< each recorded blob exists with its recorded size
+  kContent,  ///< ... and its bytes hash to its recorded hash (reads every blob)
+};
+
+struct GcOptions {
+  /// Orphan blob files and temp files younger than this are kept: an import in another process
+  /// may be about to commit them.
+  std::chrono::seconds min_age{3600};
+};
+
+struct GcResult {
+  std::int64_t removed_files = 0;  ///< orphan blob files plus stale temp files
+  std::int64_t removed_bytes = 0;
+};
+
+namespace detail {
+struct ProjectAccess;  // the implementation's and tests' back door (src/store/, detail headers)
+}
+
+/// An open project folder. Owns its SQLite connection; movable, not copyable. Not thread-safe:
+/// use one Project per thread (several processes may open the same folder; writers serialise on
+/// SQLite's lock with a 5 s busy timeout).
+class Project {
+ public:
+  /// Opens (or with kCreateIfMissing creates) the project in `dir` and applies pending schema
+  /// migrations. Errors: not a project folder (kNotFound), a catalogue newer than this build
+  /// (kUnsupported), a corrupt or foreign database (kFormat), OS failures (kIo).
+  [[nodiscard]] static Expected<Project> open(const std::filesystem::path& dir, OpenMode mode);
+
+  Project(Project&&) noexcept;
+  Project& operator=(Project&&) noexcept;
+  Project(const Project&) = delete;
+  Project& operator=(const Project&) = delete;
+  ~Project();
+
+  /// Absolute project folder.
+  [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
+  [[nodiscard]] std::filesystem::path catalogue_path() const;
+  /// The project's display name (defaults to the folder name at creation).
+  [[nodiscard]] const std::string& name() const { return name_; }
+  /// The schema version after migrations.
+  [[nodiscard]] int schema_version() const { return schema_version_; }
+
+  // ---- blobs -------------------------------------------------------------------------------
+
+  /// A fresh, unique path under `blobs/tmp/` ending in `extension` (e.g. ".nrrd", ".ply"), for a
+  /// producer to write a file that put_blob() then moves into place. Creates nothing.
+  [[nodiscard]] std::filesystem::path temp_blob_path(std::string_view extension);
+
+  /// Moves a finished file into the content-addressed store: hashes and fsyncs it, renames it to
+  /// `blobs/<first 2 hex>/<hash><extension>` and fsyncs the folders. If that blob exists already
+  /// the file is deleted and the stored one reused. Consumes `produced_file` (it no longer exists
+  /// afterwards). Writes no catalogue row: pass the BlobRef in a ScanRecord to commit_import().
+  [[nodiscard]] Expected<BlobRef> put_blob(const std::filesystem::path& produced_file,
+                                           std::string_view extension, std::string_view media_type);
+
+  /// Absolute path of a blob file.
+  [[nodiscard]] std::filesystem::path blob_path(const BlobRef& blob) const;
+
+  /// Deletes blob files that no scan references and stale temp files (older than
+  /// `options.min_age`), and blob rows that no scan references.
+  [[nodiscard]] Expected<GcResult> collect_garbage(const GcOptions& options = {});
+
+  // ---- catalogue ---------------------------------------------------------------------------
+
+  /// Records one import in a single transaction: ensures the series, inserts the scan when new
+  /// (or reuses one with the same cache_key), and inserts the state. An occupied index holding the
+  /// same scan gives `already_present`; holding another scan it is a kConflict unless `replace`.
+  /// On any error the catalogue is unchanged.
+  [[nodiscard]] Expected<ImportResult> commit_import(const ImportRecord& record);
+
+  [[nodiscard]] Expected<std::optional<ScanRecord>> find_scan_by_cache_key(
+      std::string_view cache_key) const;
+  /// The scan with this id; kNotFound when absent.
+  [[nodiscard]] Expected<ScanRecord> scan(std::int64_t id) const;
+  [[nodiscard]] Expected<std::optional<StateRecord>> find_state(std::string_view series,
+                                                                int index) const;
+  /// Every series and state, for `boodle info`.
+  [[nodiscard]] Expected<Catalogue> list() const;
+
+  /// Checks the database (PRAGMA integrity_check and foreign_key_check) and the blob files the
+  /// catalogue records. kFormat names the first problem found.
+  [[nodiscard]] Expected<void> check_integrity(BlobCheck level = BlobCheck::kSize) const;
+
+ private:
+  struct DbCloser {
+    void operator()(sqlite3* db) const;
+  };
+  Project(std::filesystem::path dir, std::unique_ptr<sqlite3, DbCloser> db);
+  friend struct detail::ProjectAccess;
+
+  std::filesystem::path dir_;
+  std::unique_ptr<sqlite3, DbCloser> db_;
+  std::string name_;
+  int schema_version_ = 0;
+  std::uint64_t temp_salt_ = 0;     ///< random per Project, keeps temp names unique across objects
+  std::uint64_t temp_counter_ = 0;  ///< next temp blob number
+};
+
+}  // namespace boodle::store

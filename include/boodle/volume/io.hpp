@@ -1,0 +1,66 @@
+#pragma once
+/// Reading and writing volumes through ITK: DICOM series, NRRD, NIfTI, MetaImage, TIFF stacks.
+/// Every reader keeps spacing, origin and direction, and every failure names the path, what is
+/// wrong and what was expected.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "boodle/core/error.hpp"
+#include "boodle/core/progress.hpp"
+#include "boodle/volume/volume.hpp"
+
+namespace boodle::volume {
+
+enum class Format { kAuto, kDicom, kNrrd, kNifti, kMeta, kTiff };
+[[nodiscard]] const char* to_string(Format f);
+/// "dicom", "nrrd", "nifti", "meta"/"mha", "tiff". Errors list the accepted names.
+[[nodiscard]] Expected<Format> parse_format(const std::string& name);
+
+struct ReadOptions {
+  /// Required when a DICOM folder holds several series: a SeriesInstanceUID (or a unique prefix).
+  std::string dicom_series;
+  /// Overrides the file's voxel spacing (µm), for formats that do not store it reliably (TIFF).
+  std::optional<Eigen::Vector3d> spacing_um;
+};
+
+/// What an input path resolves to, before any voxel is decoded.
+struct SourceInfo {
+  Format format = Format::kAuto;
+  /// Every file whose bytes make up the volume (header and data files, DICOM slices in order).
+  std::vector<std::filesystem::path> files;
+  /// For DICOM: the chosen SeriesInstanceUID.
+  std::string series_uid;
+};
+
+/// Resolves `path` (a file, a DICOM folder, or a folder of numbered TIFF slices) to its files.
+[[nodiscard]] Expected<SourceInfo> inspect_source(const std::filesystem::path& path,
+                                                  const ReadOptions& options = {});
+
+/// Reads a 3D volume. Rejects 2D images, 4D images, zero or negative spacing, gantry-tilted
+/// DICOM, and slices of different sizes, each with a clear message.
+[[nodiscard]] Expected<Volume> read_volume(const std::filesystem::path& path,
+                                           const ReadOptions& options = {},
+                                           Progress* progress = nullptr);
+
+struct WriteOptions {
+  Format format = Format::kAuto;  ///< kAuto: from the extension (a folder for DICOM)
+  PixelType pixel_type = PixelType::kFloat32;
+  bool compress = true;
+};
+
+/// Writes a volume. DICOM writes one file per slice into the folder `path` (CT modality, with
+/// ImagePositionPatient and ImageOrientationPatient per slice, so the geometry survives).
+/// TIFF writes a multi-page stack with an ImageJ description carrying the spacing in µm.
+[[nodiscard]] Expected<void> write_volume(const Volume& volume, const std::filesystem::path& path,
+                                          const WriteOptions& options = {});
+
+/// Label maps as (compressed) NRRD/NIfTI/MHA via ITK, uint8.
+[[nodiscard]] Expected<void> write_labels(const LabelVolume& labels,
+                                          const std::filesystem::path& path);
+[[nodiscard]] Expected<LabelVolume> read_labels(const std::filesystem::path& path);
+
+}  // namespace boodle::volume

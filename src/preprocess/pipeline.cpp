@@ -1,0 +1,516 @@
+// The import pipeline stages. Each stage is one function; run_pipeline reads like the list in
+// pipeline.hpp.
+#include "boodle/preprocess/pipeline.hpp"
+
+#include <itkBinaryThresholdImageFilter.h>
+#include <itkCommand.h>
+#include <itkConnectedComponentImageFilter.h>
+#include <itkCurvatureFlowImageFilter.h>
+#include <itkLinearInterpolateImageFunction.h>
+#include <itkMedianImageFilter.h>
+#include <itkOtsuMultipleThresholdsImageFilter.h>
+#include <itkRelabelComponentImageFilter.h>
+#include <itkResampleImageFilter.h>
+#include <itkSmoothingRecursiveGaussianImageFilter.h>
+#include <vtkCellArray.h>
+#include <vtkFlyingEdges3D.h>
+#include <vtkFloatArray.h>
+#include <vtkIdList.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkQuadricDecimation.h>
+#include <vtkRadiusOutlierRemoval.h>
+#include <vtkStaticPointLocator.h>
+#include <vtkStatisticalOutlierRemoval.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "volume/itk_bridge.hpp"
+#include "volume/itk_progress.hpp"
+
+namespace boodle::preprocess {
+namespace {
+
+using volume::itk_bridge::FloatImage;
+using LabelImage = itk::Image<unsigned char, 3>;
+using ComponentImage = itk::Image<std::uint32_t, 3>;
+
+
+struct Context {
+  Progress* progress;
+  int threads;
+  template <class Filter>
+  void prepare(Filter* f) const {
+    f->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
+    volume::itk_bridge::observe(f, progress);
+  }
+};
+
+std::string itk_what(const std::exception& e) {
+  if (const auto* ie = dynamic_cast<const itk::ExceptionObject*>(&e)) return ie->GetDescription();
+  return e.what();
+}
+
+// --- 1. filter ---------------------------------------------------------------------------------
+Expected<FloatImage::Pointer> filter_noise(FloatImage::Pointer image,
+                                           const PipelineParams::Filter& p, const Context& ctx) {
+  try {
+    switch (p.kind) {
+      case NoiseFilter::kNone: return image;
+      case NoiseFilter::kMedian: {
+        auto f = itk::MedianImageFilter<FloatImage, FloatImage>::New();
+        f->SetInput(image);
+        FloatImage::SizeType r;
+        r.Fill(static_cast<itk::SizeValueType>(p.radius_voxels));
+        f->SetRadius(r);
+        ctx.prepare(f.GetPointer());
+        f->Update();
+        return FloatImage::Pointer(f->GetOutput());
+      }
+      case NoiseFilter::kCurvatureFlow: {
+        // Curvature flow (Sethian 1999) evolves grey-level contours by their curvature. Its time
+        // step is stable up to 1/2^(N+1) for unit spacing; scale by the smallest spacing squared.
+        auto f = itk::CurvatureFlowImageFilter<FloatImage, FloatImage>::New();
+        f->SetInput(image);
+        const auto s = image->GetSpacing();
+        const double min_s = std::min({s[0], s[1], s[2]});
+        f->SetTimeStep(p.time_step * min_s * min_s);
+        f->SetNumberOfIterations(static_cast<unsigned>(p.iterations));
+        ctx.prepare(f.GetPointer());
+        f->Update();
+        return FloatImage::Pointer(f->GetOutput());
+      }
+    }
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kInternal, "filter", itk_what(e));
+  }
+  return image;
+}
+
+// --- 2. segment --------------------------------------------------------------------------------
+struct Segmentation {
+  LabelImage::Pointer labels;
+  std::vector<double> thresholds;
+};
+
+std::uint8_t classify(float grey, const std::vector<double>& thresholds) {
+  std::uint8_t c = 0;
+  for (double t : thresholds) c += grey > t ? 1 : 0;
+  return c;
+}
+
+Expected<Segmentation> segment(const FloatImage* image, const PipelineParams::Segment& p,
+                               const Context& ctx) {
+  Segmentation out;
+  if (p.method == SegmentMethod::kOtsu) {
+    // Otsu's method generalised to several thresholds (Liao, Chen & Chung 2001).
+    auto f = itk::OtsuMultipleThresholdsImageFilter<FloatImage, LabelImage>::New();
+    f->SetInput(image);
+    f->SetNumberOfThresholds(static_cast<itk::SizeValueType>(p.tissue_classes));
+    f->SetNumberOfHistogramBins(static_cast<itk::SizeValueType>(p.histogram_bins));
+    ctx.prepare(f.GetPointer());
+    try {
+      f->Update();
+    } catch (const std::exception& e) {
+      return make_error(ErrorCode::kInternal, "segment", itk_what(e));
+    }
+    for (double t : f->GetThresholds()) out.thresholds.push_back(t);
+    out.labels = f->GetOutput();
+    return out;
+  }
+  out.thresholds = p.thresholds;
+  out.labels = LabelImage::New();
+  out.labels->CopyInformation(image);
+  out.labels->SetRegions(image->GetLargestPossibleRegion());
+  out.labels->Allocate();
+  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
+  const float* g = image->GetBufferPointer();
+  std::uint8_t* l = out.labels->GetBufferPointer();
+  for (std::size_t i = 0; i < n; ++i) l[i] = classify(g[i], out.thresholds);
+  return out;
+}
+
+// --- 3. components -----------------------------------------------------------------------------
+Expected<void> remove_small_components(LabelImage* labels, const PipelineParams::Components& p,
+                                       const Context& ctx, ScanStats* stats) {
+  const std::size_t n = labels->GetLargestPossibleRegion().GetNumberOfPixels();
+  std::uint8_t* l = labels->GetBufferPointer();
+  if (!p.enabled) return ok();
+  auto cc = itk::ConnectedComponentImageFilter<LabelImage, ComponentImage>::New();
+  cc->SetInput(labels);  // non-zero voxels are foreground: all tissue classes together
+  cc->SetFullyConnected(false);
+  ctx.prepare(cc.GetPointer());
+  auto relabel = itk::RelabelComponentImageFilter<ComponentImage, ComponentImage>::New();
+  relabel->SetInput(cc->GetOutput());  // sorts components by size: 1 is the largest
+  try {
+    relabel->Update();
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kInternal, "components", itk_what(e));
+  }
+  const auto& sizes = relabel->GetSizeOfObjectsInPixels();
+  stats->components_found = static_cast<std::int64_t>(sizes.size());
+  if (sizes.empty()) return ok();
+  const double cut = std::max(static_cast<double>(p.min_voxels),
+                              p.min_fraction_of_largest * static_cast<double>(sizes.front()));
+  std::uint32_t keep = 0;
+  while (keep < sizes.size() && static_cast<double>(sizes[keep]) >= cut) ++keep;
+  stats->components_removed = static_cast<std::int64_t>(sizes.size() - keep);
+  const std::uint32_t* c = relabel->GetOutput()->GetBufferPointer();
+  std::int64_t removed = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (c[i] > keep) {
+      l[i] = 0;
+      ++removed;
+    }
+  }
+  stats->component_voxels_removed = removed;
+  return ok();
+}
+
+// --- 4. downsample -----------------------------------------------------------------------------
+template <class TImage>
+typename TImage::Pointer resample(const TImage* image, const volume::Geometry& target,
+                                  const Context& ctx) {
+  auto f = itk::ResampleImageFilter<TImage, TImage>::New();
+  f->SetInput(image);
+  f->SetInterpolator(itk::LinearInterpolateImageFunction<TImage, double>::New());
+  auto out = TImage::New();
+  volume::itk_bridge::apply_geometry(out.GetPointer(), target);
+  f->SetOutputParametersFromImage(out);
+  f->SetDefaultPixelValue(0);
+  ctx.prepare(f.GetPointer());
+  f->Update();
+  return f->GetOutput();
+}
+
+volume::Geometry downsampled_geometry(const volume::Geometry& g, double rate) {
+  volume::Geometry d = g;
+  for (int a = 0; a < 3; ++a) {
+    d.size[a] = std::max<std::int64_t>(1, static_cast<std::int64_t>(
+                                              std::floor(static_cast<double>(g.size[a]) / rate)));
+    d.spacing_um[a] = g.spacing_um[a] * rate;
+  }
+  // Keep the grid's outer edge: the first new voxel centre sits (rate - 1) / 2 old voxels in.
+  d.origin_um = g.index_to_world(Eigen::Vector3d::Constant((rate - 1.0) / 2.0));
+  return d;
+}
+
+// --- 5. outliers on the voxel cloud ------------------------------------------------------------
+std::int64_t remove_cloud_outliers(volume::LabelVolume* labels,
+                                   const PipelineParams::CloudOutliers& p) {
+  if (p.method == CloudOutlierMethod::kNone) return 0;
+  const auto& g = labels->geometry;
+  std::vector<std::size_t> where;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToFloat();
+  for (std::size_t at = 0; at < labels->labels.size(); ++at) {
+    if (labels->labels[at] == 0) continue;
+    const auto i = static_cast<std::int64_t>(at) % g.size[0];
+    const auto j = (static_cast<std::int64_t>(at) / g.size[0]) % g.size[1];
+    const auto k = static_cast<std::int64_t>(at) / (g.size[0] * g.size[1]);
+    const Eigen::Vector3d w = g.index_to_world(
+        {static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
+    points->InsertNextPoint(w.data());
+    where.push_back(at);
+  }
+  if (where.empty()) return 0;
+  vtkNew<vtkPolyData> cloud;
+  cloud->SetPoints(points);
+  vtkNew<vtkStaticPointLocator> locator;
+  const vtkIdType* map = nullptr;
+  if (p.method == CloudOutlierMethod::kRadius) {
+    // Radius outlier removal (as PCL's RadiusOutlierRemoval): isolated points have few
+    // neighbours. Safe on dense voxel clouds, where a statistical cut would eat the surface.
+    vtkNew<vtkRadiusOutlierRemoval> f;
+    f->SetInputData(cloud);
+    f->SetLocator(locator);
+    f->SetRadius(p.radius_voxels * g.spacing_um.maxCoeff());
+    f->SetNumberOfNeighbors(p.min_neighbors);
+    f->Update();
+    map = f->GetPointMap();
+    std::int64_t removed = 0;
+    for (std::size_t n = 0; n < where.size(); ++n) {
+      if (map[n] < 0) {
+        labels->labels[where[n]] = 0;
+        ++removed;
+      }
+    }
+    return removed;
+  }
+  // Statistical outlier removal (Rusu et al. 2008; PCL's StatisticalOutlierRemoval).
+  vtkNew<vtkStatisticalOutlierRemoval> f;
+  f->SetInputData(cloud);
+  f->SetLocator(locator);
+  f->SetSampleSize(p.k);
+  f->SetStandardDeviationFactor(p.std_factor);
+  f->Update();
+  map = f->GetPointMap();
+  std::int64_t removed = 0;
+  for (std::size_t n = 0; n < where.size(); ++n) {
+    if (map[n] < 0) {
+      labels->labels[where[n]] = 0;
+      ++removed;
+    }
+  }
+  return removed;
+}
+
+// --- 6. mesh -----------------------------------------------------------------------------------
+Expected<TriangleMesh> make_mesh(const volume::LabelVolume& labels, const PipelineParams::Mesh& p,
+                                 const Context& ctx) {
+  TriangleMesh mesh;
+  const auto& g = labels.geometry;
+  constexpr std::int64_t kPad = 3;  // closes surfaces that touch the grid border
+  const std::array<std::int64_t, 3> dims{g.size[0] + 2 * kPad, g.size[1] + 2 * kPad,
+                                         g.size[2] + 2 * kPad};
+  // The mask lives in index space (spacing 1); vertices are mapped to world µm at the end, which
+  // also honours oblique and flipped directions.
+  auto mask = FloatImage::New();
+  FloatImage::RegionType region;
+  FloatImage::SizeType size;
+  for (int a = 0; a < 3; ++a) size[a] = static_cast<itk::SizeValueType>(dims[a]);
+  region.SetSize(size);
+  mask->SetRegions(region);
+  mask->Allocate();
+  mask->FillBuffer(0.0f);
+  float* m = mask->GetBufferPointer();
+  bool any = false;
+  for (std::int64_t k = 0; k < g.size[2]; ++k) {
+    for (std::int64_t j = 0; j < g.size[1]; ++j) {
+      for (std::int64_t i = 0; i < g.size[0]; ++i) {
+        if (labels.labels[static_cast<std::size_t>(g.linear(i, j, k))] != 0) {
+          m[(i + kPad) + dims[0] * ((j + kPad) + dims[1] * (k + kPad))] = 1.0f;
+          any = true;
+        }
+      }
+    }
+  }
+  if (!any) return mesh;
+  FloatImage::Pointer field = mask;
+  if (p.smoothing_sigma_voxels > 0.0) {
+    auto blur = itk::SmoothingRecursiveGaussianImageFilter<FloatImage, FloatImage>::New();
+    blur->SetInput(mask);
+    blur->SetSigma(p.smoothing_sigma_voxels);
+    ctx.prepare(blur.GetPointer());
+    try {
+      blur->Update();
+    } catch (const std::exception& e) {
+      return make_error(ErrorCode::kInternal, "mesh", itk_what(e));
+    }
+    field = blur->GetOutput();
+  }
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(static_cast<int>(dims[0]), static_cast<int>(dims[1]),
+                       static_cast<int>(dims[2]));
+  vtkNew<vtkFloatArray> scalars;
+  const vtkIdType count = dims[0] * dims[1] * dims[2];
+  scalars->SetNumberOfTuples(count);
+  std::copy(field->GetBufferPointer(), field->GetBufferPointer() + count, scalars->GetPointer(0));
+  image->GetPointData()->SetScalars(scalars);
+
+  // Flying edges (Schroeder, Maynard & Geveci 2015): a fast, threaded marching cubes.
+  vtkNew<vtkFlyingEdges3D> surface;
+  surface->SetInputData(image);
+  surface->SetValue(0, 0.5);
+  surface->ComputeNormalsOff();
+  surface->ComputeGradientsOff();
+  surface->ComputeScalarsOff();
+  surface->Update();
+  vtkPolyData* poly = surface->GetOutput();
+  vtkSmartPointer<vtkPolyData> result = poly;
+  const vtkIdType triangles = poly->GetNumberOfPolys();
+  if (triangles > p.max_triangles) {
+    // Quadric error decimation (Garland & Heckbert 1997) keeps the shape for display.
+    vtkNew<vtkQuadricDecimation> decimate;
+    decimate->SetInputData(poly);
+    decimate->SetTargetReduction(1.0 - static_cast<double>(p.max_triangles) /
+                                           static_cast<double>(triangles));
+    decimate->VolumePreservationOn();
+    decimate->Update();
+    result = decimate->GetOutput();
+  }
+  vtkPoints* pts = result->GetPoints();
+  mesh.vertices_um.resize(static_cast<std::size_t>(pts->GetNumberOfPoints()));
+  for (vtkIdType v = 0; v < pts->GetNumberOfPoints(); ++v) {
+    double xyz[3];
+    pts->GetPoint(v, xyz);
+    const Eigen::Vector3d w =
+        g.index_to_world({xyz[0] - kPad, xyz[1] - kPad, xyz[2] - kPad});
+    mesh.vertices_um[static_cast<std::size_t>(v)] = {static_cast<float>(w[0]),
+                                                     static_cast<float>(w[1]),
+                                                     static_cast<float>(w[2])};
+  }
+  vtkCellArray* polys = result->GetPolys();
+  mesh.triangles.reserve(static_cast<std::size_t>(polys->GetNumberOfCells()));
+  vtkNew<vtkIdList> ids;
+  for (polys->InitTraversal(); polys->GetNextCell(ids);) {
+    if (ids->GetNumberOfIds() != 3) continue;
+    mesh.triangles.push_back({static_cast<std::uint32_t>(ids->GetId(0)),
+                              static_cast<std::uint32_t>(ids->GetId(1)),
+                              static_cast<std::uint32_t>(ids->GetId(2))});
+  }
+  // Make the winding outward (flipped directions and the iso-surface convention both vary).
+  if (mesh.enclosed_volume_um3() < 0.0) {
+    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  }
+  return mesh;
+}
+
+}  // namespace
+
+Expected<ProcessedScan> run_pipeline(const volume::Volume& input, const PipelineParams& params,
+                                     Progress* progress) {
+  if (auto r = validate(params); !r) return r.error();
+  NullProgress null_progress;
+  Progress* pr = progress != nullptr ? progress : &null_progress;
+  const int threads = params.threads > 0
+                          ? params.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const Context ctx{pr, threads};
+  ProcessedScan out;
+  ScanStats& stats = out.stats;
+  stats.input_voxels = input.geometry.voxel_count();
+  auto timed = [&](const char* stage, auto&& body) -> Expected<void> {
+    pr->begin(stage);
+    Stopwatch watch;
+    std::string summary;
+    auto r = body(&summary);
+    stats.timings.push_back({stage, watch.seconds()});
+    if (r) pr->end(summary);
+    return r;
+  };
+
+  FloatImage::Pointer grey = volume::itk_bridge::to_itk(input);
+  Segmentation seg;
+
+  if (auto r = timed("filter", [&](std::string* s) -> Expected<void> {
+        auto f = filter_noise(grey, params.filter, ctx);
+        if (!f) return f.error();
+        grey = *f;
+        std::ostringstream m;
+        m << (params.filter.kind == NoiseFilter::kMedian ? "median" : 
+              params.filter.kind == NoiseFilter::kCurvatureFlow ? "curvature flow" : "none");
+        *s = m.str();
+        return ok();
+      });
+      !r)
+    return r.error();
+
+  if (auto r = timed("segment", [&](std::string* s) -> Expected<void> {
+        auto sg = segment(grey.GetPointer(), params.segment, ctx);
+        if (!sg) return sg.error();
+        seg = std::move(*sg);
+        stats.thresholds = seg.thresholds;
+        const std::uint8_t* l = seg.labels->GetBufferPointer();
+        std::int64_t n = 0;
+        for (std::int64_t i = 0; i < stats.input_voxels; ++i) n += l[i] != 0 ? 1 : 0;
+        stats.segmented_voxels = n;
+        std::ostringstream m;
+        m << n << " tissue voxels; thresholds";
+        for (double t : seg.thresholds) m << " " << t;
+        *s = m.str();
+        return ok();
+      });
+      !r)
+    return r.error();
+  if (stats.segmented_voxels == 0) {
+    return make_error(ErrorCode::kInvalidArgument, "segment",
+                      "no tissue found above the grey threshold",
+                      "a scan with tissue brighter than its background, or --thresholds");
+  }
+
+  if (auto r = timed("components", [&](std::string* s) -> Expected<void> {
+        if (auto c = remove_small_components(seg.labels.GetPointer(), params.components, ctx,
+                                             &stats);
+            !c)
+          return c;
+        *s = std::to_string(stats.components_removed) + " of " +
+             std::to_string(stats.components_found) + " pieces removed (" +
+             std::to_string(stats.component_voxels_removed) + " voxels)";
+        return ok();
+      });
+      !r)
+    return r.error();
+
+  if (auto r = timed("downsample", [&](std::string* s) -> Expected<void> {
+        const volume::Geometry target = downsampled_geometry(input.geometry, params.downsample);
+        // Grey values: linear interpolation of the filtered volume.
+        FloatImage::Pointer small_grey;
+        // Tissue: the kept mask, linearly interpolated and cut at one half, keeps the volume.
+        auto mask = FloatImage::New();
+        mask->CopyInformation(grey);
+        mask->SetRegions(grey->GetLargestPossibleRegion());
+        mask->Allocate();
+        {
+          const std::uint8_t* l = seg.labels->GetBufferPointer();
+          float* m = mask->GetBufferPointer();
+          for (std::int64_t i = 0; i < stats.input_voxels; ++i) m[i] = l[i] != 0 ? 1.0f : 0.0f;
+        }
+        FloatImage::Pointer small_mask;
+        try {
+          small_grey = resample(grey.GetPointer(), target, ctx);
+          small_mask = resample(mask.GetPointer(), target, ctx);
+        } catch (const std::exception& e) {
+          return make_error(ErrorCode::kInternal, "downsample", itk_what(e));
+        }
+        seg.labels = nullptr;
+        mask = nullptr;
+        out.grey = volume::itk_bridge::from_itk(small_grey.GetPointer(), input.source_pixel_type);
+        out.labels.geometry = out.grey.geometry;
+        const auto n = static_cast<std::size_t>(target.voxel_count());
+        out.labels.labels.assign(n, 0);
+        const float* m = small_mask->GetBufferPointer();
+        for (std::size_t i = 0; i < n; ++i) {
+          if (m[i] >= 0.5f) {
+            // The class follows the grey value; partial-volume voxels at the surface that fall
+            // below the first threshold still belong to the lowest tissue class.
+            out.labels.labels[i] =
+                std::max<std::uint8_t>(1, classify(out.grey.values[i], stats.thresholds));
+          }
+        }
+        stats.processed_grid_voxels = static_cast<std::int64_t>(n);
+        std::ostringstream msg;
+        msg << "rate " << params.downsample << ": " << target.size[0] << "x" << target.size[1]
+            << "x" << target.size[2] << " voxels";
+        *s = msg.str();
+        return ok();
+      });
+      !r)
+    return r.error();
+  grey = nullptr;
+
+  if (auto r = timed("outliers", [&](std::string* s) -> Expected<void> {
+        stats.cloud_outliers_removed = remove_cloud_outliers(&out.labels, params.cloud_outliers);
+        *s = std::to_string(stats.cloud_outliers_removed) + " voxels removed";
+        return ok();
+      });
+      !r)
+    return r.error();
+
+  out.cloud = cloud_from_grids(out.grey, out.labels);
+  stats.kept_voxels = static_cast<std::int64_t>(out.cloud.size());
+  stats.tissue_volume_um3 =
+      static_cast<double>(stats.kept_voxels) * out.labels.geometry.voxel_volume_um3();
+
+  if (params.mesh.enabled) {
+    if (auto r = timed("mesh", [&](std::string* s) -> Expected<void> {
+          auto m = make_mesh(out.labels, params.mesh, ctx);
+          if (!m) return m.error();
+          out.mesh = std::move(*m);
+          stats.mesh_triangles = static_cast<std::int64_t>(out.mesh.triangles.size());
+          *s = std::to_string(stats.mesh_triangles) + " triangles";
+          return ok();
+        });
+        !r)
+      return r.error();
+  }
+  return out;
+}
+
+}  // namespace boodle::preprocess

@@ -1,0 +1,67 @@
+#include "boodle/preprocess/processed_scan.hpp"
+
+#include <Eigen/Geometry>
+
+namespace boodle::preprocess {
+
+void VoxelCloud::reserve(std::size_t n) {
+  x_um.reserve(n);
+  y_um.reserve(n);
+  z_um.reserve(n);
+  grey.reserve(n);
+  label.reserve(n);
+}
+
+void VoxelCloud::push_back(float x, float y, float z, float g, std::uint8_t l) {
+  x_um.push_back(x);
+  y_um.push_back(y);
+  z_um.push_back(z);
+  grey.push_back(g);
+  label.push_back(l);
+}
+
+double TriangleMesh::area_um2() const {
+  double area = 0.0;
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d a = Eigen::Vector3f(vertices_um[t[0]].data()).cast<double>();
+    const Eigen::Vector3d b = Eigen::Vector3f(vertices_um[t[1]].data()).cast<double>();
+    const Eigen::Vector3d c = Eigen::Vector3f(vertices_um[t[2]].data()).cast<double>();
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+double TriangleMesh::enclosed_volume_um3() const {
+  double volume = 0.0;
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d a = Eigen::Vector3f(vertices_um[t[0]].data()).cast<double>();
+    const Eigen::Vector3d b = Eigen::Vector3f(vertices_um[t[1]].data()).cast<double>();
+    const Eigen::Vector3d c = Eigen::Vector3f(vertices_um[t[2]].data()).cast<double>();
+    volume += a.dot(b.cross(c)) / 6.0;
+  }
+  return volume;
+}
+
+VoxelCloud cloud_from_grids(const volume::Volume& grey, const volume::LabelVolume& labels) {
+  VoxelCloud cloud;
+  const auto& g = labels.geometry;
+  std::size_t n = 0;
+  for (auto l : labels.labels) n += l != 0 ? 1 : 0;
+  cloud.reserve(n);
+  std::size_t at = 0;
+  for (std::int64_t k = 0; k < g.size[2]; ++k) {
+    for (std::int64_t j = 0; j < g.size[1]; ++j) {
+      for (std::int64_t i = 0; i < g.size[0]; ++i, ++at) {
+        const auto l = labels.labels[at];
+        if (l == 0) continue;
+        const Eigen::Vector3d p = g.index_to_world(
+            {static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
+        cloud.push_back(static_cast<float>(p[0]), static_cast<float>(p[1]),
+                        static_cast<float>(p[2]), grey.values[at], l);
+      }
+    }
+  }
+  return cloud;
+}
+
+}  // namespace boodle::preprocess

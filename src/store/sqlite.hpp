@@ -1,0 +1,81 @@
+#pragma once
+// Thin RAII helpers over the SQLite C API, private to the store.
+
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "boodle/core/error.hpp"
+
+namespace boodle::store::sql {
+
+/// An Error for SQLite result code `rc` on `db`; `doing` says what we were doing.
+[[nodiscard]] Error sqlite_error(sqlite3* db, int rc, const std::string& where,
+                                 std::string_view doing);
+
+/// Runs one or more statements that return no rows we need.
+[[nodiscard]] Expected<void> exec(sqlite3* db, std::string_view sql, const std::string& where);
+
+/// A prepared statement. Bind indices start at 1, column indices at 0.
+class Statement {
+ public:
+  [[nodiscard]] static Expected<Statement> prepare(sqlite3* db, std::string_view sql,
+                                                   std::string where);
+  Statement(Statement&& other) noexcept;
+  Statement& operator=(Statement&& other) noexcept;
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+  ~Statement();
+
+  Statement& bind(int i, std::int64_t value);
+  Statement& bind(int i, int value) { return bind(i, static_cast<std::int64_t>(value)); }
+  Statement& bind(int i, double value);
+  Statement& bind(int i, std::string_view text);
+  Statement& bind(int i, std::optional<double> value);
+  Statement& bind_null(int i);
+
+  /// Advances: true with a row ready, false when done.
+  [[nodiscard]] Expected<bool> step();
+  /// Steps a statement that must finish without returning rows.
+  [[nodiscard]] Expected<void> run();
+  void reset();
+
+  [[nodiscard]] std::int64_t column_int64(int i) const;
+  [[nodiscard]] double column_double(int i) const;
+  [[nodiscard]] std::string column_text(int i) const;
+  [[nodiscard]] bool column_is_null(int i) const;
+  [[nodiscard]] std::optional<double> column_optional_double(int i) const;
+  [[nodiscard]] int column_count() const;
+
+ private:
+  Statement(sqlite3* db, sqlite3_stmt* stmt, std::string where)
+      : db_(db), stmt_(stmt), where_(std::move(where)) {}
+  sqlite3* db_ = nullptr;
+  sqlite3_stmt* stmt_ = nullptr;
+  std::string where_;
+};
+
+/// A transaction that rolls back on destruction unless committed.
+class Transaction {
+ public:
+  /// BEGIN IMMEDIATE (write lock now) or BEGIN (deferred, for consistent reads).
+  enum class Kind { kWrite, kRead };
+  [[nodiscard]] static Expected<Transaction> begin(sqlite3* db, Kind kind, std::string where);
+  Transaction(Transaction&& other) noexcept;
+  Transaction& operator=(Transaction&&) = delete;
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  ~Transaction();
+
+  [[nodiscard]] Expected<void> commit();
+
+ private:
+  Transaction(sqlite3* db, std::string where) : db_(db), where_(std::move(where)) {}
+  sqlite3* db_ = nullptr;  ///< null once committed, rolled back or moved from
+  std::string where_;
+};
+
+}  // namespace boodle::store::sql
