@@ -240,6 +240,7 @@ Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, Pixel
     set("0008|0016", "1.2.840.10008.5.1.4.1.1.2");  // CT Image Storage
     set("0008|0018", uid.Generate());
     set("0008|0060", "CT");
+    set("0028|0004", "MONOCHROME2");
     set("0008|0008", "DERIVED\\SECONDARY\\AXIAL");
     set("0010|0010", "Boodle^Phantom");
     set("0010|0020", "BOODLE");

@@ -5,6 +5,7 @@
 /// centre.
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <array>
 #include <cstdint>
 #include <string>

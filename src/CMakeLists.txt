@@ -1,0 +1,7 @@
+add_subdirectory(core)
+add_subdirectory(volume)
+add_subdirectory(preprocess)
+add_subdirectory(store)
+add_subdirectory(phantom)
+add_subdirectory(io)
+add_subdirectory(scans)

@@ -1,0 +1,176 @@
+#include "boodle/io/mesh_io.hpp"
+
+#include <vtkCellArray.h>
+#include <vtkFloatArray.h>
+#include <vtkIdList.h>
+#include <vtkNew.h>
+#include <vtkPLYReader.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+namespace boodle::io {
+namespace fs = std::filesystem;
+
+static_assert(std::endian::native == std::endian::little, "PLY writer assumes little endian");
+
+namespace {
+
+template <class T>
+void put(std::string& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+Expected<void> write_all(const fs::path& path, const std::string& header, const std::string& body) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) return make_error(ErrorCode::kIo, path.string(), "cannot create file");
+  f.write(header.data(), static_cast<std::streamsize>(header.size()));
+  f.write(body.data(), static_cast<std::streamsize>(body.size()));
+  f.close();
+  if (!f) return make_error(ErrorCode::kIo, path.string(), "write failed");
+  return ok();
+}
+
+vtkSmartPointer<vtkPolyData> to_vtk(const preprocess::TriangleMesh& mesh) {
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToFloat();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.vertices_um.size()));
+  for (std::size_t v = 0; v < mesh.vertices_um.size(); ++v) {
+    const auto& p = mesh.vertices_um[v];
+    points->SetPoint(static_cast<vtkIdType>(v), p[0], p[1], p[2]);
+  }
+  vtkNew<vtkCellArray> cells;
+  for (const auto& t : mesh.triangles) {
+    const vtkIdType ids[3] = {t[0], t[1], t[2]};
+    cells->InsertNextCell(3, ids);
+  }
+  poly->SetPoints(points);
+  poly->SetPolys(cells);
+  return poly;
+}
+
+Expected<void> write_vtp(vtkPolyData* poly, const fs::path& path) {
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->SetFileName(path.c_str());
+  writer->SetInputData(poly);
+  writer->SetDataModeToAppended();
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1) return make_error(ErrorCode::kIo, path.string(), "cannot write .vtp");
+  return ok();
+}
+
+}  // namespace
+
+Expected<void> write_cloud_ply(const preprocess::VoxelCloud& cloud, const fs::path& path) {
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment Boodle voxel cloud, um, LPS\nelement vertex " +
+      std::to_string(cloud.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nproperty float grey\n"
+      "property uchar label\nend_header\n";
+  std::string body;
+  body.reserve(cloud.size() * 17);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    put(body, cloud.x_um[i]);
+    put(body, cloud.y_um[i]);
+    put(body, cloud.z_um[i]);
+    put(body, cloud.grey[i]);
+    put(body, cloud.label[i]);
+  }
+  return write_all(path, header, body);
+}
+
+Expected<void> write_mesh_ply(const preprocess::TriangleMesh& mesh, const fs::path& path) {
+  const std::string header =
+      "ply\nformat binary_little_endian 1.0\ncomment Boodle tissue surface, um, LPS\n"
+      "element vertex " +
+      std::to_string(mesh.vertices_um.size()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+      std::to_string(mesh.triangles.size()) +
+      "\nproperty list uchar uint vertex_indices\nend_header\n";
+  std::string body;
+  body.reserve(mesh.vertices_um.size() * 12 + mesh.triangles.size() * 13);
+  for (const auto& v : mesh.vertices_um) {
+    for (float c : v) put(body, c);
+  }
+  for (const auto& t : mesh.triangles) {
+    put(body, static_cast<std::uint8_t>(3));
+    for (std::uint32_t i : t) put(body, i);
+  }
+  return write_all(path, header, body);
+}
+
+Expected<preprocess::TriangleMesh> read_mesh_ply(const fs::path& path) {
+  if (!fs::exists(path)) return make_error(ErrorCode::kNotFound, path.string(), "no such file");
+  vtkNew<vtkPLYReader> reader;
+  if (reader->CanReadFile(path.c_str()) == 0) {
+    return make_error(ErrorCode::kFormat, path.string(), "not a PLY file", "a PLY mesh");
+  }
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  preprocess::TriangleMesh mesh;
+  vtkPoints* points = poly->GetPoints();
+  if (points == nullptr) return mesh;
+  mesh.vertices_um.resize(static_cast<std::size_t>(points->GetNumberOfPoints()));
+  for (vtkIdType v = 0; v < points->GetNumberOfPoints(); ++v) {
+    double p[3];
+    points->GetPoint(v, p);
+    mesh.vertices_um[static_cast<std::size_t>(v)] = {static_cast<float>(p[0]),
+                                                     static_cast<float>(p[1]),
+                                                     static_cast<float>(p[2])};
+  }
+  vtkNew<vtkIdList> ids;
+  vtkCellArray* polys = poly->GetPolys();
+  for (polys->InitTraversal(); polys->GetNextCell(ids);) {
+    // Fan-triangulate polygons with more than three corners.
+    for (vtkIdType c = 2; c < ids->GetNumberOfIds(); ++c) {
+      mesh.triangles.push_back({static_cast<std::uint32_t>(ids->GetId(0)),
+                                static_cast<std::uint32_t>(ids->GetId(c - 1)),
+                                static_cast<std::uint32_t>(ids->GetId(c))});
+    }
+  }
+  return mesh;
+}
+
+Expected<void> write_cloud_vtp(const preprocess::VoxelCloud& cloud, const fs::path& path) {
+  vtkNew<vtkPolyData> poly;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToFloat();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(cloud.size()));
+  vtkNew<vtkFloatArray> grey;
+  grey->SetName("grey");
+  grey->SetNumberOfTuples(static_cast<vtkIdType>(cloud.size()));
+  vtkNew<vtkUnsignedCharArray> label;
+  label->SetName("label");
+  label->SetNumberOfTuples(static_cast<vtkIdType>(cloud.size()));
+  vtkNew<vtkCellArray> verts;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto id = static_cast<vtkIdType>(i);
+    points->SetPoint(id, cloud.x_um[i], cloud.y_um[i], cloud.z_um[i]);
+    grey->SetValue(id, cloud.grey[i]);
+    label->SetValue(id, cloud.label[i]);
+    verts->InsertNextCell(1, &id);
+  }
+  poly->SetPoints(points);
+  poly->SetVerts(verts);
+  poly->GetPointData()->AddArray(grey);
+  poly->GetPointData()->AddArray(label);
+  return write_vtp(poly, path);
+}
+
+Expected<void> write_mesh_vtp(const preprocess::TriangleMesh& mesh, const fs::path& path) {
+  auto poly = to_vtk(mesh);
+  return write_vtp(poly, path);
+}
+
+}  // namespace boodle::io

@@ -1,0 +1,3 @@
+# End-to-end tests: they run the real `boodle` CLI.
+boodle_add_test(test_cli CLI SOURCES cli_test.cpp
+  LIBS boodle::store boodle::io boodle::phantom nlohmann_json::nlohmann_json)
