@@ -14,7 +14,9 @@ if(BOODLE_SANITIZER_FLAGS)
 endif()
 
 function(boodle_target_defaults target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-missing-field-initializers)
+  # -Wrestrict: GCC 12 false positives inside std::string at -O3 (GCC bug 105329).
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-missing-field-initializers
+                         $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endfunction()
 
 # Version string stored with every scan, so cached results know which code made them.

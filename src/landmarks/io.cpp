@@ -1,0 +1,310 @@
+#include "boodle/landmarks/io.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "boodle/core/fs.hpp"
+#include "boodle/core/units.hpp"
+#include "io_detail.hpp"
+
+namespace boodle::landmarks {
+
+namespace io_detail {
+
+std::vector<Line> split_lines(std::string_view text) {
+  std::vector<Line> lines;
+  std::size_t number = 1;
+  std::string current;
+  for (char c : text) {
+    if (c == '\n') {
+      lines.push_back({number++, std::move(current)});
+      current.clear();
+    } else if (c != '\r') {
+      current.push_back(c);
+    }
+  }
+  if (!current.empty()) lines.push_back({number, std::move(current)});
+  return lines;
+}
+
+std::string_view trim(std::string_view s) {
+  const auto ws = [](char c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+  };
+  while (!s.empty() && ws(s.front())) s.remove_prefix(1);
+  while (!s.empty() && ws(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split_ws(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+    if (i > start) out.push_back(s.substr(start, i - start));
+  }
+  return out;
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+bool istarts_with(std::string_view s, std::string_view prefix) {
+  return s.size() >= prefix.size() && iequals(s.substr(0, prefix.size()), prefix);
+}
+
+std::optional<double> parse_double(std::string_view s) {
+  s = trim(s);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  if (s.empty()) return std::nullopt;
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || ptr != s.data() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::optional<long long> parse_int(std::string_view s) {
+  s = trim(s);
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  long long v = 0;
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || ptr != s.data() + s.size()) return std::nullopt;
+  return v;
+}
+
+std::string format_double(double v) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  return std::string(buf, ptr);
+}
+
+Expected<double> checked_unit(std::optional<double> unit_um, double fallback) {
+  const double u = unit_um.value_or(fallback);
+  if (!(u > 0.0) || !std::isfinite(u))
+    return make_error(ErrorCode::kInvalidArgument, "unit_um", fmt::format("bad unit {}", u),
+                      "a positive number of µm per file unit");
+  return u;
+}
+
+Expected<void> require_points_only(std::span<const LandmarkSet> sets, LandmarkFormat format) {
+  for (const auto& set : sets)
+    for (const auto& l : set.landmarks)
+      if (l.kind != LandmarkKind::kPoint)
+        return make_error(ErrorCode::kUnsupported,
+                          fmt::format("landmark set '{}', landmark '{}'", set.name, l.label),
+                          fmt::format("{} files hold points only, not a {}", to_string(format),
+                                      to_string(l.kind)),
+                          "Slicer .mrk.json (or TPS for open curves)");
+  return ok();
+}
+
+}  // namespace io_detail
+
+namespace id = io_detail;
+
+const char* to_string(LandmarkFormat format) {
+  switch (format) {
+    case LandmarkFormat::kSlicerJson:
+      return "mrk.json";
+    case LandmarkFormat::kFcsv:
+      return "fcsv";
+    case LandmarkFormat::kPts:
+      return "pts";
+    case LandmarkFormat::kMniTag:
+      return "tag";
+    case LandmarkFormat::kTps:
+      return "tps";
+    case LandmarkFormat::kMorphologika:
+      return "morphologika";
+  }
+  return "?";
+}
+
+Expected<LandmarkFormat> parse_landmark_format(std::string_view name) {
+  if (id::iequals(name, "mrk.json") || id::iequals(name, "json") || id::iequals(name, "slicer"))
+    return LandmarkFormat::kSlicerJson;
+  if (id::iequals(name, "fcsv")) return LandmarkFormat::kFcsv;
+  if (id::iequals(name, "pts")) return LandmarkFormat::kPts;
+  if (id::iequals(name, "tag") || id::iequals(name, "mni")) return LandmarkFormat::kMniTag;
+  if (id::iequals(name, "tps")) return LandmarkFormat::kTps;
+  if (id::iequals(name, "morphologika")) return LandmarkFormat::kMorphologika;
+  return make_error(ErrorCode::kInvalidArgument, "landmark format",
+                    "unknown format '" + std::string(name) + "'",
+                    "mrk.json, fcsv, pts, tag, tps or morphologika");
+}
+
+Expected<LandmarkFormat> format_from_path(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext == ".json") return LandmarkFormat::kSlicerJson;
+  if (ext == ".fcsv") return LandmarkFormat::kFcsv;
+  if (ext == ".pts") return LandmarkFormat::kPts;
+  if (ext == ".tag") return LandmarkFormat::kMniTag;
+  if (ext == ".tps") return LandmarkFormat::kTps;
+  if (ext == ".txt") return LandmarkFormat::kMorphologika;
+  return make_error(ErrorCode::kUnsupported, path.string(),
+                    "unknown landmark file extension '" + ext + "'",
+                    ".mrk.json, .json, .fcsv, .pts, .tag, .tps or .txt (Morphologika), or name "
+                    "the format");
+}
+
+double default_unit_um(LandmarkFormat) { return kUmPerMm; }
+
+CoordinateSystem default_coordinate_system(LandmarkFormat format) {
+  switch (format) {
+    case LandmarkFormat::kFcsv:
+      return CoordinateSystem::kRas;
+    case LandmarkFormat::kMniTag:
+      return CoordinateSystem::kRas;
+    default:
+      return CoordinateSystem::kLps;
+  }
+}
+
+Expected<std::vector<LandmarkSet>> parse_landmark_specimens(std::string_view text,
+                                                            LandmarkFormat format,
+                                                            std::string_view source,
+                                                            const ReadOptions& options) {
+  if (options.unit_um) {
+    if (auto u = id::checked_unit(options.unit_um, 1.0); !u) return u.error();
+  }
+  Expected<std::vector<LandmarkSet>> sets = [&]() -> Expected<std::vector<LandmarkSet>> {
+    switch (format) {
+      case LandmarkFormat::kSlicerJson:
+        return id::parse_slicer_json(text, source, options);
+      case LandmarkFormat::kFcsv:
+        return id::parse_fcsv(text, source, options);
+      case LandmarkFormat::kPts:
+        return id::parse_pts(text, source, options);
+      case LandmarkFormat::kMniTag:
+        return id::parse_mni_tag(text, source, options);
+      case LandmarkFormat::kTps:
+        return id::parse_tps(text, source, options);
+      case LandmarkFormat::kMorphologika:
+        return id::parse_morphologika(text, source, options);
+    }
+    return make_error(ErrorCode::kInternal, std::string(source), "unknown format");
+  }();
+  if (!sets) return sets.error();
+  for (const auto& s : *sets)
+    if (auto v = validate(s); !v) return v.error();
+  return sets;
+}
+
+Expected<LandmarkSet> parse_landmarks(std::string_view text, LandmarkFormat format,
+                                      std::string_view source, const ReadOptions& options) {
+  auto sets = parse_landmark_specimens(text, format, source, options);
+  if (!sets) return sets.error();
+  if (options.specimen >= sets->size())
+    return make_error(
+        ErrorCode::kNotFound, std::string(source),
+        fmt::format("no specimen {} (the file holds {})", options.specimen, sets->size()),
+        fmt::format("a specimen index below {}", sets->size()));
+  return std::move((*sets)[options.specimen]);
+}
+
+namespace {
+/// "Gorilla.mrk.json" → "Gorilla".
+std::string stem_of(const std::filesystem::path& path) {
+  std::string name = path.filename().string();
+  for (std::string_view ext : {".mrk.json", ".json", ".fcsv", ".pts", ".tag", ".tps", ".txt"}) {
+    if (name.size() > ext.size() &&
+        id::iequals(std::string_view(name).substr(name.size() - ext.size()), ext))
+      return name.substr(0, name.size() - ext.size());
+  }
+  return path.stem().string();
+}
+}  // namespace
+
+Expected<std::vector<LandmarkSet>> read_landmark_specimens(const std::filesystem::path& path,
+                                                           const ReadOptions& options) {
+  LandmarkFormat format{};
+  if (options.format) {
+    format = *options.format;
+  } else {
+    auto f = format_from_path(path);
+    if (!f) return f.error();
+    format = *f;
+  }
+  auto text = read_file(path);
+  if (!text) return text.error();
+  // The stem names sets whose file gives no name; parsers get it through `source` otherwise.
+  auto sets = parse_landmark_specimens(*text, format, path.string(), options);
+  if (!sets) return sets.error();
+  const std::string stem = stem_of(path);
+  for (auto& s : *sets)
+    if (s.name == path.string()) s.name = stem;
+  return sets;
+}
+
+Expected<LandmarkSet> read_landmarks(const std::filesystem::path& path,
+                                     const ReadOptions& options) {
+  auto sets = read_landmark_specimens(path, options);
+  if (!sets) return sets.error();
+  if (options.specimen >= sets->size())
+    return make_error(
+        ErrorCode::kNotFound, path.string(),
+        fmt::format("no specimen {} (the file holds {})", options.specimen, sets->size()),
+        fmt::format("a specimen index below {}", sets->size()));
+  return std::move((*sets)[options.specimen]);
+}
+
+Expected<std::string> format_landmark_specimens(std::span<const LandmarkSet> sets,
+                                                LandmarkFormat format,
+                                                const WriteOptions& options) {
+  if (auto u = id::checked_unit(options.unit_um, 1.0); !u) return u.error();
+  for (const auto& s : sets)
+    if (auto v = validate(s); !v) return v.error();
+  const bool multi = format == LandmarkFormat::kTps || format == LandmarkFormat::kMorphologika;
+  if (sets.empty() || (!multi && sets.size() != 1))
+    return make_error(ErrorCode::kInvalidArgument, to_string(format),
+                      fmt::format("{} landmark sets given", sets.size()),
+                      multi ? "at least one set"
+                            : "exactly one set (only TPS and Morphologika "
+                              "hold several specimens)");
+  switch (format) {
+    case LandmarkFormat::kSlicerJson:
+      return id::write_slicer_json(sets[0], options);
+    case LandmarkFormat::kFcsv:
+      return id::write_fcsv(sets[0], options);
+    case LandmarkFormat::kPts:
+      return id::write_pts(sets[0], options);
+    case LandmarkFormat::kMniTag:
+      return id::write_mni_tag(sets[0], options);
+    case LandmarkFormat::kTps:
+      return id::write_tps(sets, options);
+    case LandmarkFormat::kMorphologika:
+      return id::write_morphologika(sets, options);
+  }
+  return make_error(ErrorCode::kInternal, "format_landmarks", "unknown format");
+}
+
+Expected<std::string> format_landmarks(const LandmarkSet& set, LandmarkFormat format,
+                                       const WriteOptions& options) {
+  return format_landmark_specimens(std::span<const LandmarkSet>(&set, 1), format, options);
+}
+
+Expected<void> write_landmarks(const LandmarkSet& set, const std::filesystem::path& path,
+                               const WriteOptions& options) {
+  LandmarkFormat format{};
+  if (options.format) {
+    format = *options.format;
+  } else {
+    auto f = format_from_path(path);
+    if (!f) return f.error();
+    format = *f;
+  }
+  auto text = format_landmarks(set, format, options);
+  if (!text) return text.error();
+  return write_file_atomic(path, *text);
+}
+
+}  // namespace boodle::landmarks

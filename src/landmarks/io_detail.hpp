@@ -1,0 +1,83 @@
+#pragma once
+// Shared pieces of the landmark readers and writers.
+
+#include <fmt/format.h>
+
+#include <Eigen/Core>
+#include <charconv>
+#include <cmath>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "boodle/landmarks/io.hpp"
+
+namespace boodle::landmarks::io_detail {
+
+/// The lines of a text with their 1-based numbers. Every '\r' is dropped: files edited on
+/// Windows end lines with CR LF, and some Slicer versions leave a stray CR inside a line.
+struct Line {
+  std::size_t number = 0;
+  std::string text;
+};
+std::vector<Line> split_lines(std::string_view text);
+
+std::string_view trim(std::string_view s);
+std::vector<std::string_view> split_ws(std::string_view s);
+bool iequals(std::string_view a, std::string_view b);
+bool istarts_with(std::string_view s, std::string_view prefix);
+
+/// A whole token as a finite double ("+1.5", "-2e3"); nullopt otherwise.
+std::optional<double> parse_double(std::string_view s);
+std::optional<long long> parse_int(std::string_view s);
+
+/// Shortest text that parses back to exactly `v`.
+std::string format_double(double v);
+
+/// Error helpers: kFormat at "source:line".
+inline Error syntax_error(std::string_view source, std::size_t line, std::string what,
+                          std::string expected) {
+  return make_error(ErrorCode::kFormat, fmt::format("{}:{}", source, line), std::move(what),
+                    std::move(expected));
+}
+
+/// File coordinates → LPS µm.
+inline Eigen::Vector3d to_world(const Eigen::Vector3d& file, double unit_um, CoordinateSystem cs) {
+  return convert(file * unit_um, cs, CoordinateSystem::kLps);
+}
+/// LPS µm → file coordinates.
+inline Eigen::Vector3d from_world(const Eigen::Vector3d& world_um, double unit_um,
+                                  CoordinateSystem cs) {
+  return convert(world_um, CoordinateSystem::kLps, cs) / unit_um;
+}
+
+Expected<double> checked_unit(std::optional<double> unit_um, double fallback);
+
+Expected<void> require_points_only(std::span<const LandmarkSet> sets, LandmarkFormat format);
+
+// Readers: `source` names the text in errors and is the set name where the file names none.
+Expected<std::vector<LandmarkSet>> parse_slicer_json(std::string_view text, std::string_view source,
+                                                     const ReadOptions& options);
+Expected<std::vector<LandmarkSet>> parse_fcsv(std::string_view text, std::string_view source,
+                                              const ReadOptions& options);
+Expected<std::vector<LandmarkSet>> parse_pts(std::string_view text, std::string_view source,
+                                             const ReadOptions& options);
+Expected<std::vector<LandmarkSet>> parse_mni_tag(std::string_view text, std::string_view source,
+                                                 const ReadOptions& options);
+Expected<std::vector<LandmarkSet>> parse_tps(std::string_view text, std::string_view source,
+                                             const ReadOptions& options);
+Expected<std::vector<LandmarkSet>> parse_morphologika(std::string_view text,
+                                                      std::string_view source,
+                                                      const ReadOptions& options);
+
+Expected<std::string> write_slicer_json(const LandmarkSet& set, const WriteOptions& options);
+Expected<std::string> write_fcsv(const LandmarkSet& set, const WriteOptions& options);
+Expected<std::string> write_pts(const LandmarkSet& set, const WriteOptions& options);
+Expected<std::string> write_mni_tag(const LandmarkSet& set, const WriteOptions& options);
+Expected<std::string> write_tps(std::span<const LandmarkSet> sets, const WriteOptions& options);
+Expected<std::string> write_morphologika(std::span<const LandmarkSet> sets,
+                                         const WriteOptions& options);
+
+}  // namespace boodle::landmarks::io_detail

@@ -1,0 +1,248 @@
+#include "boodle/population/populate.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>  // volume.hpp (via processed_scan.hpp) uses inverse()
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "boodle/core/rng.hpp"
+#include "boodle/landmarks/detail/json_fields.hpp"
+#include "boodle/preprocess/processed_scan.hpp"
+#include "uniform_grid.hpp"
+
+namespace boodle::population {
+
+using nlohmann::json;
+namespace dj = landmarks::detail;
+
+namespace {
+/// CounterRng stream of the automatic population ("pop").
+constexpr std::uint64_t kPopulationStream = 0x706f70;
+
+/// The unassigned voxels (local indices) with O(1) removal and uniform draws.
+class UnassignedPool {
+ public:
+  explicit UnassignedPool(std::size_t n) : items_(n), slot_(n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      items_[i] = static_cast<std::uint32_t>(i);
+      slot_[i] = static_cast<std::uint32_t>(i);
+    }
+  }
+  [[nodiscard]] std::size_t size() const { return items_.size(); }
+  [[nodiscard]] std::uint32_t at(std::size_t i) const { return items_[i]; }
+  void remove(std::uint32_t item) {
+    const std::uint32_t s = slot_[item];
+    const std::uint32_t last = items_.back();
+    items_[s] = last;
+    slot_[last] = s;
+    items_.pop_back();
+  }
+
+ private:
+  std::vector<std::uint32_t> items_;
+  std::vector<std::uint32_t> slot_;
+};
+}  // namespace
+
+Expected<PopulateResult> populate(const preprocess::VoxelCloud& cloud,
+                                  const landmarks::Selection& selection,
+                                  const PopulationRules& rules, const PopulateOptions& options) {
+  if (selection.voxels.empty())
+    return make_error(ErrorCode::kInvalidArgument, "populate",
+                      "the selection is empty, so no cells were placed",
+                      "a selection with at least one voxel");
+  if (auto v = validate(rules, "population rules"); !v) return v.error();
+  if (std::adjacent_find(selection.voxels.begin(), selection.voxels.end(),
+                         std::greater_equal<>()) != selection.voxels.end())
+    return make_error(ErrorCode::kInvalidArgument, "populate",
+                      "selection voxels are not strictly ascending", "a sorted, unique selection");
+  for (auto v : selection.voxels)
+    if (v >= cloud.size())
+      return make_error(
+          ErrorCode::kInvalidArgument, "populate",
+          fmt::format("selection voxel {} is outside the cloud of {}", v, cloud.size()),
+          "a selection made on this cloud");
+  if (options.target_count && *options.target_count == 0)
+    return make_error(ErrorCode::kInvalidArgument, "populate", "target count 0",
+                      "a count >= 1, or none to cover the selection");
+
+  const std::size_t n = selection.voxels.size();
+  const double gather_r = rules.gather_radius();
+  // Selection voxels in double (the distance test is exact there), gathered through a grid.
+  std::vector<double> sx(n), sy(n), sz(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t c = selection.voxels[i];
+    sx[i] = cloud.x_um[c];
+    sy[i] = cloud.y_um[c];
+    sz[i] = cloud.z_um[c];
+  }
+  const detail::UniformGrid grid(sx, sy, sz, gather_r);
+  PopulateResult result;
+  result.owner.assign(n, kUnassigned);
+  UnassignedPool pool(n);
+  CounterRng rng(options.seed, kPopulationStream);
+
+  std::vector<std::uint32_t> gathered;
+  auto gather = [&](std::uint32_t seed, double radius) {
+    gathered.clear();
+    grid.for_each_within({sx[seed], sy[seed], sz[seed]}, radius, [&](std::uint32_t local) {
+      if (result.owner[local] == kUnassigned) gathered.push_back(local);
+    });
+    // Ascending order makes sums (mean grey, centroid) independent of the grid's layout.
+    std::sort(gathered.begin(), gathered.end());
+  };
+  auto mean_grey = [&] {
+    double sum = 0.0;
+    for (auto local : gathered) sum += cloud.grey[selection.voxels[local]];
+    return sum / static_cast<double>(gathered.size());
+  };
+
+  while (pool.size() > 0 &&
+         (!options.target_count || result.population.cells.size() < *options.target_count)) {
+    // 1. a random unassigned voxel of the selection
+    const std::uint32_t seed = pool.at(static_cast<std::size_t>(rng.below(pool.size())));
+    // 2. the unassigned selection voxels within the cell radius (the seed is among them)
+    gather(seed, gather_r);
+    // 3. their mean grey value picks the type
+    const double grey = mean_grey();
+    const CellType* type = rules.classify(grey);
+    if (!type) {
+      for (auto local : gathered) {
+        result.owner[local] = kSkipped;
+        pool.remove(local);
+      }
+      result.skipped_voxels += gathered.size();
+      continue;
+    }
+    // A type with its own radius takes the voxels within that radius.
+    if (type->radius_um != gather_r) gather(seed, type->radius_um);
+    // 4. the cell sits at the centroid of its voxels, which become assigned
+    const auto cell = static_cast<std::int32_t>(result.population.cells.size());
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    double sum_grey = 0.0;
+    for (auto local : gathered) {
+      const std::uint32_t c = selection.voxels[local];
+      centroid += Eigen::Vector3d(sx[local], sy[local], sz[local]);
+      sum_grey += cloud.grey[c];
+      result.owner[local] = cell;
+      pool.remove(local);
+    }
+    PlacedCell placed;
+    placed.type = type->name;
+    placed.position_um = centroid / static_cast<double>(gathered.size());
+    placed.mean_grey = sum_grey / static_cast<double>(gathered.size());
+    placed.voxel_count = static_cast<std::uint32_t>(gathered.size());
+    placed.seed_voxel = selection.voxels[seed];
+    result.population.cells.push_back(std::move(placed));
+    result.assigned_voxels += gathered.size();
+  }
+  result.covered = pool.size() == 0;
+  return result;
+}
+
+Expected<PlacedCell> place_cell(const PopulationRules& rules, std::string_view type,
+                                const Eigen::Vector3d& position_um) {
+  if (!rules.find(type))
+    return make_error(ErrorCode::kNotFound, "place cell", fmt::format("no cell type '{}'", type),
+                      "the name of a cell type");
+  if (!position_um.allFinite())
+    return make_error(ErrorCode::kInvalidArgument, "place cell", "non-finite position",
+                      "finite x, y, z");
+  PlacedCell cell;
+  cell.type = std::string(type);
+  cell.position_um = position_um;
+  cell.manual = true;
+  return cell;
+}
+
+Expected<PlacedCell> place_cell_at_voxel(const preprocess::VoxelCloud& cloud, std::uint32_t voxel,
+                                         const PopulationRules& rules, std::string_view type) {
+  if (voxel >= cloud.size())
+    return make_error(ErrorCode::kInvalidArgument, "place cell",
+                      fmt::format("voxel {} is outside the cloud of {}", voxel, cloud.size()),
+                      fmt::format("a voxel index below {}", cloud.size()));
+  auto cell = place_cell(rules, type, {cloud.x_um[voxel], cloud.y_um[voxel], cloud.z_um[voxel]});
+  if (!cell) return cell;
+  cell->mean_grey = cloud.grey[voxel];
+  cell->seed_voxel = voxel;
+  return cell;
+}
+
+double cell_volume_um3(double gather_radius_um) {
+  const double r = gather_radius_um;
+  return std::numbers::pi / 6.0 * r * r * r / kRsaSaturationDensity;
+}
+
+double expected_cell_count(double region_volume_um3, double gather_radius_um) {
+  return region_volume_um3 / cell_volume_um3(gather_radius_um);
+}
+
+json to_json(const Population& population) {
+  json cells = json::array();
+  for (const auto& c : population.cells) {
+    json j = {{"type", c.type},
+              {"position_um", dj::vec3_json(c.position_um)},
+              {"mean_grey", c.mean_grey},
+              {"voxel_count", c.voxel_count},
+              {"manual", c.manual}};
+    if (c.seed_voxel) j["seed_voxel"] = *c.seed_voxel;
+    cells.push_back(std::move(j));
+  }
+  return {{"cells", cells}};
+}
+
+Expected<Population> population_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"cells"}, where, ""); !k) return k.error();
+  const json* cells = dj::member(j, "cells");
+  if (!cells) return dj::missing(where, "", "cells", "an array of cells");
+  if (!cells->is_array()) return dj::json_error(where, "/cells", "not an array", "[cells]");
+  Population pop;
+  for (std::size_t i = 0; i < cells->size(); ++i) {
+    const json& c = (*cells)[i];
+    const std::string ptr = "/cells/" + std::to_string(i);
+    if (auto k = dj::only_keys(
+            c, {"type", "position_um", "mean_grey", "voxel_count", "seed_voxel", "manual"}, where,
+            ptr);
+        !k)
+      return k.error();
+    PlacedCell cell;
+    const json* type = dj::member(c, "type");
+    if (!type) return dj::missing(where, ptr, "type", "a cell type name");
+    auto t = dj::string(*type, where, ptr + "/type");
+    if (!t) return t.error();
+    cell.type = *t;
+    const json* pos = dj::member(c, "position_um");
+    if (!pos) return dj::missing(where, ptr, "position_um", "[x, y, z] in LPS µm");
+    auto p = dj::vec3(*pos, where, ptr + "/position_um");
+    if (!p) return p.error();
+    cell.position_um = *p;
+    if (const json* v = dj::member(c, "mean_grey")) {
+      auto x = dj::number(*v, where, ptr + "/mean_grey");
+      if (!x) return x.error();
+      cell.mean_grey = *x;
+    }
+    if (const json* v = dj::member(c, "voxel_count")) {
+      auto x = dj::unsigned_integer(*v, where, ptr + "/voxel_count");
+      if (!x) return x.error();
+      cell.voxel_count = static_cast<std::uint32_t>(*x);
+    }
+    if (const json* v = dj::member(c, "seed_voxel")) {
+      auto x = dj::unsigned_integer(*v, where, ptr + "/seed_voxel");
+      if (!x) return x.error();
+      cell.seed_voxel = static_cast<std::uint32_t>(*x);
+    }
+    if (const json* v = dj::member(c, "manual")) {
+      auto b = dj::boolean(*v, where, ptr + "/manual");
+      if (!b) return b.error();
+      cell.manual = *b;
+    }
+    pop.cells.push_back(std::move(cell));
+  }
+  return pop;
+}
+
+}  // namespace boodle::population

@@ -1,0 +1,219 @@
+#include "boodle/population/rules.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+
+#include "boodle/core/fs.hpp"
+#include "boodle/landmarks/detail/json_fields.hpp"
+
+namespace boodle::population {
+
+using nlohmann::json;
+namespace dj = landmarks::detail;
+
+const CellType* PopulationRules::find(std::string_view name) const {
+  for (const auto& t : cell_types)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+const CellType* PopulationRules::classify(double mean_grey) const {
+  for (const auto& r : ranges)
+    if (mean_grey >= r.min_grey && mean_grey < r.max_grey) return find(r.type);
+  return default_type ? find(*default_type) : nullptr;
+}
+
+double PopulationRules::gather_radius() const {
+  if (gather_radius_um) return *gather_radius_um;
+  double r = std::numeric_limits<double>::infinity();
+  for (const auto& t : cell_types) r = std::min(r, t.radius_um);
+  return r;
+}
+
+PopulationRules single_type_rules(double radius_um, std::string name,
+                                  std::uint32_t particle_count) {
+  PopulationRules rules;
+  rules.cell_types.push_back({name, radius_um, particle_count, json::object()});
+  rules.default_type = std::move(name);
+  return rules;
+}
+
+Expected<void> validate(const PopulationRules& rules, std::string_view where) {
+  if (rules.cell_types.empty())
+    return dj::json_error(where, "/cell_types", "no cell types", "at least one cell type");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < rules.cell_types.size(); ++i) {
+    const auto& t = rules.cell_types[i];
+    const std::string ptr = "/cell_types/" + std::to_string(i);
+    if (t.name.empty() || t.name == kSkip)
+      return dj::json_error(where, ptr + "/name", fmt::format("bad type name '{}'", t.name),
+                            "a non-empty name other than \"skip\"");
+    if (!names.insert(t.name).second)
+      return dj::json_error(where, ptr + "/name", "duplicate type name '" + t.name + "'",
+                            "unique names");
+    if (!(t.radius_um > 0.0) || !std::isfinite(t.radius_um))
+      return dj::json_error(where, ptr + "/radius_um", fmt::format("radius {}", t.radius_um),
+                            "a radius > 0 µm");
+    if (t.particle_count == 0)
+      return dj::json_error(where, ptr + "/particle_count", "0 particles", "an integer >= 1");
+    if (!t.parameters.is_object())
+      return dj::json_error(where, ptr + "/parameters", "not an object", "a JSON object");
+  }
+  for (std::size_t i = 0; i < rules.ranges.size(); ++i) {
+    const auto& r = rules.ranges[i];
+    const std::string ptr = "/ranges/" + std::to_string(i);
+    if (std::isnan(r.min_grey) || std::isnan(r.max_grey) || !(r.min_grey < r.max_grey))
+      return dj::json_error(where, ptr, fmt::format("empty range [{}, {})", r.min_grey, r.max_grey),
+                            "min_grey < max_grey");
+    if (!names.count(r.type))
+      return dj::json_error(where, ptr + "/type", "unknown cell type '" + r.type + "'",
+                            "the name of a cell type");
+  }
+  // Ranges are half-open, so [a, b) and [b, c) touch without overlapping.
+  std::vector<std::size_t> order(rules.ranges.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return rules.ranges[a].min_grey < rules.ranges[b].min_grey;
+  });
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    const auto& prev = rules.ranges[order[k - 1]];
+    const auto& cur = rules.ranges[order[k]];
+    if (cur.min_grey < prev.max_grey)
+      return dj::json_error(where, "/ranges/" + std::to_string(order[k]),
+                            fmt::format("range [{}, {}) overlaps range {} [{}, {})", cur.min_grey,
+                                        cur.max_grey, order[k - 1], prev.min_grey, prev.max_grey),
+                            "non-overlapping half-open ranges [min_grey, max_grey)");
+  }
+  if (rules.default_type && !names.count(*rules.default_type))
+    return dj::json_error(where, "/default", "unknown cell type '" + *rules.default_type + "'",
+                          "\"skip\" or the name of a cell type");
+  if (rules.gather_radius_um &&
+      (!(*rules.gather_radius_um > 0.0) || !std::isfinite(*rules.gather_radius_um)))
+    return dj::json_error(where, "/gather_radius_um", "not positive", "a radius > 0 µm");
+  return ok();
+}
+
+namespace {
+json grey_bound(double v) { return std::isinf(v) ? json(nullptr) : json(v); }
+}  // namespace
+
+json to_json(const PopulationRules& rules) {
+  json types = json::array();
+  for (const auto& t : rules.cell_types)
+    types.push_back({{"name", t.name},
+                     {"radius_um", t.radius_um},
+                     {"particle_count", t.particle_count},
+                     {"parameters", t.parameters}});
+  json ranges = json::array();
+  for (const auto& r : rules.ranges) {
+    json j = {{"type", r.type}};
+    if (!std::isinf(r.min_grey)) j["min_grey"] = grey_bound(r.min_grey);
+    if (!std::isinf(r.max_grey)) j["max_grey"] = grey_bound(r.max_grey);
+    ranges.push_back(j);
+  }
+  json j = {{"cell_types", types},
+            {"ranges", ranges},
+            {"default", rules.default_type ? *rules.default_type : std::string(kSkip)}};
+  if (rules.gather_radius_um) j["gather_radius_um"] = *rules.gather_radius_um;
+  return j;
+}
+
+Expected<PopulationRules> rules_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"cell_types", "ranges", "default", "gather_radius_um"}, where, "");
+      !k)
+    return k.error();
+  PopulationRules rules;
+  const json* types = dj::member(j, "cell_types");
+  if (!types) return dj::missing(where, "", "cell_types", "an array of cell types");
+  if (!types->is_array())
+    return dj::json_error(where, "/cell_types", "not an array", "an array of cell types");
+  for (std::size_t i = 0; i < types->size(); ++i) {
+    const json& t = (*types)[i];
+    const std::string ptr = "/cell_types/" + std::to_string(i);
+    if (auto k =
+            dj::only_keys(t, {"name", "radius_um", "particle_count", "parameters"}, where, ptr);
+        !k)
+      return k.error();
+    CellType type;
+    const json* name = dj::member(t, "name");
+    if (!name) return dj::missing(where, ptr, "name", "a type name");
+    auto n = dj::string(*name, where, ptr + "/name");
+    if (!n) return n.error();
+    type.name = *n;
+    const json* radius = dj::member(t, "radius_um");
+    if (!radius) return dj::missing(where, ptr, "radius_um", "a radius > 0 µm");
+    auto r = dj::number(*radius, where, ptr + "/radius_um");
+    if (!r) return r.error();
+    type.radius_um = *r;
+    if (const json* pc = dj::member(t, "particle_count")) {
+      auto c = dj::unsigned_integer(*pc, where, ptr + "/particle_count");
+      if (!c) return c.error();
+      if (*c > 1000000)
+        return dj::json_error(where, ptr + "/particle_count", "too many particles",
+                              "an integer in 1..1000000");
+      type.particle_count = static_cast<std::uint32_t>(*c);
+    }
+    if (const json* p = dj::member(t, "parameters")) type.parameters = *p;
+    rules.cell_types.push_back(std::move(type));
+  }
+  if (const json* ranges = dj::member(j, "ranges")) {
+    if (!ranges->is_array())
+      return dj::json_error(where, "/ranges", "not an array", "an array of grey ranges");
+    for (std::size_t i = 0; i < ranges->size(); ++i) {
+      const json& r = (*ranges)[i];
+      const std::string ptr = "/ranges/" + std::to_string(i);
+      if (auto k = dj::only_keys(r, {"min_grey", "max_grey", "type"}, where, ptr); !k)
+        return k.error();
+      GreyRange range;
+      for (const char* key : {"min_grey", "max_grey"}) {
+        const json* v = dj::member(r, key);
+        if (!v || v->is_null()) continue;
+        auto x = dj::number(*v, where, ptr + "/" + key);
+        if (!x) return x.error();
+        (std::string_view(key) == "min_grey" ? range.min_grey : range.max_grey) = *x;
+      }
+      const json* type = dj::member(r, "type");
+      if (!type) return dj::missing(where, ptr, "type", "a cell type name");
+      auto t = dj::string(*type, where, ptr + "/type");
+      if (!t) return t.error();
+      range.type = *t;
+      rules.ranges.push_back(std::move(range));
+    }
+  }
+  if (const json* d = dj::member(j, "default")) {
+    auto s = dj::string(*d, where, "/default");
+    if (!s) return s.error();
+    if (*s != kSkip) rules.default_type = *s;
+  } else if (rules.ranges.empty() && rules.cell_types.size() == 1) {
+    rules.default_type = rules.cell_types[0].name;  // one type and no ranges: every voxel
+  }
+  if (const json* g = dj::member(j, "gather_radius_um")) {
+    auto x = dj::number(*g, where, "/gather_radius_um");
+    if (!x) return x.error();
+    rules.gather_radius_um = *x;
+  }
+  if (auto v = validate(rules, where); !v) return v.error();
+  return rules;
+}
+
+Expected<PopulationRules> read_rules(const std::filesystem::path& path) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  json j;
+  try {
+    j = json::parse(*text);
+  } catch (const json::parse_error& e) {
+    const std::size_t byte = std::min<std::size_t>(e.byte == 0 ? 0 : e.byte - 1, text->size());
+    const auto line =
+        1 + std::count(text->begin(), text->begin() + static_cast<std::ptrdiff_t>(byte), '\n');
+    return make_error(ErrorCode::kFormat, fmt::format("{}:{}", path.string(), line),
+                      std::string("invalid JSON: ") + e.what(), "a population rules document");
+  }
+  return rules_from_json(j, path.string());
+}
+
+}  // namespace boodle::population

@@ -1,0 +1,317 @@
+// Population: the paper's algorithm (determinism, type agreement, coverage, no overlap, cell
+// count), rules JSON, manual placement.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>  // volume.hpp (via processed_scan.hpp) uses inverse()
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <tuple>
+
+#include "boodle/core/rng.hpp"
+#include "boodle/population/populate.hpp"
+#include "boodle/preprocess/processed_scan.hpp"
+
+using boodle::CounterRng;
+using boodle::ErrorCode;
+using boodle::landmarks::Selection;
+using boodle::preprocess::VoxelCloud;
+using namespace boodle::population;
+
+namespace {
+
+constexpr double kSpacing = 10.0;  // µm
+
+/// An n³ grid at 10 µm. Tissue "A" (grey ≈ 80) for x < half, "B" (grey ≈ 180) beyond, with
+/// noise of ±40, so single voxels are ambiguous but neighbourhood means are not.
+struct TwoDensity {
+  VoxelCloud cloud;
+  std::vector<std::string> truth;  // per voxel
+};
+
+TwoDensity two_density(int n, std::uint64_t seed = 3) {
+  TwoDensity t;
+  CounterRng rng(seed);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const bool b = i >= n / 2;
+        t.cloud.x_um.push_back(static_cast<float>(kSpacing * i));
+        t.cloud.y_um.push_back(static_cast<float>(kSpacing * j));
+        t.cloud.z_um.push_back(static_cast<float>(kSpacing * k));
+        t.cloud.grey.push_back(static_cast<float>((b ? 180.0 : 80.0) + rng.uniform(-40, 40)));
+        t.cloud.label.push_back(b ? 2 : 1);
+        t.truth.push_back(b ? "B" : "A");
+      }
+  return t;
+}
+
+Selection everything(const VoxelCloud& c) {
+  Selection s;
+  for (std::uint32_t i = 0; i < c.size(); ++i) s.voxels.push_back(i);
+  return s;
+}
+
+PopulationRules two_type_rules(double radius_um) {
+  auto r = rules_from_json(nlohmann::json::parse(R"({
+      "cell_types": [{"name": "A", "radius_um": )" +
+                                                 std::to_string(radius_um) + R"(},
+                     {"name": "B", "radius_um": )" +
+                                                 std::to_string(radius_um) + R"(,
+                      "particle_count": 32, "parameters": {"stiffness": 0.5}}],
+      "ranges": [{"max_grey": 130, "type": "A"}, {"min_grey": 130, "type": "B"}],
+      "default": "skip"})"),
+                           "rules");
+  EXPECT_TRUE(r) << r.error().message();
+  return *r;
+}
+
+Eigen::Vector3d pos(const VoxelCloud& c, std::uint32_t i) {
+  return {c.x_um[i], c.y_um[i], c.z_um[i]};
+}
+
+}  // namespace
+
+TEST(Populate, EmptySelectionIsAClearErrorAndPlacesNothing) {
+  const auto t = two_density(4);
+  auto r = populate(t.cloud, Selection{}, single_type_rules(20));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(r.error().message().find("empty"), std::string::npos);
+  EXPECT_NE(r.error().message().find("no cells"), std::string::npos);
+}
+
+TEST(Populate, DeterministicForASeed) {
+  const auto t = two_density(20);
+  const Selection s = everything(t.cloud);
+  const auto rules = two_type_rules(25);
+  auto a = populate(t.cloud, s, rules, {.seed = 7});
+  auto b = populate(t.cloud, s, rules, {.seed = 7});
+  auto c = populate(t.cloud, s, rules, {.seed = 8});
+  ASSERT_TRUE(a && b && c);
+  EXPECT_EQ(a->population, b->population);
+  EXPECT_EQ(a->owner, b->owner);
+  EXPECT_NE(a->population, c->population);
+}
+
+TEST(Populate, CoversTheSelectionWithoutOverlap) {
+  const auto t = two_density(24);
+  // Half the cloud: a slab, so gathering must stay inside the selection.
+  Selection s;
+  for (std::uint32_t i = 0; i < t.cloud.size(); ++i)
+    if (t.cloud.z_um[i] < 120.0f) s.voxels.push_back(i);
+  const double r = 30.0;
+  auto res = populate(t.cloud, s, two_type_rules(r), {.seed = 1});
+  ASSERT_TRUE(res) << res.error().message();
+  EXPECT_TRUE(res->covered);
+  EXPECT_EQ(res->assigned_voxels + res->skipped_voxels, s.size());
+  const auto& cells = res->population.cells;
+  ASSERT_GT(cells.size(), 50u);
+  // Each voxel has exactly one owner (the owner array), the counts add up, and every voxel is
+  // within r of its cell's seed voxel.
+  std::vector<std::size_t> count(cells.size(), 0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto o = res->owner[i];
+    ASSERT_NE(o, kUnassigned);
+    if (o == kSkipped) continue;
+    ++count[static_cast<std::size_t>(o)];
+    EXPECT_LE(
+        (pos(t.cloud, s.voxels[i]) - pos(t.cloud, *cells[static_cast<std::size_t>(o)].seed_voxel))
+            .norm(),
+        r + 1e-9);
+  }
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    EXPECT_EQ(count[c], cells[c].voxel_count);
+    EXPECT_LT(cells[c].position_um.z(), 120.0);  // centroids of selection voxels only
+  }
+  // Seeds were unassigned when drawn, so no two are within r: the cells do not overlap.
+  for (std::size_t a = 0; a < cells.size(); ++a)
+    for (std::size_t b = a + 1; b < cells.size(); ++b)
+      EXPECT_GT((pos(t.cloud, *cells[a].seed_voxel) - pos(t.cloud, *cells[b].seed_voxel)).norm(),
+                r);
+}
+
+TEST(Populate, TypesAgreeWithTheTwoDensityGroundTruth) {
+  const auto t = two_density(40);  // 64 000 voxels
+  const Selection s = everything(t.cloud);
+  auto res = populate(t.cloud, s, two_type_rules(25), {.seed = 2});
+  ASSERT_TRUE(res);
+  ASSERT_TRUE(res->covered);
+  const auto& cells = res->population.cells;
+  std::size_t voxel_agree = 0, assigned = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto o = res->owner[i];
+    if (o < 0) continue;
+    ++assigned;
+    voxel_agree += cells[static_cast<std::size_t>(o)].type == t.truth[s.voxels[i]];
+  }
+  std::size_t cell_agree = 0;
+  std::map<std::string, std::size_t> by_type;
+  for (const auto& c : cells) {
+    ++by_type[c.type];
+    // Ground truth at the cell's centroid.
+    cell_agree += c.type == (c.position_um.x() >= kSpacing * 20 - kSpacing / 2 ? "B" : "A");
+  }
+  const double voxel_rate = static_cast<double>(voxel_agree) / static_cast<double>(assigned);
+  const double cell_rate = static_cast<double>(cell_agree) / static_cast<double>(cells.size());
+  EXPECT_GE(voxel_rate, 0.95) << voxel_rate;
+  EXPECT_GE(cell_rate, 0.95) << cell_rate;
+  EXPECT_GT(by_type["A"], 0u);
+  EXPECT_GT(by_type["B"], 0u);
+  RecordProperty("voxel_agreement", std::to_string(voxel_rate));
+}
+
+TEST(Populate, CountMatchesRegionVolumeOverCellVolume) {
+  // Cell volume = (π/6) r³ / 0.3841 (saturated random sequential packing of seeds > r apart;
+  // see populate.hpp). It holds when r spans >= 4 voxels and the region is many cells wide.
+  for (const auto& [n, r, seed] :
+       {std::tuple{60, 40.0, 1u}, std::tuple{60, 40.0, 2u}, std::tuple{80, 60.0, 3u}}) {
+    {
+      SCOPED_TRACE(testing::Message() << "n=" << n << " r=" << r << " seed=" << seed);
+      const auto t = two_density(n);
+      auto res = populate(t.cloud, everything(t.cloud), single_type_rules(r), {.seed = seed});
+      ASSERT_TRUE(res);
+      const double region_um3 =
+          static_cast<double>(t.cloud.size()) * kSpacing * kSpacing * kSpacing;
+      const double expected = expected_cell_count(region_um3, r);
+      const double got = static_cast<double>(res->population.cells.size());
+      EXPECT_NEAR(got / expected, 1.0, 0.10) << got << " cells, expected " << expected;
+      // The achieved mean volume per cell is the stated cell volume.
+      const double per_cell = region_um3 / got;
+      EXPECT_NEAR(per_cell / cell_volume_um3(r), 1.0, 0.10);
+    }
+  }
+}
+
+TEST(Populate, TargetCountStopsEarly) {
+  const auto t = two_density(16);
+  auto res = populate(t.cloud, everything(t.cloud), single_type_rules(20),
+                      {.seed = 4, .target_count = 10});
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->population.cells.size(), 10u);
+  EXPECT_FALSE(res->covered);
+  EXPECT_GT(std::count(res->owner.begin(), res->owner.end(), kUnassigned), 0);
+  EXPECT_FALSE(populate(t.cloud, everything(t.cloud), single_type_rules(20), {.target_count = 0}));
+}
+
+TEST(Populate, SkipLeavesVoxelsWithoutCells) {
+  const auto t = two_density(16);
+  auto rules = two_type_rules(20);
+  rules.ranges.pop_back();  // B has no range any more and the default is skip
+  auto res = populate(t.cloud, everything(t.cloud), rules, {.seed = 5});
+  ASSERT_TRUE(res);
+  EXPECT_TRUE(res->covered);
+  EXPECT_GT(res->skipped_voxels, t.cloud.size() / 3);
+  for (const auto& c : res->population.cells) EXPECT_EQ(c.type, "A");
+}
+
+TEST(Populate, PerTypeRadius) {
+  const auto t = two_density(24);
+  auto rules = two_type_rules(20);
+  rules.cell_types[1].radius_um = 40;  // B cells are bigger
+  rules.gather_radius_um = 20;
+  auto res = populate(t.cloud, everything(t.cloud), rules, {.seed = 6});
+  ASSERT_TRUE(res);
+  EXPECT_TRUE(res->covered);
+  double mean_a = 0, mean_b = 0;
+  std::size_t na = 0, nb = 0;
+  for (const auto& c : res->population.cells) {
+    (c.type == "A" ? mean_a : mean_b) += c.voxel_count;
+    ++(c.type == "A" ? na : nb);
+  }
+  ASSERT_GT(na, 0u);
+  ASSERT_GT(nb, 0u);
+  EXPECT_GT(mean_b / nb, 3.0 * mean_a / na);
+}
+
+TEST(Rules, JsonValidation) {
+  const auto ok = two_type_rules(10);
+  EXPECT_EQ(ok.classify(0)->name, "A");
+  EXPECT_EQ(ok.classify(129.9)->name, "A");
+  EXPECT_EQ(ok.classify(130)->name, "B");
+  EXPECT_EQ(ok.cell_types[1].particle_count, 32u);
+  EXPECT_EQ(ok.cell_types[1].parameters["stiffness"], 0.5);
+  auto back = rules_from_json(to_json(ok), "rt");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(to_json(*back), to_json(ok));
+
+  struct Bad {
+    const char* json;
+    const char* where;
+  };
+  const Bad bad[] = {
+      {R"({"cell_types": [{"name": "A", "radius_um": 5}, {"name": "B", "radius_um": 5}],
+           "ranges": [{"min_grey": 0, "max_grey": 100, "type": "A"},
+                      {"min_grey": 90, "max_grey": 200, "type": "B"}]})",
+       "r#/ranges/1"},  // overlap
+      {R"({"cell_types": [{"name": "A", "radius_um": 5}],
+           "ranges": [{"min_grey": 0, "max_grey": 100, "type": "Z"}]})",
+       "r#/ranges/0/type"},
+      {R"({"cell_types": [{"name": "A", "radius_um": -5}]})", "r#/cell_types/0/radius_um"},
+      {R"({"cell_types": [{"name": "A", "radius_um": 5, "colour": 1}]})", "r#/cell_types/0/colour"},
+      {R"({"cell_types": [{"name": "A", "radius_um": 5}, {"name": "A", "radius_um": 6}]})",
+       "r#/cell_types/1/name"},
+      {R"({"cell_types": [{"name": "skip", "radius_um": 5}]})", "r#/cell_types/0/name"},
+      {R"({"cell_types": [{"name": "A", "radius_um": 5}], "default": "Q"})", "r#/default"},
+      {R"({"cell_types": []})", "r#/cell_types"},
+      {R"({"cell_types": [{"name": "A", "radius_um": 5}],
+           "ranges": [{"min_grey": 10, "max_grey": 10, "type": "A"}]})",
+       "r#/ranges/0"},
+      {R"({"types": []})", "r#/types"},
+  };
+  for (const auto& b : bad) {
+    SCOPED_TRACE(b.json);
+    auto r = rules_from_json(nlohmann::json::parse(b.json), "r");
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::kFormat);
+    EXPECT_EQ(r.error().where, b.where) << r.error().message();
+  }
+  // Touching half-open ranges are fine; one type without ranges takes every voxel.
+  auto single = rules_from_json(
+      nlohmann::json::parse(R"({"cell_types": [{"name": "A", "radius_um": 5}]})"), "r");
+  ASSERT_TRUE(single);
+  EXPECT_EQ(single->classify(1e9)->name, "A");
+}
+
+TEST(Rules, FileErrorsGiveTheLine) {
+  const auto path = std::filesystem::temp_directory_path() / "boodle_rules_test.json";
+  {
+    std::ofstream f(path);
+    f << "{\n  \"cell_types\": [\n    {\"name\": \"A\" \"radius_um\": 5}\n  ]\n}\n";
+  }
+  auto r = read_rules(path);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().where, path.string() + ":3");
+  std::filesystem::remove(path);
+}
+
+TEST(Placement, ManualCells) {
+  const auto t = two_density(4);
+  const auto rules = two_type_rules(10);
+  auto c = place_cell(rules, "B", {1, 2, 3});
+  ASSERT_TRUE(c);
+  EXPECT_TRUE(c->manual);
+  EXPECT_EQ(c->position_um, Eigen::Vector3d(1, 2, 3));
+  auto v = place_cell_at_voxel(t.cloud, 5, rules, "A");
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->position_um, pos(t.cloud, 5));
+  EXPECT_EQ(v->seed_voxel, 5u);
+  EXPECT_FLOAT_EQ(static_cast<float>(v->mean_grey), t.cloud.grey[5]);
+  auto unknown = place_cell(rules, "C", {0, 0, 0});
+  ASSERT_FALSE(unknown);
+  EXPECT_EQ(unknown.error().code, ErrorCode::kNotFound);
+  EXPECT_FALSE(place_cell_at_voxel(t.cloud, 1000, rules, "A"));
+}
+
+TEST(Placement, PopulationJsonRoundTrip) {
+  const auto t = two_density(10);
+  auto res = populate(t.cloud, everything(t.cloud), two_type_rules(20), {.seed = 9});
+  ASSERT_TRUE(res);
+  Population pop = res->population;
+  pop.cells.push_back(*place_cell(two_type_rules(20), "A", {0.5, 0.25, 0.125}));
+  auto back = population_from_json(nlohmann::json::parse(to_json(pop).dump()), "store");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(*back, pop);
+}
