@@ -124,6 +124,29 @@ TEST(RoundTrip, FolderOfNumberedTiffSlicesSortsNaturally) {
   expect_same_values(v, *back);  // img5 after img0, img10 after img5: natural order
 }
 
+TEST(RoundTrip, NiftiIntensityScalingIsApplied) {
+  TempDir dir("volume");
+  const Volume v = sample_volume(Eigen::Matrix3d::Identity());
+  WriteOptions options;
+  options.pixel_type = PixelType::kInt16;
+  ASSERT_TRUE(write_volume(v, dir / "s.nii", options));
+  {
+    // scl_slope and scl_inter are float32 at bytes 112 and 116 of the NIfTI-1 header.
+    std::fstream f(dir / "s.nii", std::ios::in | std::ios::out | std::ios::binary);
+    const float slope = 0.5f, inter = -1024.0f;
+    f.seekp(112);
+    f.write(reinterpret_cast<const char*>(&slope), 4);
+    f.write(reinterpret_cast<const char*>(&inter), 4);
+  }
+  auto back = read_volume(dir / "s.nii");
+  ASSERT_TRUE(back) << back.error().message();
+  for (std::size_t i = 0; i < v.values.size(); i += 97) {
+    ASSERT_FLOAT_EQ(back->values[i], v.values[i] * 0.5f - 1024.0f) << i;
+  }
+  // ITK reports the rescaled type (float32), not the stored int16.
+  EXPECT_EQ(back->source_pixel_type, PixelType::kFloat32);
+}
+
 // --- real files (../shared/data/real, see its README) --------------------------------------------
 
 TEST(RealData, PhilipsCtDicomSeriesWithoutExtensions) {
