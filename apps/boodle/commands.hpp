@@ -37,5 +37,6 @@ void register_import(CLI::App& root, Registry& registry);
 void register_info(CLI::App& root, Registry& registry);
 void register_export_scan(CLI::App& root, Registry& registry);
 void register_demo(CLI::App& root, Registry& registry);
+void register_simulate(CLI::App& root, Registry& registry);
 
 }  // namespace boodle::cli

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   register_info(app, registry);
   register_export_scan(app, registry);
   register_demo(app, registry);
+  register_simulate(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();
 }

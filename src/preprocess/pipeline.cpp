@@ -32,6 +32,7 @@
 #include <thread>
 
 #include "volume/itk_bridge.hpp"
+#include "kernels/median.hpp"
 #include "volume/itk_progress.hpp"
 
 namespace boodle::preprocess {
@@ -45,6 +46,7 @@ using ComponentImage = itk::Image<std::uint32_t, 3>;
 struct Context {
   Progress* progress;
   int threads;
+  const ParallelFor* pool;
   template <class Filter>
   void prepare(Filter* f) const {
     f->SetNumberOfWorkUnits(static_cast<itk::ThreadIdType>(threads));
@@ -64,6 +66,20 @@ Expected<FloatImage::Pointer> filter_noise(FloatImage::Pointer image,
     switch (p.kind) {
       case NoiseFilter::kNone: return image;
       case NoiseFilter::kMedian: {
+        if (p.radius_voxels == 1) {
+          // The common case has its own kernel: same result as ITK's, several times faster.
+          auto out = FloatImage::New();
+          out->CopyInformation(image);
+          out->SetRegions(image->GetLargestPossibleRegion());
+          out->Allocate();
+          const auto sz = image->GetLargestPossibleRegion().GetSize();
+          kernels::median_3x3x3(image->GetBufferPointer(), out->GetBufferPointer(),
+                                {static_cast<std::int64_t>(sz[0]), static_cast<std::int64_t>(sz[1]),
+                                 static_cast<std::int64_t>(sz[2])},
+                                *ctx.pool);
+          ctx.progress->update(1.0);
+          return out;
+        }
         auto f = itk::MedianImageFilter<FloatImage, FloatImage>::New();
         f->SetInput(image);
         FloatImage::SizeType r;
@@ -372,7 +388,8 @@ Expected<ProcessedScan> run_pipeline(const volume::Volume& input, const Pipeline
   const int threads = params.threads > 0
                           ? params.threads
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const Context ctx{pr, threads};
+  const ParallelFor pool(threads);
+  const Context ctx{pr, threads, &pool};
   ProcessedScan out;
   ScanStats& stats = out.stats;
   stats.input_voxels = input.geometry.voxel_count();

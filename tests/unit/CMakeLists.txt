@@ -2,7 +2,10 @@
 boodle_add_test(test_core SOURCES core_test.cpp LIBS boodle::core)
 boodle_add_test(test_store SOURCES store_test.cpp LIBS boodle::store)
 boodle_add_test(test_volume SOURCES volume_test.cpp LIBS boodle::volume TIFF::TIFF)
-boodle_add_test(test_preprocess SOURCES preprocess_test.cpp LIBS boodle::preprocess)
+boodle_add_test(test_preprocess SOURCES preprocess_test.cpp preprocess_median_test.cpp
+  LIBS boodle::preprocess boodle_itk)
+target_include_directories(test_preprocess PRIVATE ${PROJECT_SOURCE_DIR}/src)
 boodle_add_test(test_phantom SOURCES phantom_test.cpp LIBS boodle::phantom boodle::volume)
 boodle_add_test(test_landmarks SOURCES landmarks_io_test.cpp landmarks_set_test.cpp landmarks_selection_test.cpp LIBS boodle::landmarks)
 boodle_add_test(test_population SOURCES population_test.cpp LIBS boodle::population)
+boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_scene_test.cpp sim_alloc_test.cpp LIBS boodle::sim)

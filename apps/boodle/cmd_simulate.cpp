@@ -1,0 +1,141 @@
+/// `boodle simulate`: runs a scene and writes stats.csv plus a ParaView .pvd/.vtp series.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "boodle/core/fs.hpp"
+#include "boodle/core/progress.hpp"
+#include "boodle/sim/scene.hpp"
+#include "boodle/sim/step.hpp"
+#include "boodle/sim/vtk_writer.hpp"
+#include "commands.hpp"
+
+namespace boodle::cli {
+
+namespace {
+
+struct SimulateArgs {
+  std::string scene;
+  std::string out;
+  long long steps = -1;
+  double until_s = -1;
+  int threads = 0;
+  long long seed = -1;
+  long long every = 10;
+  bool no_frames = false;
+};
+
+std::string stats_header(const sim::Model& model) {
+  std::string h =
+      "step,time_s,cells,particles,mean_stress,max_stress,total_volume_um3,bonds,divisions,"
+      "deaths,kinetic_energy,elastic_energy";
+  for (std::size_t f = 0; f < model.fields.size() && f < 4; ++f)
+    h += ",field_" + model.fields[f].name + "_total";
+  return h + "\n";
+}
+
+std::string stats_row(const sim::Model& model, const sim::World& world) {
+  const sim::StepStats s = sim::compute_stats(model, world);
+  std::string row =
+      fmt::format("{},{:.6f},{},{},{:.6f},{:.6f},{:.3f},{},{},{},{:.6g},{:.6g}", s.step, s.time_s,
+                  s.cells, s.particles, s.mean_stress, s.max_stress, s.total_volume_um3, s.bonds,
+                  world.divisions, world.deaths, s.kinetic_energy, s.elastic_energy);
+  for (std::size_t f = 0; f < model.fields.size() && f < 4; ++f)
+    row += fmt::format(",{:.6g}", s.field_total[f]);
+  return row + "\n";
+}
+
+int run_simulate(const SimulateArgs& args) {
+  auto model = sim::load_scene(args.scene);
+  if (!model) return report(model.error());
+  long long steps = args.steps;
+  if (args.until_s >= 0)
+    steps = static_cast<long long>(std::ceil(args.until_s / model->dt_s - 1e-9));
+  if (steps < 0) steps = 600;
+  const std::uint64_t seed = args.seed >= 0 ? static_cast<std::uint64_t>(args.seed) : model->seed;
+  const std::filesystem::path out(args.out);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec)
+    return report(make_error(ErrorCode::kIo, out.string(),
+                             "cannot create the output folder: " + ec.message()));
+
+  sim::World world = sim::make_world(*model, seed);
+  ParallelFor pool(args.threads);
+  sim::StepContext ctx{&pool};
+  sim::VtkSeriesWriter frames(out, "sim");
+  std::string stats = stats_header(*model);
+  stats += stats_row(*model, world);
+  if (!args.no_frames) {
+    if (auto r = frames.write_frame(*model, world); !r) return report(r.error());
+  }
+  auto progress = make_console_progress(stderr);
+  progress->begin(fmt::format("simulate {} steps ({} cells, {} particles, {} threads)", steps,
+                              world.cells.size(), world.particles.size(), pool.threads()));
+  Stopwatch watch;
+  double physics_s = 0;
+  for (long long s = 1; s <= steps; ++s) {
+    Stopwatch step_watch;
+    sim::step(*model, world, ctx);
+    physics_s += step_watch.seconds();
+    stats += stats_row(*model, world);
+    if (!args.no_frames && (s % args.every == 0 || s == steps)) {
+      if (auto r = frames.write_frame(*model, world); !r) return report(r.error());
+    }
+    if (s % 10 == 0 || s == steps)
+      progress->update(static_cast<double>(s) / static_cast<double>(steps));
+  }
+  progress->end(fmt::format("{} cells, {} bonds, {} divisions, {} deaths", world.cells.size(),
+                            world.bonds.size(), world.divisions, world.deaths));
+  if (auto r = write_file_atomic(out / "stats.csv", stats); !r) return report(r.error());
+  const double sps = physics_s > 0 ? static_cast<double>(steps) / physics_s : 0;
+  std::printf("%lld steps in %.2f s (%.1f steps/s of physics, %.3g particle-substeps/s)\n", steps,
+              watch.seconds(), sps,
+              sps * static_cast<double>(world.particles.size()) * model->substeps);
+  std::printf("final: %zu cells, %zu particles, %zu bonds; state hash %s\n", world.cells.size(),
+              world.particles.size(), world.bonds.size(), sim::state_hash(world).hex().c_str());
+  std::printf("wrote %s and %s\n", (out / "stats.csv").string().c_str(),
+              args.no_frames ? "no frames" : (out / "sim.pvd").string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void register_simulate(CLI::App& root, Registry& registry) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* sub = root.add_subcommand(
+      "simulate",
+      "Run a cell scene (JSON, see docs/model.md): XPBD multi-particle cells, cohesion, division, "
+      "fields. Writes stats.csv (one row per step) and a ParaView series (sim.pvd: particles and "
+      "cells with centre, volume, stress, type, and the bonds).");
+  sub->add_option("scene", args->scene, "Scene file, e.g. scenes/fig3-growing-sphere.json")
+      ->required();
+  sub->add_option("--out", args->out, "Output folder (created if missing)")->required();
+  auto* steps = sub->add_option("--steps", args->steps, "Steps to run (default 600)")
+                    ->check(CLI::Range(0LL, 100000000LL));
+  sub->add_option("--until-s", args->until_s, "Run until this simulated time in seconds")
+      ->check(CLI::Range(0.0, 1e9))
+      ->excludes(steps);
+  sub->add_option("--threads", args->threads, "Threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  sub->add_option("--seed", args->seed, "Seed of every random draw (default: the scene's)")
+      ->check(CLI::Range(0LL, 1LL << 62));
+  sub->add_option("--every", args->every, "Write a frame every N steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1LL, 1000000LL));
+  sub->add_flag("--no-frames", args->no_frames, "Write stats.csv only");
+  sub->footer(
+      "Examples:\n"
+      "  boodle simulate scenes/fig3-growing-sphere.json --steps 600 --out out/fig3\n"
+      "  boodle simulate scenes/nine-cells.json --until-s 5 --threads 2 --seed 7 --out out/nine\n"
+      "Open out/fig3/sim.pvd in ParaView; colour the cells by tensile_stress.");
+  registry.add(sub, [args] { return run_simulate(*args); });
+}
+
+}  // namespace boodle::cli

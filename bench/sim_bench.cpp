@@ -1,0 +1,120 @@
+// Cell engine throughput (Google Benchmark). Run in a Release build, in the foreground:
+//   build/release/bench/bench_sim --benchmark_counters_tabular=true
+// Counters: particle-substeps/s, steps/s, cell-steps/s, and bytes per particle / per cell of the
+// world (state + solver scratch, by vector size).
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <string>
+
+#include "boodle/sim/scene.hpp"
+#include "boodle/sim/step.hpp"
+
+namespace {
+
+using namespace boodle::sim;
+
+/// A packed block of cells (grid spacing 0.96 diameters, slight jitter, cohesion on).
+Model block_scene(int particles_per_cell, long long cells, int substeps, int nx = 0, int ny = 0,
+                  int nz = 0) {
+  if (nx == 0) {
+    const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(cells))));
+    nx = ny = nz = side;
+    while (static_cast<long long>(nx) * ny * (nz - 1) >= cells && nz > 1) --nz;
+  }
+  const double spacing = particles_per_cell == 1 ? 9.0 : 9.6;
+  const std::string text =
+      fmt::format(R"({{
+    "boodle_scene": 1, "substeps": {}, "damping_per_s": 5, "max_cells": {},
+    "cell_types": [{{"name": "a", "particles": {}, "radius_um": 5, "stiffness": 0.3,
+                     "max_clusters": {}}}],
+    "populate": [{{"type": "a", "shape": "grid", "origin_um": [0, 0, 0], "spacing_um": {},
+                   "counts": [{}, {}, {}], "jitter_um": 0.3}}]
+  }})",
+                  substeps, static_cast<long long>(nx) * ny * nz + 16, particles_per_cell,
+                  particles_per_cell == 1 ? 0 : 6, spacing, nx, ny, nz);
+  auto m = parse_scene(text, "bench");
+  if (!m) throw std::runtime_error(m.error().message());
+  return std::move(m).value();
+}
+
+template <class V>
+double bytes(const V& v) {
+  return static_cast<double>(v.size() * sizeof(v[0]));
+}
+
+double world_bytes_per_particle(const World& w) {
+  const Particles& p = w.particles;
+  const StepScratch& s = w.scratch;
+  double b = bytes(p.x) * 11 + bytes(p.cell) + bytes(s.nbr_start) + bytes(s.nbr) + bytes(s.fill) +
+             bytes(s.dx) * 3 + bytes(s.active_prev) * 2;
+  return b / static_cast<double>(p.size());
+}
+
+double world_bytes_per_cell(const World& w) {
+  const Cells& c = w.cells;
+  const StepScratch& s = w.scratch;
+  const double b = bytes(c.begin) * 4 + bytes(c.scale_um) * 13 + bytes(c.bond_count) +
+                   bytes(w.bonds.cell_a) * 2 + bytes(w.bonds.local_a) * 2 + bytes(w.bonds.tension) +
+                   bytes(s.cell_radius) + bytes(s.cell_nbr) + bytes(s.cell_nbr_count) +
+                   bytes(s.cell_key) + bytes(s.cell_sorted) + bytes(s.cell_bucket_start) +
+                   bytes(s.partner) + bytes(w.slot_generation) * 2;
+  return b / static_cast<double>(c.size());
+}
+
+void run(benchmark::State& state, const Model& model, int threads) {
+  World world = make_world(model, 1);
+  boodle::ParallelFor pool(threads);
+  StepContext ctx{&pool};
+  for (int s = 0; s < 5; ++s) step(model, world, ctx);  // warm-up: buffers reach their size
+  for (auto _ : state) step(model, world, ctx);
+  const double steps = static_cast<double>(state.iterations());
+  const double particles = static_cast<double>(world.particles.size());
+  state.counters["particles"] = particles;
+  state.counters["cells"] = static_cast<double>(world.cells.size());
+  state.counters["steps/s"] = benchmark::Counter(steps, benchmark::Counter::kIsRate);
+  state.counters["particle-substeps/s"] =
+      benchmark::Counter(steps * particles * model.substeps, benchmark::Counter::kIsRate);
+  state.counters["cell-steps/s"] = benchmark::Counter(
+      steps * static_cast<double>(world.cells.size()), benchmark::Counter::kIsRate);
+  state.counters["B/particle"] = world_bytes_per_particle(world);
+  state.counters["B/cell"] = world_bytes_per_cell(world);
+}
+
+/// 64-particle cells at ~1k, 10k, 100k, 1M particles; args: (particles, threads).
+void BM_ShellCells(benchmark::State& state) {
+  const long long particles = state.range(0);
+  const Model model = block_scene(64, std::max<long long>(1, particles / 64), 8);
+  run(state, model, static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_ShellCells)
+    ->ArgsProduct({{1000, 10000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_ShellCells)
+    ->ArgsProduct({{1000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
+
+/// The paper's mock experiment: 1296 cells x 64 particles (~83k), 8 substeps.
+void BM_MockExperiment1296x64(benchmark::State& state) {
+  static const Model model = block_scene(64, 1296, 8, 12, 12, 9);
+  run(state, model, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_MockExperiment1296x64)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// Centre-based cells (N = 1), 2 substeps; args: (cells, threads).
+void BM_CentreBased(benchmark::State& state) {
+  const Model model = block_scene(1, state.range(0), 2);
+  run(state, model, static_cast<int>(state.range(1)));
+}
+BENCHMARK(BM_CentreBased)
+    ->ArgsProduct({{10000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,142 @@
+#pragma once
+/// The immutable, compiled description of a cell simulation (the "Model" of Spec -> Model ->
+/// World). A scene file (scene.hpp) is validated and compiled into a Model once; the mutable World
+/// (world.hpp) is then stepped with step(const Model&, World&, StepContext&) (step.hpp).
+///
+/// Units: lengths in micrometres (um), time in seconds (s), mass in picograms (pg), so forces are
+/// in pg*um/s^2 (1e-21 N). Table 1's distances are in "scene units"; `Model::scene_unit_um`
+/// converts them. docs/model.md lists every interpretation of the paper's parameters.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "boodle/core/error.hpp"
+
+namespace boodle::sim {
+
+using Vec3f = std::array<float, 3>;
+
+/// Largest shell a cell type may have (bounds the per-cell scratch of the shell kernel).
+inline constexpr int kMaxShellParticles = 1024;
+/// Largest Table 1 "max. clusters" (bonds per cell).
+inline constexpr int kMaxBondsPerCell = 16;
+
+/// The rest shape of an N-particle cell on the unit sphere: a Fibonacci-sphere point set, its
+/// convex-hull triangulation (outward, counter-clockwise) and the hull's unique edges. N = 1 is
+/// a centre-based cell: one particle, no edges, no triangles.
+struct ShellTemplate {
+  int particles = 1;
+  std::vector<float> ux, uy, uz;                   ///< unit directions, one per particle
+  std::vector<std::uint16_t> edge_a, edge_b;       ///< shell distance constraints
+  std::vector<float> edge_length;                  ///< rest lengths on the unit sphere
+  std::vector<float> edge_inv_length;              ///< 1 / edge_length
+  std::vector<std::uint16_t> tri_a, tri_b, tri_c;  ///< volume constraint triangles
+  double volume_unit = 0;    ///< polyhedron volume at scale 1 (4/3 pi for N = 1)
+  float mean_edge_unit = 0;  ///< mean edge length at scale 1
+  /// Contact radius of one particle divided by the shell scale (N = 1: 1, the cell itself).
+  float particle_radius_unit = 1;
+};
+
+/// Builds the template for n particles (n == 1 or 4 <= n <= kMaxShellParticles).
+[[nodiscard]] Expected<ShellTemplate> make_shell_template(int n);
+
+/// One cell type: Table 1's genotype plus the physical parameters the paper leaves implicit.
+struct CellType {
+  std::string name;
+  std::uint32_t shell = 0;  ///< index into Model::shells
+  int particles = 64;       ///< N of the Fibonacci shell (1 = centre-based)
+  float radius_um = 5;      ///< outer radius at rest, particle contact radius included
+  float density_pg_per_um3 = 1;
+
+  // Table 1, as written in the scene (scene units where the paper uses them).
+  float cohesion_distance = 60;   ///< [54, 85] scene units: centre distance for a bond to form
+  float cohesion_threshold = 50;  ///< [43, 58] scene units: bond extension past rest that breaks it
+  float stiffness = 0.5f;         ///< [0.01, 1]: shell edge stiffness = stiffness^2 * max stiffness
+  int max_clusters = 6;           ///< [1, 16] bonds per cell (0 disables cohesion, an extension)
+  bool stress_division = false;
+  float stress_level = 1.3f;  ///< [1.2, 1.5]: tensile stress (equivalent stretch) to divide
+  bool bidirectional_division = false;
+  bool chemical_division = false;
+  float division_signal_strength = 10;  ///< [5, 36] field amount per voxel at the cell centre
+  float emission_rate = 0;              ///< [0, 127] field amount per step (tick)
+  bool morphogen_reactivity = false;
+  bool morphogen_attraction = true;  ///< Table 1 "morphogen reaction": attraction/repulsion
+
+  // Extensions (not in Table 1).
+  float growth_rate_per_s = 0;        ///< relative rest-volume growth, dV0/dt = rate * V0
+  float apoptosis_rate_per_s = 0;     ///< probability per second of removal
+  float min_division_interval_s = 1;  ///< refractory time after a division
+  float chemotaxis_accel_um_per_s2 = 50;
+  std::uint32_t field = 0;  ///< the field it emits into, samples and reacts to
+
+  // Compiled from the above.
+  float cohesion_distance_um = 0;
+  float cohesion_threshold_um = 0;
+  float edge_compliance = 0;    ///< XPBD alpha of shell edges, um / (pg um s^-2)
+  float volume_compliance = 0;  ///< XPBD alpha of the volume constraint, um^3 / (pg um s^-2)
+  float rest_scale_um = 0;      ///< shell radius (particle centres) at rest
+};
+
+enum class ColliderKind : std::uint8_t { kSphere, kPlane, kBox };
+
+/// A kinematic rigid collider. Particles are kept outside it, or inside when `inside` is set.
+struct Collider {
+  ColliderKind kind = ColliderKind::kSphere;
+  bool inside = false;
+  Vec3f center_um{0, 0, 0};          ///< sphere centre
+  float radius_um = 10;              ///< sphere radius at t = 0
+  float volume_rate_um3_per_s = 0;   ///< sphere: V(t) = V(0) + rate * t (Fig. 3's growing sphere)
+  Vec3f velocity_um_per_s{0, 0, 0};  ///< sphere centre / box translation
+  Vec3f normal{0, 0, 1};             ///< plane: n . x >= offset
+  float offset_um = 0;
+  Vec3f min_um{0, 0, 0}, max_um{0, 0, 0};  ///< box
+
+  /// Sphere radius at time t.
+  [[nodiscard]] float sphere_radius_at(double t_s) const;
+};
+
+/// A morphogen grid: values are amounts per voxel, diffused with zero-flux boundaries.
+struct FieldSpec {
+  std::string name;
+  Vec3f origin_um{0, 0, 0};  ///< centre of voxel (0, 0, 0)
+  float spacing_um = 5;
+  std::array<int, 3> dims{16, 16, 16};
+  float diffusion_um2_per_s = 10;
+  float decay_per_s = 0;
+};
+
+/// A cell of the initial population (a scene's cell list, or later a stored simulation state).
+struct InitialCell {
+  std::uint32_t type = 0;
+  Vec3f position_um{0, 0, 0};
+  Vec3f velocity_um_per_s{0, 0, 0};
+  float radius_um = 0;  ///< 0: the type's radius
+};
+
+/// Everything that does not change while stepping.
+struct Model {
+  double dt_s = 1.0 / 60.0;
+  int substeps = 8;
+  Vec3f gravity_um_per_s2{0, 0, 0};
+  float damping_per_s = 2;            ///< velocity damping by the medium, v *= exp(-c h)
+  float scene_unit_um = 0.2f;         ///< micrometres per Table 1 scene unit
+  float max_edge_stiffness = 1e8f;    ///< pg/s^2: shell edge stiffness at Table 1 stiffness 1
+  float volume_compliance = 0;        ///< um^3/(pg um s^-2): 0 = incompressible cytoplasm
+  float cohesion_compliance = 1e-7f;  ///< XPBD alpha of a bond, um / (pg um s^-2)
+  float contact_margin_um = 0.5f;     ///< contact candidates are gathered once per step with it
+  std::uint32_t max_cells = 100000;   ///< capacity reserved up front (no allocation while stepping)
+  std::uint64_t seed = 1;
+  std::vector<ShellTemplate> shells;
+  std::vector<CellType> types;
+  std::vector<Collider> colliders;
+  std::vector<FieldSpec> fields;
+  std::vector<InitialCell> cells;
+};
+
+/// Fills the compiled members of every type and builds the shell templates the types need.
+/// Scene compilation calls it; programmatic users call it after editing a Model's types.
+[[nodiscard]] Expected<void> compile_model(Model& model);
+
+}  // namespace boodle::sim

@@ -1,0 +1,21 @@
+#pragma once
+/// Scene files: JSON, validated against the schema documented in docs/model.md and compiled into
+/// a Model. Errors name the JSON pointer and the expected value; unknown keys are errors.
+
+#include <filesystem>
+#include <nlohmann/json_fwd.hpp>
+#include <string_view>
+
+#include "boodle/core/error.hpp"
+#include "boodle/sim/model.hpp"
+
+namespace boodle::sim {
+
+/// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name).
+[[nodiscard]] Expected<Model> compile_scene(const nlohmann::json& scene, std::string_view where);
+/// Parses JSON text, then compile_scene.
+[[nodiscard]] Expected<Model> parse_scene(std::string_view text, std::string_view where);
+/// Reads a scene file.
+[[nodiscard]] Expected<Model> load_scene(const std::filesystem::path& path);
+
+}  // namespace boodle::sim

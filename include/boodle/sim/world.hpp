@@ -1,0 +1,133 @@
+#pragma once
+/// The mutable state of a cell simulation: structure-of-arrays particles, cells as contiguous
+/// particle ranges with stable {index, generation} handles, cohesion bonds, morphogen fields and
+/// the solver's reusable scratch. Everything is reserved at make_world so stepping does not
+/// allocate (up to Model::max_cells).
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "boodle/core/hash.hpp"
+#include "boodle/sim/model.hpp"
+
+namespace boodle::sim {
+
+/// Most neighbouring cells (bounding spheres in contact) tracked per cell.
+inline constexpr std::uint32_t kMaxCellNeighbours = 48;
+inline constexpr std::uint32_t kNoIndex = std::numeric_limits<std::uint32_t>::max();
+
+/// A stable reference to a cell: valid while the cell exists, across divisions and deaths of
+/// other cells. On division the mother's handle passes to daughter A; daughter B gets a new one.
+struct CellHandle {
+  std::uint32_t index = kNoIndex;
+  std::uint32_t generation = 0;
+  friend bool operator==(const CellHandle&, const CellHandle&) = default;
+};
+
+/// Particle state, one entry per particle. x: position, p: position at the start of the
+/// substep, v: velocity. Masses are per particle (a cell's mass / N).
+struct Particles {
+  std::vector<float> x, y, z;
+  std::vector<float> px, py, pz;
+  std::vector<float> vx, vy, vz;
+  std::vector<float> inv_mass;      ///< 1/pg
+  std::vector<float> radius_um;     ///< contact radius
+  std::vector<std::uint32_t> cell;  ///< dense cell index
+  [[nodiscard]] std::size_t size() const { return x.size(); }
+};
+
+/// Cell state, one entry per live cell, in particle order (cell i's particles precede cell i+1's).
+struct Cells {
+  std::vector<std::uint32_t> begin, count, type, slot;
+  std::vector<float> scale_um;  ///< rest shell radius (growth raises it)
+  std::vector<float> rest_volume_um3;
+  std::vector<float> volume_um3;      ///< measured (shell polyhedron, or sphere for N = 1)
+  std::vector<float> cx, cy, cz;      ///< centre of mass
+  std::vector<float> stress;          ///< 1 + mean signed edge strain-equivalent (1 = rest)
+  std::vector<float> tensile_stress;  ///< 1 + peak tensile edge strain-equivalent
+  std::vector<float> pressure;        ///< volume multiplier as a pressure, pg/(um s^2)
+  std::vector<float> field_value;     ///< morphogen sampled at the centre
+  std::vector<float> last_division_s;
+  std::vector<std::uint16_t> bond_count;
+  [[nodiscard]] std::size_t size() const { return begin.size(); }
+};
+
+/// Cohesion bonds: a distance constraint between one particle of each of two cells.
+struct Bonds {
+  std::vector<std::uint32_t> cell_a, cell_b;    ///< dense cell indices, cell_a < cell_b
+  std::vector<std::uint16_t> local_a, local_b;  ///< particle within each cell
+  std::vector<float> tension;                   ///< last substep's force, pg um/s^2 (>0 pulls)
+  [[nodiscard]] std::size_t size() const { return cell_a.size(); }
+};
+
+/// One morphogen grid's values (amount per voxel), x fastest.
+struct FieldState {
+  std::vector<double> value;
+  std::vector<double> scratch;
+};
+
+/// Reusable buffers of the step. Sized at make_world and grown only while warming up.
+struct StepScratch {
+  // contact candidates (CSR per particle), built by the two-level broadphase
+  std::vector<std::uint32_t> nbr_start, nbr, fill;
+  std::vector<float> cell_radius;                       ///< bounding sphere of each cell
+  std::vector<std::uint32_t> cell_nbr, cell_nbr_count;  ///< cells x kMaxCellNeighbours
+  std::uint32_t contact_overflow = 0;                   ///< neighbour cells dropped (should be 0)
+  std::vector<float> dx, dy, dz;
+  std::vector<std::uint16_t> active_prev, active_next;  ///< contact averaging counts
+  // cell-centre spatial hash (contacts, then bond formation)
+  std::vector<std::uint64_t> cell_key;
+  std::vector<std::uint32_t> cell_bucket_start, cell_sorted;
+  std::vector<std::uint32_t> partner;  ///< cells x kMaxBondsPerCell
+  struct Candidate {
+    float d2;
+    std::uint32_t other;
+  };
+  std::vector<Candidate> candidates;
+  // biology
+  std::vector<std::uint32_t> divide, remove_flag, remap;
+  std::vector<double> chunk_sum;
+};
+
+/// The mutable world. Plain data; the functions below and step() keep it consistent.
+struct World {
+  Particles particles;
+  Cells cells;
+  Bonds bonds;
+  std::vector<FieldState> fields;
+  double time_s = 0;
+  std::uint64_t step_index = 0;
+  std::uint64_t seed = 1;
+  std::uint64_t divisions = 0, deaths = 0, bonds_formed = 0, bonds_broken = 0;
+  // handle table
+  std::vector<std::uint32_t> slot_generation, slot_dense, free_slots;
+  StepScratch scratch;
+};
+
+/// Builds a world holding the model's initial cells. `seed` keys every random draw.
+[[nodiscard]] World make_world(const Model& model, std::uint64_t seed);
+
+/// Appends a cell of `type` centred at `center_um` (rest radius `radius_um`, 0 = the type's).
+/// Returns its handle, or an invalid handle when Model::max_cells is reached.
+CellHandle add_cell(const Model& model, World& world, std::uint32_t type, Vec3f center_um,
+                    Vec3f velocity_um_per_s = {0, 0, 0}, float radius_um = 0);
+
+/// Dense index of a live cell, or kNoIndex when the handle is stale.
+[[nodiscard]] std::uint32_t dense_index(const World& world, CellHandle handle);
+[[nodiscard]] CellHandle handle_of(const World& world, std::uint32_t dense);
+
+/// Recomputes centres and measured volumes of all cells (step() does this every step).
+void update_cell_geometry(const Model& model, World& world);
+
+/// Total linear momentum (pg um/s), summed in double in particle order.
+[[nodiscard]] std::array<double, 3> linear_momentum(const World& world);
+/// Kinetic energy (pg um^2/s^2).
+[[nodiscard]] double kinetic_energy(const World& world);
+/// Elastic energy of shell edges, 1/2 C^2 / alpha (pg um^2/s^2).
+[[nodiscard]] double elastic_energy(const Model& model, const World& world);
+
+/// Hash of everything that evolves: particles, cells, bonds, fields, time.
+[[nodiscard]] Hash128 state_hash(const World& world);
+
+}  // namespace boodle::sim

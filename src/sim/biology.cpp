@@ -1,0 +1,354 @@
+/// The biology stage, once per step after the physics: growth, apoptosis, division (stress-based,
+/// bi-directional, chemical), chemotaxis and emission. Random draws are keyed by
+/// (seed, step, cell slot, purpose), so results do not depend on threads or on cell order.
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "boodle/core/rng.hpp"
+#include "boodle/sim/fields.hpp"
+#include "internal.hpp"
+
+namespace boodle::sim::detail {
+
+namespace {
+
+enum RngPurpose : std::uint64_t { kApoptosis = 1, kDivisionAxis = 2 };
+
+Vec3f random_unit(std::uint64_t seed, std::uint64_t step, std::uint64_t slot) {
+  CounterRng rng(seed, step, hash_key(slot, kDivisionAxis));
+  const double z = rng.uniform(-1.0, 1.0);
+  const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+  return {static_cast<float>(r * std::cos(phi)), static_cast<float>(r * std::sin(phi)),
+          static_cast<float>(z)};
+}
+
+/// The division axis: the cell's longest principal axis (a cell stretched by tension elongates
+/// along it: "the stress axis"), or a random axis when the shape is nearly isotropic.
+Vec3f division_axis(const World& world, std::uint32_t cell) {
+  const Cells& c = world.cells;
+  const Particles& p = world.particles;
+  const std::uint32_t b = c.begin[cell], n = c.count[cell];
+  if (n >= 4) {
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::uint32_t k = b; k < b + n; ++k) {
+      const Eigen::Vector3d d(p.x[k] - c.cx[cell], p.y[k] - c.cy[cell], p.z[k] - c.cz[cell]);
+      cov += d * d.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    const Eigen::Vector3d ev = es.eigenvalues();  // ascending
+    if (ev[2] > 1.02 * ev[1]) {
+      Eigen::Vector3d a = es.eigenvectors().col(2);
+      // Fix the sign so the result does not depend on the solver's choice.
+      const int big = std::abs(a[0]) >= std::abs(a[1]) && std::abs(a[0]) >= std::abs(a[2])
+                          ? 0
+                          : (std::abs(a[1]) >= std::abs(a[2]) ? 1 : 2);
+      if (a[big] < 0) a = -a;
+      return {static_cast<float>(a[0]), static_cast<float>(a[1]), static_cast<float>(a[2])};
+    }
+  } else {
+    // Centre-based cell: along its most tense bond.
+    const Bonds& bonds = world.bonds;
+    float best = 0;
+    Vec3f axis{0, 0, 0};
+    for (std::size_t k = 0; k < bonds.size(); ++k) {
+      if ((bonds.cell_a[k] != cell && bonds.cell_b[k] != cell) || bonds.tension[k] <= best)
+        continue;
+      const std::uint32_t o = bonds.cell_a[k] == cell ? bonds.cell_b[k] : bonds.cell_a[k];
+      Vec3f d{c.cx[o] - c.cx[cell], c.cy[o] - c.cy[cell], c.cz[o] - c.cz[cell]};
+      const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (len <= 0) continue;
+      best = bonds.tension[k];
+      axis = {d[0] / len, d[1] / len, d[2] / len};
+    }
+    if (best > 0) return axis;
+  }
+  return random_unit(world.seed, world.step_index, c.slot[cell]);
+}
+
+double measured_volume(const ShellTemplate& t, const World& world, std::uint32_t cell) {
+  const Cells& c = world.cells;
+  const Particles& p = world.particles;
+  const std::uint32_t b = c.begin[cell];
+  if (t.tri_a.empty()) return std::pow(static_cast<double>(p.radius_um[b]), 3) * t.volume_unit;
+  double six_v = 0;
+  const double ox = c.cx[cell], oy = c.cy[cell], oz = c.cz[cell];
+  for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
+    const std::uint32_t ia = b + t.tri_a[f], ib = b + t.tri_b[f], ic = b + t.tri_c[f];
+    const double ax = p.x[ia] - ox, ay = p.y[ia] - oy, az = p.z[ia] - oz;
+    const double bx = p.x[ib] - ox, by = p.y[ib] - oy, bz = p.z[ib] - oz;
+    const double cx = p.x[ic] - ox, cy = p.y[ic] - oy, cz = p.z[ic] - oz;
+    six_v += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+  }
+  return six_v / 6.0;
+}
+
+/// Splits `cell` into daughter A (in place, keeps the handle) and daughter B (appended).
+/// Shells: the daughters start as the two halves of the mother, ellipsoids with semi-axes
+/// (R, R, R/2) along the axis, each an affine image of the template with determinant R^3/2,
+/// so their measured volumes sum to the mother's exactly; the shell constraints then round them
+/// up. Each daughter particle k takes the mother's particle k velocity at half the mass, so the
+/// linear momentum is conserved to round-off. Rest volume halves; type and parameters inherit.
+bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
+  if (world.cells.size() >= model.max_cells) return false;
+  Cells& c = world.cells;
+  Particles& p = world.particles;
+  const std::uint32_t type_index = c.type[cell];
+  const CellType& type = model.types[type_index];
+  const ShellTemplate& t = model.shells[type.shell];
+  const Vec3f a = division_axis(world, cell);
+  const std::uint32_t b = c.begin[cell], n = c.count[cell];
+  const float cx = c.cx[cell], cy = c.cy[cell], cz = c.cz[cell];
+  const float rest_volume = 0.5f * c.rest_volume_um3[cell];
+  const float scale = static_cast<float>(std::cbrt(rest_volume / t.volume_unit));
+  const float radius = scale * t.particle_radius_unit;
+  const std::uint32_t slot = alloc_slot(world);
+  const auto dense_b = static_cast<std::uint32_t>(c.size());
+  const auto begin_b = static_cast<std::uint32_t>(p.size());
+  if (n == 1) {
+    const float off = 0.5f * scale;
+    push_particle(world, cx - a[0] * off, cy - a[1] * off, cz - a[2] * off, p.vx[b], p.vy[b],
+                  p.vz[b], p.inv_mass[b] * 2.0f, radius, dense_b);
+    p.x[b] = cx + a[0] * off;
+    p.y[b] = cy + a[1] * off;
+    p.z[b] = cz + a[2] * off;
+    p.inv_mass[b] *= 2.0f;
+    p.radius_um[b] = radius;
+  } else {
+    const double vol = std::max(1e-9, measured_volume(t, world, cell));
+    const auto big_r = static_cast<float>(std::cbrt(vol / t.volume_unit));
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const float ux = t.ux[k], uy = t.uy[k], uz = t.uz[k];
+      const float ua = ux * a[0] + uy * a[1] + uz * a[2];
+      const float px_ = ux - ua * a[0], py_ = uy - ua * a[1], pz_ = uz - ua * a[2];
+      const float sb = -big_r * 0.5f * (1.0f - ua);
+      const std::uint32_t q = b + k;
+      push_particle(world, cx + big_r * px_ + sb * a[0], cy + big_r * py_ + sb * a[1],
+                    cz + big_r * pz_ + sb * a[2], p.vx[q], p.vy[q], p.vz[q], p.inv_mass[q] * 2.0f,
+                    radius, dense_b);
+      const float sa = big_r * 0.5f * (1.0f + ua);
+      p.x[q] = cx + big_r * px_ + sa * a[0];
+      p.y[q] = cy + big_r * py_ + sa * a[1];
+      p.z[q] = cz + big_r * pz_ + sa * a[2];
+      p.px[q] = p.x[q];
+      p.py[q] = p.y[q];
+      p.pz[q] = p.z[q];
+      p.inv_mass[q] *= 2.0f;
+      p.radius_um[q] = radius;
+    }
+  }
+  push_cell_record(world, type_index, slot, begin_b, n, scale, rest_volume);
+  c.scale_um[cell] = scale;
+  c.rest_volume_um3[cell] = rest_volume;
+  c.last_division_s[cell] = c.last_division_s[dense_b] = static_cast<float>(world.time_s);
+  c.stress[dense_b] = c.stress[cell] = 1;
+  c.tensile_stress[dense_b] = c.tensile_stress[cell] = 1;
+  c.field_value[dense_b] = c.field_value[cell];
+  // Centres of the daughters (the next step recomputes them exactly).
+  const float shift =
+      n == 1 ? 0.5f * scale
+             : 0.5f * static_cast<float>(std::cbrt(c.volume_um3[cell] / t.volume_unit));
+  c.cx[dense_b] = cx - a[0] * shift;
+  c.cy[dense_b] = cy - a[1] * shift;
+  c.cz[dense_b] = cz - a[2] * shift;
+  c.cx[cell] = cx + a[0] * shift;
+  c.cy[cell] = cy + a[1] * shift;
+  c.cz[cell] = cz + a[2] * shift;
+  c.volume_um3[dense_b] = c.volume_um3[cell] = 0.5f * c.volume_um3[cell];
+  return true;
+}
+
+/// Removes flagged cells, keeping the others' order, particle contiguity and handles.
+void compact(World& world) {
+  Cells& c = world.cells;
+  Particles& p = world.particles;
+  StepScratch& s = world.scratch;
+  const std::size_t n = c.size();
+  s.remap.assign(n, kNoIndex);
+  std::uint32_t out = 0, pout = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (s.remove_flag[i]) {
+      const std::uint32_t slot = c.slot[i];
+      world.slot_generation[slot] += 1;
+      world.slot_dense[slot] = kNoIndex;
+      world.free_slots.push_back(slot);
+      continue;
+    }
+    s.remap[i] = out;
+    const std::uint32_t b = c.begin[i], cnt = c.count[i];
+    for (std::uint32_t k = 0; k < cnt; ++k) {
+      const std::uint32_t from = b + k, to = pout + k;
+      p.x[to] = p.x[from], p.y[to] = p.y[from], p.z[to] = p.z[from];
+      p.px[to] = p.px[from], p.py[to] = p.py[from], p.pz[to] = p.pz[from];
+      p.vx[to] = p.vx[from], p.vy[to] = p.vy[from], p.vz[to] = p.vz[from];
+      p.inv_mass[to] = p.inv_mass[from], p.radius_um[to] = p.radius_um[from];
+      p.cell[to] = out;
+    }
+    c.begin[out] = pout, c.count[out] = cnt, c.type[out] = c.type[i], c.slot[out] = c.slot[i];
+    c.scale_um[out] = c.scale_um[i], c.rest_volume_um3[out] = c.rest_volume_um3[i];
+    c.volume_um3[out] = c.volume_um3[i];
+    c.cx[out] = c.cx[i], c.cy[out] = c.cy[i], c.cz[out] = c.cz[i];
+    c.stress[out] = c.stress[i], c.tensile_stress[out] = c.tensile_stress[i];
+    c.pressure[out] = c.pressure[i], c.field_value[out] = c.field_value[i];
+    c.last_division_s[out] = c.last_division_s[i], c.bond_count[out] = c.bond_count[i];
+    world.slot_dense[c.slot[out]] = out;
+    pout += cnt;
+    ++out;
+  }
+  auto shrink = [](auto& v, std::size_t m) { v.resize(m); };
+  for (auto* v :
+       {&p.x, &p.y, &p.z, &p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz, &p.inv_mass, &p.radius_um})
+    shrink(*v, pout);
+  shrink(p.cell, pout);
+  for (auto* v : {&c.begin, &c.count, &c.type, &c.slot}) shrink(*v, out);
+  for (auto* v : {&c.scale_um, &c.rest_volume_um3, &c.volume_um3, &c.cx, &c.cy, &c.cz, &c.stress,
+                  &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s})
+    shrink(*v, out);
+  shrink(c.bond_count, out);
+}
+
+/// Drops the bonds for which drop(cell) holds for either end; remaps the rest through `remap`
+/// (dense old -> new) when given.
+template <class Drop>
+void filter_bonds(World& world, Drop drop, const std::vector<std::uint32_t>* remap) {
+  Bonds& b = world.bonds;
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    std::uint32_t ca = b.cell_a[k], cb = b.cell_b[k];
+    if (drop(ca) || drop(cb)) continue;
+    if (remap) ca = (*remap)[ca], cb = (*remap)[cb];
+    b.cell_a[out] = ca, b.cell_b[out] = cb;  // compaction keeps order, so ca < cb still
+    b.local_a[out] = b.local_a[k], b.local_b[out] = b.local_b[k];
+    b.tension[out] = b.tension[k];
+    ++out;
+  }
+  b.cell_a.resize(out), b.cell_b.resize(out), b.local_a.resize(out), b.local_b.resize(out);
+  b.tension.resize(out);
+}
+
+}  // namespace
+
+void run_biology(const Model& model, World& world, StepContext& ctx) {
+  Cells& c = world.cells;
+  Particles& p = world.particles;
+  StepScratch& s = world.scratch;
+  const std::size_t n = c.size();
+  const double dt = model.dt_s;
+  const auto now = static_cast<float>(world.time_s);
+
+  // Growth: the rest volume rises, rest lengths and radii follow (scale ~ V0^(1/3)); the
+  // density stays, so the mass grows with the volume.
+  for (std::size_t i = 0; i < n; ++i) {
+    const CellType& type = model.types[c.type[i]];
+    if (type.growth_rate_per_s == 0) continue;
+    const ShellTemplate& t = model.shells[type.shell];
+    c.rest_volume_um3[i] *= static_cast<float>(std::exp(type.growth_rate_per_s * dt));
+    c.scale_um[i] = static_cast<float>(std::cbrt(c.rest_volume_um3[i] / t.volume_unit));
+    const float radius = c.scale_um[i] * t.particle_radius_unit;
+    const float inv_mass =
+        static_cast<float>(t.particles) / (type.density_pg_per_um3 * c.rest_volume_um3[i]);
+    for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) {
+      p.radius_um[k] = radius;
+      p.inv_mass[k] = inv_mass;
+    }
+  }
+
+  // Cells sample their field at the centre.
+  for (std::size_t i = 0; i < n; ++i) {
+    const CellType& type = model.types[c.type[i]];
+    if (type.field < model.fields.size()) {
+      c.field_value[i] =
+          sample(model.fields[type.field], world.fields[type.field], {c.cx[i], c.cy[i], c.cz[i]});
+    }
+  }
+
+  // Apoptosis (flag) and division decisions (in dense order, so deterministic).
+  s.remove_flag.assign(n, 0);
+  s.divide.assign(n, 0);
+  bool any_death = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const CellType& type = model.types[c.type[i]];
+    if (type.apoptosis_rate_per_s > 0) {
+      CounterRng rng(world.seed, world.step_index, hash_key(c.slot[i], kApoptosis));
+      if (rng.uniform() < type.apoptosis_rate_per_s * dt) {
+        s.remove_flag[i] = 1;
+        any_death = true;
+        continue;
+      }
+    }
+    if (now - c.last_division_s[i] < type.min_division_interval_s) continue;
+    const bool by_stress = type.stress_division && c.tensile_stress[i] >= type.stress_level;
+    const bool by_signal =
+        type.chemical_division && c.field_value[i] >= type.division_signal_strength;
+    if (by_stress || by_signal) s.divide[i] = by_stress ? 2 : 1;
+  }
+  // Bi-directional division: the partner across the most tense bond divides as well.
+  if (std::any_of(model.types.begin(), model.types.end(),
+                  [](const CellType& t) { return t.bidirectional_division; })) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (s.divide[i] != 2 || !model.types[c.type[i]].bidirectional_division) continue;
+      float best = 0;
+      std::uint32_t partner = kNoIndex;
+      for (std::size_t k = 0; k < world.bonds.size(); ++k) {
+        const std::uint32_t a = world.bonds.cell_a[k], b = world.bonds.cell_b[k];
+        if ((a != i && b != i) || world.bonds.tension[k] <= best) continue;
+        best = world.bonds.tension[k];
+        partner = a == i ? b : a;
+      }
+      if (partner != kNoIndex && !s.divide[partner] && !s.remove_flag[partner] &&
+          now - c.last_division_s[partner] >=
+              model.types[c.type[partner]].min_division_interval_s) {
+        s.divide[partner] = 3;
+      }
+    }
+  }
+  bool any_division = false;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (!s.divide[i]) continue;
+    if (!divide_cell(model, world, i)) break;
+    any_division = true;
+    ++ctx.divisions;
+  }
+  // Divided mothers lose their bonds (they re-form next step within the cohesion distance).
+  if (any_division) {
+    filter_bonds(
+        world, [&](std::uint32_t cell) { return cell < n && s.divide[cell] != 0; }, nullptr);
+  }
+  if (any_death) {
+    s.remove_flag.resize(c.size(), 0);
+    for (std::uint32_t f : s.remove_flag) ctx.deaths += f ? 1 : 0;
+    compact(world);
+    filter_bonds(
+        world, [&](std::uint32_t cell) { return s.remove_flag[cell] != 0; }, &s.remap);
+  }
+
+  // Chemotaxis: an active acceleration along (attraction) or against (repulsion) the gradient.
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const CellType& type = model.types[c.type[i]];
+    if (!type.morphogen_reactivity || type.field >= model.fields.size()) continue;
+    const Vec3f g =
+        gradient(model.fields[type.field], world.fields[type.field], {c.cx[i], c.cy[i], c.cz[i]});
+    const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    if (len < 1e-12f) continue;
+    const float dv = (type.morphogen_attraction ? 1.0f : -1.0f) * type.chemotaxis_accel_um_per_s2 *
+                     static_cast<float>(dt) / len;
+    for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) {
+      p.vx[k] += dv * g[0];
+      p.vy[k] += dv * g[1];
+      p.vz[k] += dv * g[2];
+    }
+  }
+
+  // Emission: each cell adds its rate per tick at its centre.
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const CellType& type = model.types[c.type[i]];
+    if (type.emission_rate <= 0 || type.field >= model.fields.size()) continue;
+    deposit(model.fields[type.field], world.fields[type.field], {c.cx[i], c.cy[i], c.cz[i]},
+            type.emission_rate);
+  }
+}
+
+}  // namespace boodle::sim::detail

@@ -1,0 +1,44 @@
+#pragma once
+/// Stages of the step and world bookkeeping shared by the sim's .cpp files (not public API).
+
+#include <cstdint>
+
+#include "boodle/core/parallel.hpp"
+#include "boodle/sim/model.hpp"
+#include "boodle/sim/step.hpp"
+#include "boodle/sim/world.hpp"
+
+namespace boodle::sim::detail {
+
+/// Particle grain of parallel loops: chunk boundaries depend only on it, never on threads.
+inline constexpr std::size_t kParticleGrain = 4096;
+inline constexpr std::size_t kCellGrain = 64;
+
+/// Runs body(begin, end) over [0, n) without allocating (the lambda is passed by reference).
+template <class Body>
+void parallel(const ParallelFor& pool, std::size_t n, std::size_t grain, Body&& body) {
+  pool.run(n, grain, std::ref(body));
+}
+
+std::uint32_t alloc_slot(World& world);
+/// Appends the cell record (not its particles) for particles [begin, begin + count).
+void push_cell_record(World& world, std::uint32_t type, std::uint32_t slot, std::uint32_t begin,
+                      std::uint32_t count, float scale_um, float rest_volume_um3);
+void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
+                   float inv_mass, float radius_um, std::uint32_t cell);
+
+/// Contact candidates: spatial hash (counting sort into buckets) and per-particle CSR lists of
+/// particles of other cells within ri + rj + margin. Returns the candidate count.
+std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor& pool);
+/// Forms bonds between cells whose centres are within the cohesion distance (deterministic order,
+/// at most max_clusters per cell). Returns bonds formed.
+std::uint32_t form_bonds(const Model& model, World& world);
+/// Removes bonds stretched past their threshold. Returns bonds broken.
+std::uint32_t break_bonds(const Model& model, World& world);
+/// Rest length of a bond: the two particles just touch.
+float bond_rest_um(const World& world, std::uint32_t bond);
+
+/// Growth, apoptosis, division, chemotaxis and emission.
+void run_biology(const Model& model, World& world, StepContext& ctx);
+
+}  // namespace boodle::sim::detail

@@ -1,0 +1,195 @@
+#include "boodle/sim/model.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace boodle::sim {
+
+namespace {
+
+struct P3 {
+  double x, y, z;
+};
+P3 sub(P3 a, P3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+P3 cross(P3 a, P3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+}  // namespace
+
+Expected<ShellTemplate> make_shell_template(int n) {
+  if (n != 1 && (n < 4 || n > kMaxShellParticles)) {
+    return make_error(ErrorCode::kInvalidArgument, "particles", "shell size " + std::to_string(n),
+                      "1 or 4.." + std::to_string(kMaxShellParticles));
+  }
+  ShellTemplate t;
+  t.particles = n;
+  if (n == 1) {
+    t.ux = {0};
+    t.uy = {0};
+    t.uz = {0};
+    t.volume_unit = 4.0 / 3.0 * std::numbers::pi;
+    t.particle_radius_unit = 1;
+    return t;
+  }
+  // Fibonacci sphere (golden-angle spiral): nearly uniform points, deterministic.
+  std::vector<P3> p(static_cast<std::size_t>(n));
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double y = 1.0 - 2.0 * (i + 0.5) / n;
+    const double r = std::sqrt(std::max(0.0, 1.0 - y * y));
+    const double phi = golden * i;
+    p[static_cast<std::size_t>(i)] = {std::cos(phi) * r, y, std::sin(phi) * r};
+  }
+  // Convex hull of points on a sphere: a triangle is a hull face iff every other point lies
+  // below its plane. Candidate triangles come from each point's nearest neighbours.
+  const int k = std::min(n - 1, 14);
+  std::set<std::array<int, 3>> faces;
+  std::vector<std::pair<double, int>> near(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const P3 d = sub(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(j)]);
+      near[static_cast<std::size_t>(j)] = {dot(d, d), j};
+    }
+    std::sort(near.begin(), near.end());
+    for (int a = 1; a <= k; ++a) {
+      for (int b = a + 1; b <= k; ++b) {
+        const int j = near[static_cast<std::size_t>(a)].second;
+        const int l = near[static_cast<std::size_t>(b)].second;
+        std::array<int, 3> f{i, j, l};
+        std::sort(f.begin(), f.end());
+        if (faces.count(f)) continue;
+        const P3 pa = p[static_cast<std::size_t>(f[0])], pb = p[static_cast<std::size_t>(f[1])],
+                 pc = p[static_cast<std::size_t>(f[2])];
+        P3 nrm = cross(sub(pb, pa), sub(pc, pa));
+        const double len = std::sqrt(dot(nrm, nrm));
+        if (len < 1e-12) continue;
+        nrm = {nrm.x / len, nrm.y / len, nrm.z / len};
+        double off = dot(nrm, pa);
+        if (off < 0) {
+          nrm = {-nrm.x, -nrm.y, -nrm.z};
+          off = -off;
+          std::swap(f[1], f[2]);
+        }
+        bool hull = true;
+        for (int m = 0; m < n && hull; ++m) {
+          if (m == f[0] || m == f[1] || m == f[2]) continue;
+          if (dot(nrm, p[static_cast<std::size_t>(m)]) > off + 1e-12) hull = false;
+        }
+        if (hull) {
+          // Store outward (counter-clockwise seen from outside) order, keyed by sorted indices.
+          std::array<int, 3> key = f;
+          std::sort(key.begin(), key.end());
+          faces.insert(key);
+          t.tri_a.push_back(static_cast<std::uint16_t>(f[0]));
+          t.tri_b.push_back(static_cast<std::uint16_t>(f[1]));
+          t.tri_c.push_back(static_cast<std::uint16_t>(f[2]));
+        }
+      }
+    }
+  }
+  if (static_cast<int>(t.tri_a.size()) != 2 * n - 4) {
+    return make_error(ErrorCode::kUnsupported, "particles",
+                      "the Fibonacci shell of " + std::to_string(n) +
+                          " particles did not triangulate cleanly (" +
+                          std::to_string(t.tri_a.size()) + " faces)",
+                      std::to_string(2 * n - 4) + " faces; try a neighbouring particle count");
+  }
+  std::set<std::pair<int, int>> edges;
+  for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
+    const int v[3] = {t.tri_a[f], t.tri_b[f], t.tri_c[f]};
+    for (int e = 0; e < 3; ++e) {
+      const int a = v[e], b = v[(e + 1) % 3];
+      edges.insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  // Greedy edge colouring: consecutive edges of one colour share no particle, so the
+  // Gauss-Seidel sweep has independent updates in flight instead of one dependency chain.
+  std::vector<std::pair<int, int>> ordered;
+  {
+    std::vector<std::pair<int, int>> left(edges.begin(), edges.end());
+    while (!left.empty()) {
+      std::vector<char> used(static_cast<std::size_t>(n), 0);
+      std::vector<std::pair<int, int>> rest;
+      for (const auto& e : left) {
+        if (used[static_cast<std::size_t>(e.first)] || used[static_cast<std::size_t>(e.second)]) {
+          rest.push_back(e);
+          continue;
+        }
+        used[static_cast<std::size_t>(e.first)] = used[static_cast<std::size_t>(e.second)] = 1;
+        ordered.push_back(e);
+      }
+      left.swap(rest);
+    }
+  }
+  double edge_sum = 0;
+  for (const auto& [a, b] : ordered) {
+    const P3 d = sub(p[static_cast<std::size_t>(a)], p[static_cast<std::size_t>(b)]);
+    const double len = std::sqrt(dot(d, d));
+    t.edge_a.push_back(static_cast<std::uint16_t>(a));
+    t.edge_b.push_back(static_cast<std::uint16_t>(b));
+    t.edge_length.push_back(static_cast<float>(len));
+    t.edge_inv_length.push_back(static_cast<float>(1.0 / len));
+    edge_sum += len;
+  }
+  double six_v = 0;
+  for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
+    six_v += dot(p[t.tri_a[f]], cross(p[t.tri_b[f]], p[t.tri_c[f]]));
+  }
+  t.volume_unit = six_v / 6.0;
+  t.mean_edge_unit = static_cast<float>(edge_sum / static_cast<double>(edges.size()));
+  // Neighbouring particles just touch along a mean edge, which seals the shell for contacts.
+  t.particle_radius_unit = 0.5f * t.mean_edge_unit;
+  for (const P3& q : p) {
+    t.ux.push_back(static_cast<float>(q.x));
+    t.uy.push_back(static_cast<float>(q.y));
+    t.uz.push_back(static_cast<float>(q.z));
+  }
+  return t;
+}
+
+float Collider::sphere_radius_at(double t_s) const {
+  const double v0 = 4.0 / 3.0 * std::numbers::pi * std::pow(static_cast<double>(radius_um), 3);
+  const double v = std::max(0.0, v0 + static_cast<double>(volume_rate_um3_per_s) * t_s);
+  return static_cast<float>(std::cbrt(v * 3.0 / (4.0 * std::numbers::pi)));
+}
+
+Expected<void> compile_model(Model& model) {
+  model.shells.clear();
+  std::vector<int> shell_sizes;
+  for (CellType& type : model.types) {
+    auto it = std::find(shell_sizes.begin(), shell_sizes.end(), type.particles);
+    if (it == shell_sizes.end()) {
+      auto shell = make_shell_template(type.particles);
+      if (!shell) {
+        Error e = shell.error();
+        e.where = "cell type '" + type.name + "': " + e.where;
+        return e;
+      }
+      shell_sizes.push_back(type.particles);
+      model.shells.push_back(std::move(shell).value());
+      it = shell_sizes.end() - 1;
+    }
+    type.shell = static_cast<std::uint32_t>(it - shell_sizes.begin());
+    const ShellTemplate& t = model.shells[type.shell];
+    type.cohesion_distance_um = type.cohesion_distance * model.scene_unit_um;
+    type.cohesion_threshold_um = type.cohesion_threshold * model.scene_unit_um;
+    // Table 1 stiffness s in [0.01, 1] -> edge spring constant k = s^2 k_max; alpha = 1/k
+    // ([XPBD] compliance). Quadratic, so the range spans four decades of stiffness.
+    const float k = type.stiffness * type.stiffness * model.max_edge_stiffness;
+    type.edge_compliance = 1.0f / k;
+    type.volume_compliance = model.volume_compliance;
+    type.rest_scale_um = type.radius_um / (1.0f + t.particle_radius_unit);
+    if (type.particles == 1) type.rest_scale_um = type.radius_um;
+  }
+  return ok();
+}
+
+}  // namespace boodle::sim

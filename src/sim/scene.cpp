@@ -1,0 +1,456 @@
+/// Scene JSON -> Model. Schema: docs/model.md ("Scene files"). Every key is checked: unknown keys,
+/// wrong types and out-of-range values are errors naming the JSON pointer and the expected form.
+
+#include "boodle/sim/scene.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "boodle/core/fs.hpp"
+
+namespace boodle::sim {
+
+namespace {
+
+using json = nlohmann::json;
+
+std::string fmt_num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
+std::string escape_pointer(const std::string& key) {
+  std::string out;
+  for (char ch : key) {
+    if (ch == '~')
+      out += "~0";
+    else if (ch == '/')
+      out += "~1";
+    else
+      out += ch;
+  }
+  return out;
+}
+
+/// Reads one JSON object, remembering the first error and the keys it consumed.
+class Reader {
+ public:
+  Reader(const json& j, std::string pointer, std::string_view where, std::optional<Error>& error)
+      : j_(j), ptr_(std::move(pointer)), where_(where), error_(error) {
+    if (!j_.is_object()) fail(ptr_, "not an object", "a JSON object");
+  }
+
+  [[nodiscard]] std::string at(const std::string& key) const {
+    return ptr_ + "/" + escape_pointer(key);
+  }
+
+  void fail(const std::string& pointer, std::string what, std::string expected) {
+    if (!error_) {
+      error_ = make_error(ErrorCode::kInvalidArgument,
+                          std::string(where_) + "#" + (pointer.empty() ? "/" : pointer),
+                          std::move(what), std::move(expected));
+    }
+  }
+
+  const json* get(const std::string& key) {
+    seen_.insert(key);
+    if (!j_.is_object()) return nullptr;
+    auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+
+  bool has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
+
+  double number(const std::string& key, double fallback, double lo, double hi,
+                bool required = false) {
+    const json* v = get(key);
+    const std::string range = "a number in [" + fmt_num(lo) + ", " + fmt_num(hi) + "]";
+    if (!v) {
+      if (required) fail(at(key), "missing", range);
+      return fallback;
+    }
+    if (!v->is_number()) {
+      fail(at(key), "is " + std::string(v->type_name()), range);
+      return fallback;
+    }
+    const double x = v->get<double>();
+    if (!(x >= lo && x <= hi)) fail(at(key), "value " + fmt_num(x) + " is out of range", range);
+    return x;
+  }
+
+  long long integer(const std::string& key, long long fallback, long long lo, long long hi) {
+    const json* v = get(key);
+    const std::string range =
+        "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    if (!v) return fallback;
+    if (!v->is_number_integer()) {
+      fail(at(key), "is " + std::string(v->type_name()), range);
+      return fallback;
+    }
+    const long long x = v->get<long long>();
+    if (x < lo || x > hi) fail(at(key), "value " + std::to_string(x) + " is out of range", range);
+    return x;
+  }
+
+  bool boolean(const std::string& key, bool fallback) {
+    const json* v = get(key);
+    if (!v) return fallback;
+    if (!v->is_boolean()) {
+      fail(at(key), "is " + std::string(v->type_name()), "true or false");
+      return fallback;
+    }
+    return v->get<bool>();
+  }
+
+  std::string string(const std::string& key, std::string fallback, bool required = false) {
+    const json* v = get(key);
+    if (!v) {
+      if (required) fail(at(key), "missing", "a string");
+      return fallback;
+    }
+    if (!v->is_string()) {
+      fail(at(key), "is " + std::string(v->type_name()), "a string");
+      return fallback;
+    }
+    return v->get<std::string>();
+  }
+
+  Vec3f vec3(const std::string& key, Vec3f fallback, bool required = false) {
+    const json* v = get(key);
+    if (!v) {
+      if (required) fail(at(key), "missing", "an array of 3 numbers");
+      return fallback;
+    }
+    if (!v->is_array() || v->size() != 3 || !(*v)[0].is_number() || !(*v)[1].is_number() ||
+        !(*v)[2].is_number()) {
+      fail(at(key), "is not an array of 3 numbers", "an array of 3 numbers");
+      return fallback;
+    }
+    return {(*v)[0].get<float>(), (*v)[1].get<float>(), (*v)[2].get<float>()};
+  }
+
+  const json* array(const std::string& key, bool required = false) {
+    const json* v = get(key);
+    if (!v) {
+      if (required) fail(at(key), "missing", "an array");
+      return nullptr;
+    }
+    if (!v->is_array()) {
+      fail(at(key), "is " + std::string(v->type_name()), "an array");
+      return nullptr;
+    }
+    return v;
+  }
+
+  /// Call after reading every key: anything not read is an unknown key.
+  void finish(const std::string& known) {
+    if (!j_.is_object()) return;
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      if (!seen_.count(it.key()))
+        fail(at(it.key()), "unknown key '" + it.key() + "'", "one of: " + known);
+    }
+  }
+
+ private:
+  const json& j_;
+  std::string ptr_;
+  std::string_view where_;
+  std::optional<Error>& error_;
+  std::set<std::string> seen_;
+};
+
+constexpr const char* kTopKeys =
+    "boodle_scene, name, description, scene_unit_um, dt_s, substeps, seed, gravity_um_per_s2, "
+    "damping_per_s, max_edge_stiffness_pg_per_s2, volume_compliance, cohesion_compliance, "
+    "contact_margin_um, max_cells, cell_types, cells, populate, colliders, fields";
+constexpr const char* kTypeKeys =
+    "name, particles, radius_um, density_pg_per_um3, cohesion_distance, cohesion_threshold, "
+    "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
+    "chemical_division, division_signal_strength, emission_rate, morphogen_reactivity, "
+    "morphogen_reaction, growth_rate_per_s, apoptosis_rate_per_s, min_division_interval_s, "
+    "chemotaxis_accel_um_per_s2, field";
+
+CellType read_type(Reader& r, const std::vector<FieldSpec>& fields) {
+  CellType t;
+  t.name = r.string("name", "", true);
+  t.particles = static_cast<int>(r.integer("particles", 64, 1, kMaxShellParticles));
+  if (t.particles > 1 && t.particles < 4)
+    r.fail(r.at("particles"), "a shell needs 4 particles or more", "1 or 4..1024");
+  t.radius_um = static_cast<float>(r.number("radius_um", 5, 0.01, 1e4));
+  t.density_pg_per_um3 = static_cast<float>(r.number("density_pg_per_um3", 1, 1e-6, 1e6));
+  // Table 1 ranges.
+  t.cohesion_distance = static_cast<float>(r.number("cohesion_distance", 60, 54, 85));
+  t.cohesion_threshold = static_cast<float>(r.number("cohesion_threshold", 50, 43, 58));
+  t.stiffness = static_cast<float>(r.number("stiffness", 0.5, 0.01, 1.0));
+  t.max_clusters = static_cast<int>(r.integer("max_clusters", 6, 0, kMaxBondsPerCell));
+  t.stress_division = r.boolean("stress_division", false);
+  t.stress_level = static_cast<float>(r.number("stress_level", 1.3, 1.2, 1.5));
+  t.bidirectional_division = r.boolean("bidirectional_division", false);
+  t.chemical_division = r.boolean("chemical_division", false);
+  t.division_signal_strength = static_cast<float>(r.number("division_signal_strength", 10, 5, 36));
+  t.emission_rate = static_cast<float>(r.number("emission_rate", 0, 0, 127));
+  t.morphogen_reactivity = r.boolean("morphogen_reactivity", false);
+  const std::string reaction = r.string("morphogen_reaction", "attraction");
+  if (reaction != "attraction" && reaction != "repulsion") {
+    r.fail(r.at("morphogen_reaction"), "'" + reaction + "'", "\"attraction\" or \"repulsion\"");
+  }
+  t.morphogen_attraction = reaction == "attraction";
+  // Extensions.
+  t.growth_rate_per_s = static_cast<float>(r.number("growth_rate_per_s", 0, -10, 10));
+  t.apoptosis_rate_per_s = static_cast<float>(r.number("apoptosis_rate_per_s", 0, 0, 100));
+  t.min_division_interval_s = static_cast<float>(r.number("min_division_interval_s", 1, 0, 1e6));
+  t.chemotaxis_accel_um_per_s2 =
+      static_cast<float>(r.number("chemotaxis_accel_um_per_s2", 50, 0, 1e6));
+  const std::string field = r.string("field", fields.empty() ? "" : fields[0].name);
+  t.field = static_cast<std::uint32_t>(fields.size());
+  for (std::size_t f = 0; f < fields.size(); ++f) {
+    if (fields[f].name == field) t.field = static_cast<std::uint32_t>(f);
+  }
+  if (!field.empty() && t.field == fields.size())
+    r.fail(r.at("field"), "no field named '" + field + "'", "the name of an entry of /fields");
+  r.finish(kTypeKeys);
+  return t;
+}
+
+}  // namespace
+
+Expected<Model> compile_scene(const json& scene, std::string_view where) {
+  std::optional<Error> error;
+  Model m;
+  Reader top(scene, "", where, error);
+  const long long version = top.integer("boodle_scene", 0, 1, 1);
+  if (!top.has("boodle_scene") && !error)
+    top.fail("/boodle_scene", "missing", "1 (the schema version)");
+  (void)version;
+  (void)top.string("name", "");
+  (void)top.string("description", "");
+  m.scene_unit_um = static_cast<float>(top.number("scene_unit_um", 0.2, 1e-6, 1e6));
+  m.dt_s = top.number("dt_s", 1.0 / 60.0, 1e-6, 10);
+  m.substeps = static_cast<int>(top.integer("substeps", 8, 1, 256));
+  m.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0, (1LL << 62)));
+  m.gravity_um_per_s2 = top.vec3("gravity_um_per_s2", {0, 0, 0});
+  m.damping_per_s = static_cast<float>(top.number("damping_per_s", 2, 0, 1e6));
+  m.max_edge_stiffness =
+      static_cast<float>(top.number("max_edge_stiffness_pg_per_s2", 1e8, 1e-3, 1e15));
+  m.volume_compliance = static_cast<float>(top.number("volume_compliance", 0, 0, 1e6));
+  m.cohesion_compliance = static_cast<float>(top.number("cohesion_compliance", 1e-7, 0, 1e6));
+  m.contact_margin_um = static_cast<float>(top.number("contact_margin_um", 0.5, 0, 1e3));
+  m.max_cells = static_cast<std::uint32_t>(top.integer("max_cells", 20000, 1, 10000000));
+
+  if (const json* fields = top.array("fields")) {
+    for (std::size_t i = 0; i < fields->size(); ++i) {
+      Reader r((*fields)[i], "/fields/" + std::to_string(i), where, error);
+      FieldSpec f;
+      f.name = r.string("name", "", true);
+      f.origin_um = r.vec3("origin_um", {0, 0, 0});
+      f.spacing_um = static_cast<float>(r.number("spacing_um", 5, 1e-3, 1e6));
+      const json* dims = r.get("dims");
+      if (dims) {
+        if (!dims->is_array() || dims->size() != 3 || !(*dims)[0].is_number_integer() ||
+            !(*dims)[1].is_number_integer() || !(*dims)[2].is_number_integer()) {
+          r.fail(r.at("dims"), "is not 3 integers", "[nx, ny, nz], each in [1, 1024]");
+        } else {
+          for (std::size_t a = 0; a < 3; ++a) {
+            const long long d = (*dims)[a].get<long long>();
+            if (d < 1 || d > 1024)
+              r.fail(r.at("dims") + "/" + std::to_string(a),
+                     "value " + std::to_string(d) + " is out of range", "an integer in [1, 1024]");
+            f.dims[a] = static_cast<int>(d);
+          }
+        }
+      }
+      f.diffusion_um2_per_s = static_cast<float>(r.number("diffusion_um2_per_s", 10, 0, 1e9));
+      f.decay_per_s = static_cast<float>(r.number("decay_per_s", 0, 0, 1e6));
+      r.finish("name, origin_um, spacing_um, dims, diffusion_um2_per_s, decay_per_s");
+      m.fields.push_back(f);
+    }
+  }
+
+  const json* types = top.array("cell_types", true);
+  if (types) {
+    if (types->empty()) top.fail("/cell_types", "is empty", "at least one cell type");
+    for (std::size_t i = 0; i < types->size(); ++i) {
+      Reader r((*types)[i], "/cell_types/" + std::to_string(i), where, error);
+      CellType t = read_type(r, m.fields);
+      for (const CellType& other : m.types) {
+        if (other.name == t.name)
+          r.fail(r.at("name"), "duplicate cell type '" + t.name + "'", "a unique name");
+      }
+      m.types.push_back(t);
+    }
+  }
+  auto type_index = [&](Reader& r, const std::string& key) -> std::uint32_t {
+    const std::string name = r.string(key, "", true);
+    for (std::size_t t = 0; t < m.types.size(); ++t) {
+      if (m.types[t].name == name) return static_cast<std::uint32_t>(t);
+    }
+    r.fail(r.at(key), "no cell type named '" + name + "'", "the name of an entry of /cell_types");
+    return 0;
+  };
+
+  if (const json* cells = top.array("cells")) {
+    for (std::size_t i = 0; i < cells->size(); ++i) {
+      Reader r((*cells)[i], "/cells/" + std::to_string(i), where, error);
+      InitialCell c;
+      c.type = type_index(r, "type");
+      c.position_um = r.vec3("position_um", {0, 0, 0}, true);
+      c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
+      c.radius_um = static_cast<float>(r.number("radius_um", 0, 0, 1e4));
+      r.finish("type, position_um, velocity_um_per_s, radius_um");
+      m.cells.push_back(c);
+    }
+  }
+
+  if (const json* pops = top.array("populate")) {
+    for (std::size_t i = 0; i < pops->size(); ++i) {
+      const std::string ptr = "/populate/" + std::to_string(i);
+      Reader r((*pops)[i], ptr, where, error);
+      const std::uint32_t type = type_index(r, "type");
+      const std::string shape = r.string("shape", "", true);
+      if (shape == "sphere_surface") {
+        // Cells evenly over a sphere (Fibonacci spiral): the population of Fig. 3.
+        const Vec3f c = r.vec3("center_um", {0, 0, 0});
+        const double radius = r.number("radius_um", 10, 0, 1e6, true);
+        const long long count = r.integer("count", 100, 1, 1000000);
+        const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+        for (long long k = 0; k < count; ++k) {
+          const double y = 1.0 - 2.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(count);
+          const double rr = std::sqrt(std::max(0.0, 1.0 - y * y));
+          const double phi = golden * static_cast<double>(k);
+          InitialCell cell;
+          cell.type = type;
+          cell.position_um = {static_cast<float>(c[0] + radius * std::cos(phi) * rr),
+                              static_cast<float>(c[1] + radius * y),
+                              static_cast<float>(c[2] + radius * std::sin(phi) * rr)};
+          m.cells.push_back(cell);
+        }
+        r.finish("type, shape, center_um, radius_um, count");
+      } else if (shape == "grid") {
+        const Vec3f o = r.vec3("origin_um", {0, 0, 0});
+        const double spacing = r.number("spacing_um", 10, 1e-3, 1e6, true);
+        const json* counts = r.get("counts");
+        long long n[3] = {1, 1, 1};
+        if (!counts || !counts->is_array() || counts->size() != 3) {
+          r.fail(r.at("counts"), counts ? "is not 3 integers" : "missing",
+                 "[nx, ny, nz] integers >= 1");
+        } else {
+          for (std::size_t a = 0; a < 3; ++a) {
+            if (!(*counts)[a].is_number_integer() || (*counts)[a].get<long long>() < 1) {
+              r.fail(r.at("counts") + "/" + std::to_string(a), "is not an integer >= 1",
+                     "an integer >= 1");
+            } else {
+              n[a] = (*counts)[a].get<long long>();
+            }
+          }
+        }
+        const double jitter = r.number("jitter_um", 0, 0, 1e6);
+        std::uint64_t k = 0;
+        for (long long z = 0; z < n[2]; ++z) {
+          for (long long y = 0; y < n[1]; ++y) {
+            for (long long x = 0; x < n[0]; ++x, ++k) {
+              InitialCell cell;
+              cell.type = type;
+              // Deterministic jitter from the scene's seed: hash of the grid index.
+              auto jit = [&](int a) {
+                const std::uint64_t h =
+                    (k * 3 + static_cast<std::uint64_t>(a) + 1) * 0x9e3779b97f4a7c15ULL;
+                return jitter * ((static_cast<double>((h ^ (h >> 29)) >> 11) * 0x1.0p-53) * 2 - 1);
+              };
+              cell.position_um = {static_cast<float>(o[0] + spacing * x + jit(0)),
+                                  static_cast<float>(o[1] + spacing * y + jit(1)),
+                                  static_cast<float>(o[2] + spacing * z + jit(2))};
+              m.cells.push_back(cell);
+            }
+          }
+        }
+        r.finish("type, shape, origin_um, spacing_um, counts, jitter_um");
+      } else {
+        r.fail(r.at("shape"), "'" + shape + "'", "\"sphere_surface\" or \"grid\"");
+      }
+    }
+  }
+
+  if (const json* cols = top.array("colliders")) {
+    for (std::size_t i = 0; i < cols->size(); ++i) {
+      Reader r((*cols)[i], "/colliders/" + std::to_string(i), where, error);
+      Collider c;
+      const std::string kind = r.string("type", "", true);
+      if (kind == "sphere") {
+        c.kind = ColliderKind::kSphere;
+        c.center_um = r.vec3("center_um", {0, 0, 0});
+        c.radius_um = static_cast<float>(r.number("radius_um", 10, 0, 1e6, true));
+        c.volume_rate_um3_per_s =
+            static_cast<float>(r.number("volume_rate_um3_per_s", 0, -1e12, 1e12));
+        c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
+        c.inside = r.boolean("inside", false);
+        r.finish("type, center_um, radius_um, volume_rate_um3_per_s, velocity_um_per_s, inside");
+      } else if (kind == "plane") {
+        c.kind = ColliderKind::kPlane;
+        Vec3f n = r.vec3("normal", {0, 0, 1}, true);
+        const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        if (len < 1e-6f)
+          r.fail(r.at("normal"), "is zero", "a non-zero vector");
+        else
+          n = {n[0] / len, n[1] / len, n[2] / len};
+        c.normal = n;
+        c.offset_um = static_cast<float>(r.number("offset_um", 0, -1e9, 1e9));
+        r.finish("type, normal, offset_um");
+      } else if (kind == "box") {
+        c.kind = ColliderKind::kBox;
+        c.min_um = r.vec3("min_um", {0, 0, 0}, true);
+        c.max_um = r.vec3("max_um", {0, 0, 0}, true);
+        for (std::size_t a = 0; a < 3; ++a) {
+          if (!(c.min_um[a] < c.max_um[a]))
+            r.fail(r.at("max_um"), "is not above min_um on every axis", "max_um > min_um");
+        }
+        c.inside = r.boolean("inside", false);
+        c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
+        r.finish("type, min_um, max_um, inside, velocity_um_per_s");
+      } else {
+        r.fail(r.at("type"), "'" + kind + "'", "\"sphere\", \"plane\" or \"box\"");
+      }
+      m.colliders.push_back(c);
+    }
+    if (m.colliders.size() > 16)
+      top.fail("/colliders", "has more than 16 entries", "at most 16 colliders");
+  }
+  top.finish(kTopKeys);
+  if (error) return *error;
+  if (m.cells.size() > m.max_cells) {
+    return make_error(ErrorCode::kInvalidArgument, std::string(where) + "#/max_cells",
+                      "the scene has " + std::to_string(m.cells.size()) + " cells, above max_cells",
+                      "max_cells >= the initial cell count");
+  }
+  if (auto c = compile_model(m); !c) {
+    Error e = c.error();
+    e.where = std::string(where) + ": " + e.where;
+    return e;
+  }
+  return m;
+}
+
+Expected<Model> parse_scene(std::string_view text, std::string_view where) {
+  json j;
+  try {
+    j = json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    return make_error(ErrorCode::kFormat, std::string(where) + ":byte " + std::to_string(e.byte),
+                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
+  }
+  return compile_scene(j, where);
+}
+
+Expected<Model> load_scene(const std::filesystem::path& path) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  return parse_scene(*text, path.string());
+}
+
+}  // namespace boodle::sim

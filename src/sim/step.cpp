@@ -1,0 +1,272 @@
+/// The step of the cell world, read top to bottom like the algorithm:
+/// XPBD substeps (Macklin, Mueller & Chentanez 2016; Macklin et al. 2019 "Small Steps"), then
+/// stress from the constraint multipliers, bond breaking, biology and the morphogen fields.
+
+#include "boodle/sim/step.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "boodle/sim/fields.hpp"
+#include "internal.hpp"
+#include "kernels/xpbd.hpp"
+
+namespace boodle::sim {
+
+namespace {
+
+using detail::kCellGrain;
+using detail::kParticleGrain;
+using detail::parallel;
+
+constexpr std::size_t kMaxColliders = 16;
+
+std::size_t colliders_now(const Model& model, double t, kernels::ColliderNow* out) {
+  const std::size_t n = std::min(model.colliders.size(), kMaxColliders);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Collider& c = model.colliders[k];
+    kernels::ColliderNow& o = out[k];
+    o.kind = c.kind;
+    o.inside = c.inside;
+    const float tt = static_cast<float>(t);
+    o.cx = c.center_um[0] + c.velocity_um_per_s[0] * tt;
+    o.cy = c.center_um[1] + c.velocity_um_per_s[1] * tt;
+    o.cz = c.center_um[2] + c.velocity_um_per_s[2] * tt;
+    o.radius = c.sphere_radius_at(t);
+    o.nx = c.normal[0];
+    o.ny = c.normal[1];
+    o.nz = c.normal[2];
+    o.offset = c.offset_um;
+    for (std::size_t a = 0; a < 3; ++a) {
+      o.lo[a] = c.min_um[a] + c.velocity_um_per_s[a] * tt;
+      o.hi[a] = c.max_um[a] + c.velocity_um_per_s[a] * tt;
+    }
+  }
+  return n;
+}
+
+/// Stage: predict every particle and project every cell's shell (edges + volume). Cells own
+/// disjoint particle ranges, so the per-cell Gauss-Seidel is deterministic under threads.
+/// Runs of up to kShellLanes cells of one type go through the SIMD lane kernel together.
+void predict_and_solve_shells(const Model& model, World& world, float h, bool record_stress,
+                              const ParallelFor& pool) {
+  Particles& p = world.particles;
+  Cells& c = world.cells;
+  const float inv_h2 = 1.0f / (h * h);
+  static_assert(kCellGrain % kernels::kShellLanes == 0);
+  auto record = [&](std::size_t i, const ShellTemplate& t, const kernels::ShellSolveResult& r) {
+    if (!record_stress) return;
+    c.stress[i] = 1.0f + r.strain_sum / static_cast<float>(t.edge_a.size());
+    c.tensile_stress[i] = 1.0f + r.tensile_strain_max;
+    // lambda_V / h^2 is the pressure ([XPBD]: force = lambda grad C / h^2).
+    c.pressure[i] = r.volume_lambda * inv_h2;
+    c.volume_um3[i] = r.volume_um3;
+  };
+  parallel(pool, c.size(), kCellGrain, [&](std::size_t b, std::size_t e) {
+    constexpr int L = kernels::kShellLanes;
+    constexpr std::size_t kBuf = static_cast<std::size_t>(kernels::kLaneMaxParticles) * L;
+    alignas(64) float X[kBuf], Y[kBuf], Z[kBuf], GX[kBuf], GY[kBuf], GZ[kBuf];
+    for (std::size_t i = b; i < e; ++i) {
+      const std::uint32_t pb = c.begin[i], n = c.count[i];
+      kernels::predict(pb, pb + n, p.x.data(), p.y.data(), p.z.data(), p.px.data(), p.py.data(),
+                       p.pz.data(), p.vx.data(), p.vy.data(), p.vz.data(), p.inv_mass.data(),
+                       model.gravity_um_per_s2, h);
+    }
+    std::size_t i = b;
+    while (i < e) {
+      const CellType& type = model.types[c.type[i]];
+      const ShellTemplate& t = model.shells[type.shell];
+      if (t.edge_a.empty()) {
+        ++i;
+        continue;
+      }
+      const float edge_at = type.edge_compliance * inv_h2, vol_at = type.volume_compliance * inv_h2;
+      // A run of same-type cells: 8 lanes when at least 4 are available, else one at a time
+      // (identical per-cell maths either way).
+      std::size_t run = 0;
+      while (run < L && i + run < e && c.type[i + run] == c.type[i]) ++run;
+      const bool wide = t.particles <= kernels::kLaneMaxParticles && run >= 4;
+      const std::size_t lanes = wide ? run : 1;
+      const std::size_t width = wide ? L : 1;
+      kernels::ShellLanes in;
+      const std::size_t n = static_cast<std::size_t>(t.particles);
+      for (std::size_t l = 0; l < width; ++l) {
+        const std::size_t cell = i + (l < lanes ? l : 0);  // unused lanes repeat the first cell
+        const std::uint32_t pb = c.begin[cell];
+        in.scale_um[l] = c.scale_um[cell];
+        in.inv_scale[l] = 1.0f / c.scale_um[cell];
+        in.rest_volume_um3[l] = c.rest_volume_um3[cell];
+        in.w[l] = p.inv_mass[pb];
+        for (std::size_t k = 0; k < n; ++k) {
+          X[k * width + l] = p.x[pb + k];
+          Y[k * width + l] = p.y[pb + k];
+          Z[k * width + l] = p.z[pb + k];
+        }
+      }
+      kernels::ShellSolveResult out[L];
+      if (wide) {
+        kernels::solve_shell_x8(t, in, edge_at, vol_at, X, Y, Z, GX, GY, GZ, out);
+      } else {
+        kernels::solve_shell_lanes<1>(t, in, edge_at, vol_at, X, Y, Z, GX, GY, GZ, out);
+      }
+      for (std::size_t l = 0; l < lanes; ++l) {
+        const std::size_t cell = i + l;
+        const std::uint32_t pb = c.begin[cell];
+        for (std::size_t k = 0; k < n; ++k) {
+          p.x[pb + k] = X[k * width + l];
+          p.y[pb + k] = Y[k * width + l];
+          p.z[pb + k] = Z[k * width + l];
+        }
+        record(cell, t, out[l]);
+      }
+      i += lanes;
+    }
+  });
+}
+
+/// Stage: cohesion bonds, Gauss-Seidel in bond order (serial: bonds couple cells).
+void solve_bonds(const Model& model, World& world, float h) {
+  Particles& p = world.particles;
+  Bonds& b = world.bonds;
+  const Cells& c = world.cells;
+  const float alpha = model.cohesion_compliance / (h * h);
+  const float inv_h2 = 1.0f / (h * h);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const std::uint32_t pa = c.begin[b.cell_a[k]] + b.local_a[k];
+    const std::uint32_t pb = c.begin[b.cell_b[k]] + b.local_b[k];
+    const float dl = kernels::solve_bond(p.x.data(), p.y.data(), p.z.data(), p.inv_mass.data(), pa,
+                                         pb, p.radius_um[pa] + p.radius_um[pb], alpha);
+    b.tension[k] = -dl * inv_h2;
+  }
+}
+
+/// Stage: Jacobi contacts, then colliders and the velocity update, per particle.
+void solve_contacts_and_finish(World& world, float h, float damp,
+                               const kernels::ColliderNow* colliders, std::size_t ncol,
+                               const ParallelFor& pool) {
+  Particles& p = world.particles;
+  StepScratch& s = world.scratch;
+  const float inv_h = 1.0f / h;
+  parallel(pool, p.size(), kParticleGrain, [&](std::size_t b, std::size_t e) {
+    kernels::gather_contacts(b, e, s.nbr_start.data(), s.nbr.data(), p.x.data(), p.y.data(),
+                             p.z.data(), p.radius_um.data(), p.inv_mass.data(),
+                             s.active_prev.data(), s.active_next.data(), s.dx.data(), s.dy.data(),
+                             s.dz.data());
+  });
+  std::swap(s.active_prev, s.active_next);
+  parallel(pool, p.size(), kParticleGrain, [&](std::size_t b, std::size_t e) {
+    kernels::finish_substep(b, e, p.x.data(), p.y.data(), p.z.data(), p.px.data(), p.py.data(),
+                            p.pz.data(), p.vx.data(), p.vy.data(), p.vz.data(), s.dx.data(),
+                            s.dy.data(), s.dz.data(), p.radius_um.data(), p.inv_mass.data(),
+                            colliders, ncol, inv_h, damp);
+  });
+}
+
+/// Cell centres (and N = 1 volumes), per cell.
+void update_centres(const Model& model, World& world, const ParallelFor& pool) {
+  Cells& c = world.cells;
+  const Particles& p = world.particles;
+  parallel(pool, c.size(), kCellGrain * 4, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const std::uint32_t pb = c.begin[i], n = c.count[i];
+      float sx = 0, sy = 0, sz = 0;
+      const float ox = p.x[pb], oy = p.y[pb], oz = p.z[pb];
+      for (std::uint32_t k = pb; k < pb + n; ++k) {
+        sx += p.x[k] - ox;
+        sy += p.y[k] - oy;
+        sz += p.z[k] - oz;
+      }
+      const float inv = 1.0f / static_cast<float>(n);
+      c.cx[i] = ox + sx * inv;
+      c.cy[i] = oy + sy * inv;
+      c.cz[i] = oz + sz * inv;
+      const ShellTemplate& t = model.shells[model.types[c.type[i]].shell];
+      if (t.tri_a.empty()) {
+        const float r = p.radius_um[pb];
+        c.volume_um3[i] = static_cast<float>(t.volume_unit) * r * r * r;
+      }
+    }
+  });
+}
+
+/// N = 1 cells have no shell: their tensile stress comes from their bonds' multipliers,
+/// eps = alpha * f / r (the stretch the bond force would cause in the cell's own compliance).
+void centre_cell_stress(const Model& model, World& world) {
+  Cells& c = world.cells;
+  const Bonds& b = world.bonds;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (model.shells[model.types[c.type[i]].shell].edge_a.empty())
+      c.tensile_stress[i] = c.stress[i] = 1;
+  }
+  const Particles& p = world.particles;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    for (const std::uint32_t cell : {b.cell_a[k], b.cell_b[k]}) {
+      const CellType& type = model.types[c.type[cell]];
+      if (!model.shells[type.shell].edge_a.empty()) continue;
+      const float eps = type.edge_compliance * b.tension[k] / p.radius_um[c.begin[cell]];
+      c.stress[cell] += eps;
+      c.tensile_stress[cell] += std::max(0.0f, eps);
+    }
+  }
+}
+
+}  // namespace
+
+void step(const Model& model, World& world, StepContext& ctx) {
+  const ParallelFor& pool = *ctx.pool;
+  ctx.divisions = ctx.deaths = ctx.bonds_formed = ctx.bonds_broken = 0;
+  const int substeps = std::max(1, model.substeps);
+  const float h = static_cast<float>(model.dt_s / substeps);
+  const float damp = std::exp(-model.damping_per_s * h);
+
+  // Once per step: neighbour candidates (with a margin) and new cohesion bonds.
+  ctx.contact_candidates = detail::build_contacts(model, world, pool);
+  ctx.bonds_formed = detail::form_bonds(model, world);
+
+  kernels::ColliderNow colliders[kMaxColliders];
+  for (int s = 0; s < substeps; ++s) {
+    const double t = world.time_s + (s + 1) * static_cast<double>(h);
+    const std::size_t ncol = colliders_now(model, t, colliders);
+    predict_and_solve_shells(model, world, h, s == substeps - 1, pool);  // shape
+    solve_bonds(model, world, h);                                        // adhesion
+    solve_contacts_and_finish(world, h, damp, colliders, ncol, pool);    // no overlap, rigid
+  }
+  update_centres(model, world, pool);
+  centre_cell_stress(model, world);
+  ctx.bonds_broken = detail::break_bonds(model, world);
+  world.time_s += model.dt_s;
+  detail::run_biology(model, world, ctx);  // growth, apoptosis, division, chemotaxis, emission
+  for (std::size_t f = 0; f < model.fields.size(); ++f) {
+    advance_field(model.fields[f], world.fields[f], model.dt_s, pool);
+  }
+  world.step_index += 1;
+  world.divisions += ctx.divisions;
+  world.deaths += ctx.deaths;
+  world.bonds_formed += ctx.bonds_formed;
+  world.bonds_broken += ctx.bonds_broken;
+}
+
+StepStats compute_stats(const Model& model, const World& world) {
+  StepStats s;
+  s.step = world.step_index;
+  s.time_s = world.time_s;
+  s.cells = static_cast<std::uint32_t>(world.cells.size());
+  s.particles = world.particles.size();
+  for (std::size_t i = 0; i < world.cells.size(); ++i) {
+    const double st = world.cells.tensile_stress[i];
+    s.mean_stress += st;
+    s.max_stress = std::max(s.max_stress, st);
+    s.total_volume_um3 += world.cells.volume_um3[i];
+  }
+  if (s.cells) s.mean_stress /= s.cells;
+  s.bonds = world.bonds.size();
+  s.kinetic_energy = kinetic_energy(world);
+  s.elastic_energy = elastic_energy(model, world);
+  for (std::size_t f = 0; f < world.fields.size() && f < 4; ++f) {
+    s.field_total[f] = field_total(world.fields[f]);
+  }
+  return s;
+}
+
+}  // namespace boodle::sim

@@ -1,0 +1,265 @@
+#include "boodle/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "boodle/sim/fields.hpp"
+#include "internal.hpp"
+
+namespace boodle::sim {
+
+namespace detail {
+
+std::uint32_t alloc_slot(World& world) {
+  if (!world.free_slots.empty()) {
+    const std::uint32_t s = world.free_slots.back();
+    world.free_slots.pop_back();
+    return s;
+  }
+  world.slot_generation.push_back(0);
+  world.slot_dense.push_back(kNoIndex);
+  return static_cast<std::uint32_t>(world.slot_generation.size() - 1);
+}
+
+void push_cell_record(World& world, std::uint32_t type, std::uint32_t slot, std::uint32_t begin,
+                      std::uint32_t count, float scale_um, float rest_volume_um3) {
+  Cells& c = world.cells;
+  world.slot_dense[slot] = static_cast<std::uint32_t>(c.size());
+  c.begin.push_back(begin);
+  c.count.push_back(count);
+  c.type.push_back(type);
+  c.slot.push_back(slot);
+  c.scale_um.push_back(scale_um);
+  c.rest_volume_um3.push_back(rest_volume_um3);
+  c.volume_um3.push_back(rest_volume_um3);
+  c.cx.push_back(0);
+  c.cy.push_back(0);
+  c.cz.push_back(0);
+  c.stress.push_back(1);
+  c.tensile_stress.push_back(1);
+  c.pressure.push_back(0);
+  c.field_value.push_back(0);
+  c.last_division_s.push_back(-1e30f);  // new cells are not refractory; division sets it
+  c.bond_count.push_back(0);
+}
+
+void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
+                   float inv_mass, float radius_um, std::uint32_t cell) {
+  Particles& p = world.particles;
+  p.x.push_back(x);
+  p.y.push_back(y);
+  p.z.push_back(z);
+  p.px.push_back(x);
+  p.py.push_back(y);
+  p.pz.push_back(z);
+  p.vx.push_back(vx);
+  p.vy.push_back(vy);
+  p.vz.push_back(vz);
+  p.inv_mass.push_back(inv_mass);
+  p.radius_um.push_back(radius_um);
+  p.cell.push_back(cell);
+}
+
+}  // namespace detail
+
+namespace {
+
+template <class V>
+void reserve_all(std::size_t n, V& v) {
+  v.reserve(n);
+}
+template <class V, class... Rest>
+void reserve_all(std::size_t n, V& v, Rest&... rest) {
+  v.reserve(n);
+  reserve_all(n, rest...);
+}
+
+void reserve_world(const Model& model, World& world) {
+  int max_n = 1;
+  for (const CellType& t : model.types) max_n = std::max(max_n, t.particles);
+  const std::size_t cells = std::max<std::size_t>(model.max_cells, model.cells.size());
+  const std::size_t parts = cells * static_cast<std::size_t>(max_n);
+  Particles& p = world.particles;
+  reserve_all(parts, p.x, p.y, p.z, p.px, p.py, p.pz, p.vx, p.vy, p.vz, p.inv_mass, p.radius_um);
+  p.cell.reserve(parts);
+  Cells& c = world.cells;
+  reserve_all(cells, c.begin, c.count, c.type, c.slot);
+  reserve_all(cells, c.scale_um, c.rest_volume_um3, c.volume_um3, c.cx, c.cy, c.cz, c.stress,
+              c.tensile_stress, c.pressure, c.field_value, c.last_division_s);
+  c.bond_count.reserve(cells);
+  const std::size_t bonds = cells * kMaxBondsPerCell / 2;
+  reserve_all(bonds, world.bonds.cell_a, world.bonds.cell_b);
+  reserve_all(bonds, world.bonds.local_a, world.bonds.local_b);
+  world.bonds.tension.reserve(bonds);
+  reserve_all(cells, world.slot_generation, world.slot_dense, world.free_slots);
+  StepScratch& s = world.scratch;
+  reserve_all(parts + 1, s.nbr_start);
+  reserve_all(parts, s.dx, s.dy, s.dz);
+  reserve_all(parts, s.active_prev, s.active_next);
+  s.candidates.reserve(256);
+  reserve_all(cells, s.cell_key);
+  reserve_all(parts, s.fill);
+  s.cell_radius.reserve(cells);
+  reserve_all(cells * kMaxCellNeighbours, s.cell_nbr);
+  s.cell_nbr_count.reserve(cells);
+  reserve_all(parts * 4, s.nbr);
+  reserve_all(cells, s.cell_sorted);
+  s.cell_bucket_start.reserve(4 * cells + 4097);  // dense grid <= max(4n, 4096) buckets
+  s.partner.reserve(cells * kMaxBondsPerCell);
+  reserve_all(cells, s.divide, s.remove_flag, s.remap);
+}
+
+}  // namespace
+
+World make_world(const Model& model, std::uint64_t seed) {
+  World world;
+  world.seed = seed;
+  reserve_world(model, world);
+  world.fields.resize(model.fields.size());
+  for (std::size_t f = 0; f < model.fields.size(); ++f)
+    init_field(model.fields[f], world.fields[f]);
+  for (const InitialCell& c : model.cells) {
+    add_cell(model, world, c.type, c.position_um, c.velocity_um_per_s, c.radius_um);
+  }
+  update_cell_geometry(model, world);
+  return world;
+}
+
+CellHandle add_cell(const Model& model, World& world, std::uint32_t type_index, Vec3f center,
+                    Vec3f velocity, float radius_um) {
+  if (world.cells.size() >= model.max_cells || type_index >= model.types.size()) return {};
+  const CellType& type = model.types[type_index];
+  const ShellTemplate& t = model.shells[type.shell];
+  float scale = type.rest_scale_um;
+  if (radius_um > 0)
+    scale = type.particles == 1 ? radius_um : radius_um / (1.0f + t.particle_radius_unit);
+  const float rest_volume =
+      static_cast<float>(std::pow(static_cast<double>(scale), 3) * t.volume_unit);
+  const float mass = type.density_pg_per_um3 * rest_volume;
+  const float inv_mass = static_cast<float>(t.particles) / mass;
+  const std::uint32_t slot = detail::alloc_slot(world);
+  const auto dense = static_cast<std::uint32_t>(world.cells.size());
+  const auto begin = static_cast<std::uint32_t>(world.particles.size());
+  for (int i = 0; i < t.particles; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    detail::push_particle(world, center[0] + scale * t.ux[k], center[1] + scale * t.uy[k],
+                          center[2] + scale * t.uz[k], velocity[0], velocity[1], velocity[2],
+                          inv_mass, scale * t.particle_radius_unit, dense);
+  }
+  detail::push_cell_record(world, type_index, slot, begin, static_cast<std::uint32_t>(t.particles),
+                           scale, rest_volume);
+  world.cells.cx[dense] = center[0];
+  world.cells.cy[dense] = center[1];
+  world.cells.cz[dense] = center[2];
+  return {slot, world.slot_generation[slot]};
+}
+
+std::uint32_t dense_index(const World& world, CellHandle h) {
+  if (h.index >= world.slot_generation.size()) return kNoIndex;
+  if (world.slot_generation[h.index] != h.generation) return kNoIndex;
+  return world.slot_dense[h.index];
+}
+
+CellHandle handle_of(const World& world, std::uint32_t dense) {
+  const std::uint32_t slot = world.cells.slot[dense];
+  return {slot, world.slot_generation[slot]};
+}
+
+void update_cell_geometry(const Model& model, World& world) {
+  Cells& c = world.cells;
+  const Particles& p = world.particles;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    double sx = 0, sy = 0, sz = 0;
+    const std::uint32_t b = c.begin[i], n = c.count[i];
+    for (std::uint32_t k = b; k < b + n; ++k) {
+      sx += p.x[k];
+      sy += p.y[k];
+      sz += p.z[k];
+    }
+    c.cx[i] = static_cast<float>(sx / n);
+    c.cy[i] = static_cast<float>(sy / n);
+    c.cz[i] = static_cast<float>(sz / n);
+    const ShellTemplate& t = model.shells[model.types[c.type[i]].shell];
+    if (t.tri_a.empty()) {
+      c.volume_um3[i] =
+          static_cast<float>(std::pow(static_cast<double>(p.radius_um[b]), 3) * t.volume_unit);
+      continue;
+    }
+    double six_v = 0;
+    for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
+      const std::uint32_t ia = b + t.tri_a[f], ib = b + t.tri_b[f], ic = b + t.tri_c[f];
+      const double ax = p.x[ia] - sx / n, ay = p.y[ia] - sy / n, az = p.z[ia] - sz / n;
+      const double bx = p.x[ib] - sx / n, by = p.y[ib] - sy / n, bz = p.z[ib] - sz / n;
+      const double cx = p.x[ic] - sx / n, cy = p.y[ic] - sy / n, cz = p.z[ic] - sz / n;
+      six_v += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+    }
+    c.volume_um3[i] = static_cast<float>(six_v / 6.0);
+  }
+}
+
+std::array<double, 3> linear_momentum(const World& world) {
+  const Particles& p = world.particles;
+  std::array<double, 3> m{0, 0, 0};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.inv_mass[i] <= 0) continue;
+    const double mass = 1.0 / static_cast<double>(p.inv_mass[i]);
+    m[0] += mass * p.vx[i];
+    m[1] += mass * p.vy[i];
+    m[2] += mass * p.vz[i];
+  }
+  return m;
+}
+
+double kinetic_energy(const World& world) {
+  const Particles& p = world.particles;
+  double e = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.inv_mass[i] <= 0) continue;
+    const double v2 =
+        double(p.vx[i]) * p.vx[i] + double(p.vy[i]) * p.vy[i] + double(p.vz[i]) * p.vz[i];
+    e += 0.5 * v2 / p.inv_mass[i];
+  }
+  return e;
+}
+
+double elastic_energy(const Model& model, const World& world) {
+  const Particles& p = world.particles;
+  const Cells& c = world.cells;
+  double e = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const CellType& type = model.types[c.type[i]];
+    const ShellTemplate& t = model.shells[type.shell];
+    const std::uint32_t b = c.begin[i];
+    for (std::size_t k = 0; k < t.edge_a.size(); ++k) {
+      const std::uint32_t ia = b + t.edge_a[k], ib = b + t.edge_b[k];
+      const double dx = p.x[ia] - p.x[ib], dy = p.y[ia] - p.y[ib], dz = p.z[ia] - p.z[ib];
+      const double cst = std::sqrt(dx * dx + dy * dy + dz * dz) - t.edge_length[k] * c.scale_um[i];
+      e += 0.5 * cst * cst / type.edge_compliance;
+    }
+  }
+  return e;
+}
+
+Hash128 state_hash(const World& world) {
+  Hasher h;
+  auto put = [&h](const auto& v) {
+    const std::uint64_t n = v.size();
+    h.update_pod(n);
+    if (n) h.update(v.data(), n * sizeof(v[0]));
+  };
+  const Particles& p = world.particles;
+  put(p.x), put(p.y), put(p.z), put(p.vx), put(p.vy), put(p.vz), put(p.inv_mass), put(p.radius_um);
+  put(p.cell);
+  const Cells& c = world.cells;
+  put(c.begin), put(c.count), put(c.type), put(c.slot), put(c.scale_um), put(c.rest_volume_um3);
+  put(c.stress), put(c.tensile_stress), put(c.last_division_s);
+  put(world.bonds.cell_a), put(world.bonds.cell_b), put(world.bonds.local_a),
+      put(world.bonds.local_b);
+  for (const FieldState& f : world.fields) put(f.value);
+  h.update_pod(world.time_s);
+  h.update_pod(world.step_index);
+  return h.digest();
+}
+
+}  // namespace boodle::sim

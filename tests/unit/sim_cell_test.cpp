@@ -1,0 +1,178 @@
+// Cell engine: shell templates, single-cell mechanics, momentum, packing.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "boodle/core/rng.hpp"
+#include "boodle/sim/scene.hpp"
+#include "boodle/sim/step.hpp"
+
+namespace boodle::sim {
+namespace {
+
+Model scene(const std::string& text) {
+  auto m = parse_scene(text, "test");
+  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message());
+  return std::move(m).value();
+}
+
+TEST(SimShell, FibonacciTemplatesTriangulateAsClosedSpheres) {
+  for (int n : {4, 12, 32, 64, 100, 128, 256}) {
+    auto t = make_shell_template(n);
+    ASSERT_TRUE(t.has_value()) << n << ": " << t.error().message();
+    EXPECT_EQ(t->tri_a.size(), static_cast<std::size_t>(2 * n - 4)) << n;
+    EXPECT_EQ(t->edge_a.size(), static_cast<std::size_t>(3 * n - 6)) << n;  // Euler: E = 3V - 6
+    if (n >= 12) {
+      EXPECT_GT(t->volume_unit, 0.5 * 4.0 / 3.0 * std::numbers::pi) << n;
+    }
+    EXPECT_LT(t->volume_unit, 4.0 / 3.0 * std::numbers::pi) << n;
+  }
+  EXPECT_FALSE(make_shell_template(2).has_value());
+  auto one = make_shell_template(1);
+  ASSERT_TRUE(one.has_value());
+  EXPECT_TRUE(one->edge_a.empty());
+}
+
+constexpr const char* kOneCell = R"({
+  "boodle_scene": 1, "substeps": 8, "damping_per_s": 0,
+  "cell_types": [{"name": "a", "particles": 64, "radius_um": 5, "stiffness": 0.05, "max_clusters": 0}],
+  "cells": [{"type": "a", "position_um": [0, 0, 0]}]
+})";
+
+// A free cell, kicked by random particle velocities (zero net momentum), keeps its rest volume.
+// Without the volume constraint the soft shell (stiffness 0.05) loses > 1 %.
+TEST(SimCell, FreeCellHoldsRestVolumeOver10000Steps) {
+  const Model model = scene(kOneCell);
+  World world = make_world(model, 7);
+  Particles& p = world.particles;
+  CounterRng rng(3);
+  double mx = 0, my = 0, mz = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = static_cast<float>(rng.normal() * 20),
+    p.vy[i] = static_cast<float>(rng.normal() * 20);
+    p.vz[i] = static_cast<float>(rng.normal() * 20);
+    mx += p.vx[i], my += p.vy[i], mz += p.vz[i];
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] -= static_cast<float>(mx / p.size()), p.vy[i] -= static_cast<float>(my / p.size());
+    p.vz[i] -= static_cast<float>(mz / p.size());
+  }
+  const double rest = world.cells.rest_volume_um3[0];
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  double worst = 0;
+  for (int s = 0; s < 10000; ++s) {
+    step(model, world, ctx);
+    if (s % 50 == 0) {
+      update_cell_geometry(model, world);
+      worst = std::max(worst, std::abs(world.cells.volume_um3[0] - rest) / rest);
+    }
+  }
+  EXPECT_LT(worst, 0.01) << "worst relative volume error";
+  EXPECT_GT(kinetic_energy(world), 0.0);  // undamped: it keeps wobbling, and still holds
+}
+
+// Squash a cell to 60 % height (volume-preserving), release: it returns to a sphere.
+TEST(SimCell, RecoversShapeAfterDeformation) {
+  std::string text = kOneCell;
+  text.replace(text.find("\"damping_per_s\": 0"), 18, "\"damping_per_s\": 5");
+  const Model model = scene(text);
+  World world = make_world(model, 1);
+  Particles& p = world.particles;
+  const float squash = 0.6f, widen = 1.0f / std::sqrt(squash);
+  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] *= widen, p.y[i] *= widen, p.z[i] *= squash;
+  auto anisotropy = [&] {
+    update_cell_geometry(model, world);
+    double rmin = 1e9, rmax = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = std::hypot(p.x[i] - world.cells.cx[0], p.y[i] - world.cells.cy[0],
+                                  p.z[i] - world.cells.cz[0]);
+      rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+    }
+    return rmax / rmin;
+  };
+  EXPECT_GT(anisotropy(), 1.5);
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  for (int s = 0; s < 600; ++s) step(model, world, ctx);
+  EXPECT_LT(anisotropy(), 1.02);
+  EXPECT_NEAR(world.cells.volume_um3[0], world.cells.rest_volume_um3[0],
+              0.01 * world.cells.rest_volume_um3[0]);
+}
+
+// Three cells collide near the origin and bond, without gravity, damping or colliders. Every
+// internal constraint (edges, volume, Jacobi contacts with symmetric averaging, bonds) is
+// momentum-free, so the only change is float round-off of v = (x - p) / h: per particle and
+// substep at most ulp(|x|) / h, adding up as a random walk. The bound below is 3 sigma of that.
+TEST(SimCell, LinearMomentumConservedWithoutExternalForces) {
+  const Model model = scene(R"({
+    "boodle_scene": 1, "damping_per_s": 0,
+    "cell_types": [{"name": "a", "stiffness": 0.3, "max_clusters": 4, "cohesion_distance": 60}],
+    "cells": [{"type": "a", "position_um": [-7, 0.5, 0], "velocity_um_per_s": [40, 0, 0]},
+              {"type": "a", "position_um": [7, -0.5, 0.3], "velocity_um_per_s": [-25, 5, 0]},
+              {"type": "a", "position_um": [0, 12, 0], "velocity_um_per_s": [-15, -5, 0]}]
+  })");
+  World world = make_world(model, 1);
+  const auto p0 = linear_momentum(world);
+  double scale = 0, m2 = 0;
+  for (std::size_t i = 0; i < world.particles.size(); ++i) {
+    const double m = 1.0 / world.particles.inv_mass[i];
+    scale += m * std::hypot(world.particles.vx[i], world.particles.vy[i], world.particles.vz[i]);
+    m2 += m * m;
+  }
+  ParallelFor pool(2);
+  StepContext ctx{&pool};
+  std::uint64_t contacts = 0;
+  const int steps = 600;
+  double max_x = 0;
+  for (int s = 0; s < steps; ++s) {
+    step(model, world, ctx);
+    contacts += ctx.contact_candidates;
+    for (float x : world.particles.x) max_x = std::max(max_x, double(std::abs(x)));
+  }
+  EXPECT_GT(contacts, 0u);
+  EXPECT_GT(world.bonds.size(), 0u);
+  const double h = model.dt_s / model.substeps;
+  const double ulp = max_x * 0x1.0p-23;
+  const double bound = 3.0 * std::sqrt(double(steps * model.substeps) * m2) * ulp / h;
+  const auto p1 = linear_momentum(world);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(p1[a], p0[a], bound) << "axis " << a;
+    EXPECT_LT(bound, 1e-3 * scale);  // the bound is far below the momentum exchanged
+  }
+}
+
+// Centre-based cells (N = 1) dropped overlapping into a box relax to a packing without
+// overlap beyond 2 % of the contact distance.
+TEST(SimCell, CentreBasedCellsPackWithoutOverlap) {
+  const Model model = scene(R"({
+    "boodle_scene": 1, "substeps": 4, "damping_per_s": 10,
+    "cell_types": [{"name": "c", "particles": 1, "radius_um": 5, "max_clusters": 0}],
+    "populate": [{"type": "c", "shape": "grid", "origin_um": [-20, -20, -20], "spacing_um": 7,
+                  "counts": [7, 7, 7], "jitter_um": 2}],
+    "colliders": [{"type": "box", "min_um": [-28, -28, -28], "max_um": [50, 50, 50], "inside": true}]
+  })");
+  World world = make_world(model, 1);
+  ParallelFor pool(2);
+  StepContext ctx{&pool};
+  auto worst_overlap = [&] {
+    const Particles& p = world.particles;
+    double worst = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        const double d = std::hypot(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+        const double rr = p.radius_um[i] + p.radius_um[j];
+        worst = std::max(worst, (rr - d) / rr);
+      }
+    }
+    return worst;
+  };
+  EXPECT_GT(worst_overlap(), 0.2);
+  for (int s = 0; s < 300; ++s) step(model, world, ctx);
+  EXPECT_LT(worst_overlap(), 0.02);
+}
+
+}  // namespace
+}  // namespace boodle::sim
