@@ -1,14 +1,57 @@
-// boodle demo: the main job on the embedded demo data. Generates the phantom series, imports its
-// stages into a demo project (cached on reruns) and prints a summary table.
+// boodle demo: the main job on the embedded demo data. Builds the demo project (phantom series,
+// import cached on reruns, landmarks, selections, stage 0 populated) and prints summary tables.
 #include <cstdio>
 #include <filesystem>
 
-#include "boodle/phantom/phantom.hpp"
-#include "boodle/scans/scans.hpp"
+#include "boodle/core/parallel.hpp"
+#include "boodle/demo/demo.hpp"
+#include "boodle/sim/scene.hpp"
+#include "boodle/sim/step.hpp"
 #include "commands.hpp"
+#include "demo_report.hpp"
 
 namespace boodle::cli {
 namespace fs = std::filesystem;
+
+namespace {
+
+// The paper's Fig. 3 in brief: cells on a growing sphere divide under tensile stress.
+int run_scene_briefly(const fs::path& path, int steps, int threads) {
+  if (!fs::exists(path)) {
+    std::printf("\n(scene %s not found: run the demo from the repository root to include it)\n",
+                path.string().c_str());
+    return 0;
+  }
+  auto model = sim::load_scene(path);
+  if (!model) return report(model.error());
+  auto world = sim::make_world(*model, model->seed);
+  const ParallelFor pool(threads);
+  sim::StepContext ctx;
+  ctx.pool = &pool;
+  std::printf("\nCell engine: %s, %d steps of %.3g s\n\n", path.filename().string().c_str(),
+              steps, model->dt_s);
+  std::printf("%6s %8s %7s %11s %11s %7s\n", "step", "time s", "cells", "mean stress",
+              "max stress", "bonds");
+  Stopwatch watch;
+  int first_division = -1;
+  for (int s = 0; s <= steps; ++s) {
+    if (s > 0) {
+      sim::step(*model, world, ctx);
+      if (first_division < 0 && ctx.divisions > 0) first_division = s;
+    }
+    if (s % (steps / 4 > 0 ? steps / 4 : 1) == 0) {
+      const auto st = sim::compute_stats(*model, world);
+      std::printf("%6d %8.2f %7u %11.3f %11.3f %7llu\n", s, st.time_s, st.cells, st.mean_stress,
+                  st.max_stress, static_cast<unsigned long long>(st.bonds));
+    }
+  }
+  std::printf("first division at step %d; %.1f steps/s. Full run with ParaView output: boodle "
+              "simulate %s --steps 600 --out out/fig3\n",
+              first_division, steps / watch.seconds(), path.string().c_str());
+  return 0;
+}
+
+}  // namespace
 
 void register_demo(CLI::App& root, Registry& registry) {
   struct Args {
@@ -18,6 +61,8 @@ void register_demo(CLI::App& root, Registry& registry) {
     double downsample = 1.5;
   };
   auto args = std::make_shared<Args>();
+  auto scene = std::make_shared<std::string>("scenes/fig3-growing-sphere.json");
+  auto scene_steps = std::make_shared<int>(400);
   auto* cmd = root.add_subcommand(
       "demo", "Run the usage cycle on the embedded demo phantom: generate, import, summarise.");
   cmd->add_option("--out", args->out, "output folder (phantom/ and project/ inside)")
@@ -28,71 +73,48 @@ void register_demo(CLI::App& root, Registry& registry) {
   cmd->add_option("--downsample", args->downsample, "down-sampling rate 1.2..2.2")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--scene", *scene, "cell-engine scene to run briefly (skipped if missing)")
+      ->capture_default_str();
+  cmd->add_option("--scene-steps", *scene_steps, "steps of the scene run (0: skip)")
+      ->capture_default_str();
   cmd->footer(
       "Examples:\n"
       "  boodle demo                      # demo-out/phantom, demo-out/project\n"
       "  boodle demo --out /tmp/d --size 96\n"
       "Run it twice: the second run finds every scan in the cache.");
-  registry.add(cmd, [args]() -> int {
+  registry.add(cmd, [args, scene, scene_steps]() -> int {
     auto progress = make_console_progress(stderr);
     const fs::path out = args->out;
-    const fs::path phantom_dir = out / "phantom";
-    phantom::PhantomOptions options;
+    demo::DemoOptions options;
+    options.out = out;
     options.size = args->size;
     options.stages = args->stages;
     options.seed = args->seed;
-    Expected<phantom::PhantomManifest> manifest =
-        make_error(ErrorCode::kNotFound, phantom_dir.string(), "no phantom");
-    if (fs::exists(phantom_dir / "phantom.json")) {
-      manifest = phantom::read_manifest(phantom_dir / "phantom.json");
-      if (manifest && (manifest->seed != options.seed || manifest->size != options.size ||
-                       static_cast<int>(manifest->stages.size()) != options.stages)) {
-        manifest = make_error(ErrorCode::kConflict, phantom_dir.string(), "other options");
-      }
-    }
-    if (manifest) {
-      progress->note("phantom: reusing " + phantom_dir.string());
-    } else {
-      manifest = phantom::write_phantom(phantom_dir, options, progress.get());
-      if (!manifest) return report(manifest.error());
-    }
-    struct Row {
-      phantom::StageRecord stage;
-      scans::ImportOutcome outcome;
-    };
-    std::vector<Row> rows;
-    for (const auto& stage : manifest->stages) {
-      scans::ImportRequest request;
-      request.source = phantom_dir / stage.path;
-      request.project = out / "project";
-      request.series = "phantom";
-      request.index = stage.index;
-      request.time_h = stage.time_h;
-      request.label = "t" + std::to_string(stage.index);
-      request.params.downsample = args->downsample;
-      request.params.segment.tissue_classes = 2;  // epithelium and mesenchyme
-      request.params.threads = args->threads;
-      progress->note("import stage " + std::to_string(stage.index) + " (" + stage.path + ")");
-      auto outcome = scans::import_scan(request, progress.get());
-      if (!outcome) return report(outcome.error());
-      rows.push_back({stage, *outcome});
-    }
+    options.downsample = args->downsample;
+    options.threads = args->threads;
+    auto result = demo::build_demo_project(options, progress.get());
+    if (!result) return report(result.error());
+    const auto& rows = result->stages;
     std::printf("\nBoodle demo: phantom series imported into %s\n\n",
                 (out / "project").string().c_str());
     std::printf("%5s %-7s %10s %10s %10s %12s %8s %8s %7s\n", "stage", "format", "voxels",
                 "kept", "triangles", "volume err", "time s", "cached", "cells*");
     for (const auto& r : rows) {
-      const auto& s = r.outcome.stats;
+      const auto& s = r.import.stats;
       const double err = r.stage.tissue_volume_um3 > 0.0
                              ? (s.tissue_volume_um3 / r.stage.tissue_volume_um3 - 1.0) * 100.0
                              : 0.0;
       std::printf("%5d %-7s %10lld %10lld %10lld %11.1f%% %8.2f %8s %7d\n", r.stage.index,
                   volume::to_string(r.stage.format), static_cast<long long>(s.input_voxels),
                   static_cast<long long>(s.kept_voxels), static_cast<long long>(s.mesh_triangles),
-                  err, r.outcome.seconds, r.outcome.cached ? "yes" : "no", r.stage.expected_cells);
+                  err, r.import.seconds, r.import.cached ? "yes" : "no", r.stage.expected_cells);
     }
     std::printf("\nvolume err: kept tissue volume vs the phantom's ground truth. cells*: the "
                 "paper's cell counts the stages are sized for.\n");
+    print_demo_counts(*result);
+    if (*scene_steps > 0) {
+      if (int rc = run_scene_briefly(*scene, *scene_steps, args->threads); rc != 0) return rc;
+    }
     std::printf("Next: boodle info --project %s   |   boodle export-scan --project %s --series "
                 "phantom --index 0 --out %s\n",
                 (out / "project").string().c_str(), (out / "project").string().c_str(),

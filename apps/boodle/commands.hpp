@@ -37,6 +37,11 @@ void register_import(CLI::App& root, Registry& registry);
 void register_info(CLI::App& root, Registry& registry);
 void register_export_scan(CLI::App& root, Registry& registry);
 void register_demo(CLI::App& root, Registry& registry);
+void register_landmarks(CLI::App& root, Registry& registry);
+void register_select(CLI::App& root, Registry& registry);
+void register_populate(CLI::App& root, Registry& registry);
+void register_cells(CLI::App& root, Registry& registry);
+void register_demo_project(CLI::App& root, Registry& registry);
 void register_simulate(CLI::App& root, Registry& registry);
 
 }  // namespace boodle::cli

@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
   register_info(app, registry);
   register_export_scan(app, registry);
   register_demo(app, registry);
+  register_landmarks(app, registry);
+  register_select(app, registry);
+  register_populate(app, registry);
+  register_cells(app, registry);
+  register_demo_project(app, registry);
   register_simulate(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();

@@ -8,7 +8,8 @@
 #include <itkCurvatureFlowImageFilter.h>
 #include <itkLinearInterpolateImageFunction.h>
 #include <itkMedianImageFilter.h>
-#include <itkOtsuMultipleThresholdsImageFilter.h>
+#include <itkHistogram.h>
+#include <itkOtsuMultipleThresholdsCalculator.h>
 #include <itkRelabelComponentImageFilter.h>
 #include <itkResampleImageFilter.h>
 #include <itkSmoothingRecursiveGaussianImageFilter.h>
@@ -121,34 +122,82 @@ std::uint8_t classify(float grey, const std::vector<double>& thresholds) {
   return c;
 }
 
+// Otsu's method generalised to several thresholds (Liao, Chen & Chung 2001), on a histogram we
+// build in parallel; ITK's calculator picks the thresholds. (ITK's image filter builds the
+// histogram on one thread, which made it the slowest stage.)
+Expected<std::vector<double>> otsu_thresholds(const float* g, std::size_t n, int classes,
+                                              int bins, const ParallelFor& pool) {
+  constexpr std::size_t kChunk = 1 << 18;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<float> lo(chunks), hi(chunks);
+  pool.run(n, kChunk, [&](std::size_t b, std::size_t e) {
+    const auto [mn, mx] = std::minmax_element(g + b, g + e);
+    lo[b / kChunk] = *mn;
+    hi[b / kChunk] = *mx;
+  });
+  const double min_g = *std::min_element(lo.begin(), lo.end());
+  const double max_g = *std::max_element(hi.begin(), hi.end());
+  if (!(max_g > min_g)) {
+    return make_error(ErrorCode::kInvalidArgument, "segment",
+                      "the scan has a single grey value", "tissue and background of different grey");
+  }
+  const double scale = bins / (max_g - min_g);
+  std::vector<std::uint64_t> counts(chunks * static_cast<std::size_t>(bins), 0);
+  pool.run(n, kChunk, [&](std::size_t b, std::size_t e) {
+    std::uint64_t* h = counts.data() + (b / kChunk) * static_cast<std::size_t>(bins);
+    for (std::size_t i = b; i < e; ++i) {
+      const auto bin = static_cast<int>((g[i] - min_g) * scale);
+      ++h[std::min(bin, bins - 1)];
+    }
+  });
+  using Histogram = itk::Statistics::Histogram<double>;
+  auto histogram = Histogram::New();
+  histogram->SetMeasurementVectorSize(1);
+  Histogram::SizeType size(1);
+  size.Fill(static_cast<Histogram::SizeValueType>(bins));
+  Histogram::MeasurementVectorType lower(1), upper(1);
+  lower.Fill(min_g);
+  upper.Fill(max_g);
+  histogram->Initialize(size, lower, upper);
+  for (int b = 0; b < bins; ++b) {
+    std::uint64_t total = 0;
+    for (std::size_t c = 0; c < chunks; ++c) total += counts[c * static_cast<std::size_t>(bins) + b];
+    histogram->SetFrequency(static_cast<Histogram::InstanceIdentifier>(b),
+                            static_cast<Histogram::AbsoluteFrequencyType>(total));
+  }
+  auto calculator = itk::OtsuMultipleThresholdsCalculator<Histogram>::New();
+  calculator->SetInputHistogram(histogram);
+  calculator->SetNumberOfThresholds(static_cast<itk::SizeValueType>(classes));
+  try {
+    calculator->Compute();
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kInternal, "segment", itk_what(e));
+  }
+  std::vector<double> thresholds(calculator->GetOutput().begin(), calculator->GetOutput().end());
+  return thresholds;
+}
+
 Expected<Segmentation> segment(const FloatImage* image, const PipelineParams::Segment& p,
                                const Context& ctx) {
   Segmentation out;
+  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
+  const float* g = image->GetBufferPointer();
   if (p.method == SegmentMethod::kOtsu) {
-    // Otsu's method generalised to several thresholds (Liao, Chen & Chung 2001).
-    auto f = itk::OtsuMultipleThresholdsImageFilter<FloatImage, LabelImage>::New();
-    f->SetInput(image);
-    f->SetNumberOfThresholds(static_cast<itk::SizeValueType>(p.tissue_classes));
-    f->SetNumberOfHistogramBins(static_cast<itk::SizeValueType>(p.histogram_bins));
-    ctx.prepare(f.GetPointer());
-    try {
-      f->Update();
-    } catch (const std::exception& e) {
-      return make_error(ErrorCode::kInternal, "segment", itk_what(e));
-    }
-    for (double t : f->GetThresholds()) out.thresholds.push_back(t);
-    out.labels = f->GetOutput();
-    return out;
+    auto t = otsu_thresholds(g, n, p.tissue_classes, p.histogram_bins, *ctx.pool);
+    if (!t) return t.error();
+    out.thresholds = std::move(*t);
+  } else {
+    out.thresholds = p.thresholds;
   }
-  out.thresholds = p.thresholds;
+  ctx.progress->update(0.5);
   out.labels = LabelImage::New();
   out.labels->CopyInformation(image);
   out.labels->SetRegions(image->GetLargestPossibleRegion());
   out.labels->Allocate();
-  const std::size_t n = image->GetLargestPossibleRegion().GetNumberOfPixels();
-  const float* g = image->GetBufferPointer();
   std::uint8_t* l = out.labels->GetBufferPointer();
-  for (std::size_t i = 0; i < n; ++i) l[i] = classify(g[i], out.thresholds);
+  ctx.pool->run(n, 1 << 16, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) l[i] = classify(g[i], out.thresholds);
+  });
   return out;
 }
 

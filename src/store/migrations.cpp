@@ -61,9 +61,72 @@ CREATE TABLE states (
 CREATE INDEX states_scan ON states(scan_id);
 )sql";
 
+// v2: what a user adds to a simulation state: landmark sets (with a persistent undo log),
+// selections (spec, stats and result) and virtual cells with their types.
+constexpr std::string_view kV2StateData = R"sql(
+CREATE TABLE landmark_sets (
+  id          INTEGER PRIMARY KEY,
+  state_id    INTEGER NOT NULL REFERENCES states(id) ON DELETE CASCADE,
+  name        TEXT NOT NULL CHECK (name <> ''),
+  body        TEXT NOT NULL CHECK (json_valid(body)),  -- landmarks::to_json(LandmarkSet)
+  updated_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+  UNIQUE (state_id, name)
+);
+-- One undo step per row: its applied edits as [{"forward": edit, "inverse": edit}, ...].
+-- Undone steps are always the newest ones (a new edit deletes them), so the undo stack is the
+-- rows with undone = 0 and the redo stack those with undone = 1.
+CREATE TABLE landmark_edits (
+  id          INTEGER PRIMARY KEY,
+  set_id      INTEGER NOT NULL REFERENCES landmark_sets(id) ON DELETE CASCADE,
+  step        INTEGER NOT NULL,
+  edits       TEXT NOT NULL CHECK (json_valid(edits)),
+  undone      INTEGER NOT NULL DEFAULT 0 CHECK (undone IN (0, 1)),
+  created_utc TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+  UNIQUE (set_id, step)
+);
+CREATE TABLE selections (
+  id            INTEGER PRIMARY KEY,
+  state_id      INTEGER NOT NULL REFERENCES states(id) ON DELETE CASCADE,
+  name          TEXT NOT NULL CHECK (name <> ''),
+  landmark_set  TEXT NOT NULL,                        -- the set the spec was evaluated against
+  spec          TEXT NOT NULL CHECK (json_valid(spec)),   -- landmarks::SelectionSpec
+  stats         TEXT NOT NULL CHECK (json_valid(stats)),  -- voxel_count, mean_grey, per_source
+  voxel_count   INTEGER NOT NULL CHECK (voxel_count >= 0),
+  voxels        BLOB NOT NULL,                        -- uint32 little-endian cloud indices
+  sources       TEXT NOT NULL CHECK (json_valid(sources)),  -- [{"landmark_id","label","count"}]
+  source_voxels BLOB NOT NULL,                        -- each source's voxels, concatenated
+  updated_utc   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+  UNIQUE (state_id, name)
+);
+CREATE TABLE cell_types (
+  state_id INTEGER NOT NULL REFERENCES states(id) ON DELETE CASCADE,
+  name     TEXT NOT NULL CHECK (name <> ''),
+  body     TEXT NOT NULL CHECK (json_valid(body)),  -- population::CellType
+  PRIMARY KEY (state_id, name)
+);
+CREATE TABLE cells (
+  id             INTEGER PRIMARY KEY,
+  state_id       INTEGER NOT NULL,
+  type           TEXT NOT NULL,
+  x_um           REAL NOT NULL,
+  y_um           REAL NOT NULL,
+  z_um           REAL NOT NULL,
+  radius_um      REAL NOT NULL CHECK (radius_um > 0),
+  particle_count INTEGER NOT NULL CHECK (particle_count > 0),
+  mean_grey      REAL NOT NULL,
+  voxel_count    INTEGER NOT NULL CHECK (voxel_count >= 0),
+  seed_voxel     INTEGER,
+  manual         INTEGER NOT NULL CHECK (manual IN (0, 1)),
+  selection      TEXT NOT NULL DEFAULT '',            -- the selection it was populated from
+  FOREIGN KEY (state_id, type) REFERENCES cell_types(state_id, name) ON DELETE CASCADE
+);
+CREATE INDEX cells_state ON cells(state_id, selection);
+)sql";
+
 // Append new migrations here, one line each; versions count up from 1.
 constexpr Migration kMigrations[] = {
     {1, "catalogue: project, series, states, scans, blobs", kV1Catalogue},
+    {2, "state data: landmark sets, edit log, selections, cell types, cells", kV2StateData},
 };
 
 }  // namespace

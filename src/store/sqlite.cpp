@@ -102,6 +102,14 @@ Statement& Statement::bind_null(int i) {
   return *this;
 }
 
+Statement& Statement::bind_blob(int i, std::string_view bytes) {
+  [[maybe_unused]] const int rc =
+      sqlite3_bind_blob64(stmt_, i, bytes.empty() ? "" : bytes.data(), bytes.size(),
+                          SQLITE_TRANSIENT);
+  assert(rc == SQLITE_OK);
+  return *this;
+}
+
 Expected<bool> Statement::step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
@@ -127,6 +135,11 @@ std::string Statement::column_text(int i) const {
   if (text == nullptr) return {};
   return {reinterpret_cast<const char*>(text),
           static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i))};
+}
+std::string Statement::column_blob(int i) const {
+  const void* bytes = sqlite3_column_blob(stmt_, i);
+  if (bytes == nullptr) return {};
+  return {static_cast<const char*>(bytes), static_cast<std::size_t>(sqlite3_column_bytes(stmt_, i))};
 }
 bool Statement::column_is_null(int i) const { return sqlite3_column_type(stmt_, i) == SQLITE_NULL; }
 std::optional<double> Statement::column_optional_double(int i) const {

@@ -36,6 +36,8 @@ class Statement {
   Statement& bind(int i, std::string_view text);
   Statement& bind(int i, std::optional<double> value);
   Statement& bind_null(int i);
+  /// Binds bytes as a BLOB (copied).
+  Statement& bind_blob(int i, std::string_view bytes);
 
   /// Advances: true with a row ready, false when done.
   [[nodiscard]] Expected<bool> step();
@@ -46,6 +48,8 @@ class Statement {
   [[nodiscard]] std::int64_t column_int64(int i) const;
   [[nodiscard]] double column_double(int i) const;
   [[nodiscard]] std::string column_text(int i) const;
+  /// A BLOB (or text) column's bytes.
+  [[nodiscard]] std::string column_blob(int i) const;
   [[nodiscard]] bool column_is_null(int i) const;
   [[nodiscard]] std::optional<double> column_optional_double(int i) const;
   [[nodiscard]] int column_count() const;

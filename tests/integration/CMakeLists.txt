@@ -1,3 +1,5 @@
 # End-to-end tests: they run the real `boodle` CLI.
 boodle_add_test(test_cli CLI SOURCES cli_test.cpp
   LIBS boodle::store boodle::io boodle::phantom nlohmann_json::nlohmann_json)
+boodle_add_test(test_landmarks_cli CLI SOURCES landmarks_cli_test.cpp
+  LIBS boodle::store boodle::phantom boodle::demo nlohmann_json::nlohmann_json)

@@ -23,7 +23,7 @@
 namespace boodle::preprocess {
 
 /// Bumped whenever a stage changes its output for the same parameters: part of the cache key.
-constexpr int kPipelineVersion = 1;
+constexpr int kPipelineVersion = 2;
 
 enum class NoiseFilter { kNone, kMedian, kCurvatureFlow };
 enum class SegmentMethod { kOtsu, kThresholds };

@@ -19,6 +19,11 @@
 #include <vector>
 
 #include "boodle/core/error.hpp"
+#include "boodle/landmarks/edit.hpp"
+#include "boodle/landmarks/landmark.hpp"
+#include "boodle/landmarks/selection.hpp"
+#include "boodle/population/populate.hpp"
+#include "boodle/population/rules.hpp"
 
 struct sqlite3;
 
@@ -148,6 +153,61 @@ struct GcResult {
   std::int64_t removed_bytes = 0;
 };
 
+// ---- state data: landmark sets, selections, cells (schema v2) ---------------------------------
+
+/// A landmark set as listed.
+struct LandmarkSetInfo {
+  std::string name;
+  std::size_t landmark_count = 0;
+  std::size_t undo_depth = 0;  ///< stored undo steps (across sessions)
+  std::size_t redo_depth = 0;
+  std::string updated_utc;
+};
+
+/// The result of an edit, undo or redo: the set as stored afterwards.
+struct LandmarkEditOutcome {
+  landmarks::LandmarkSet set;
+  std::vector<landmarks::AppliedEdit> applied;  ///< with resolved ids (undo/redo: as re-applied)
+  std::size_t undo_depth = 0;
+  std::size_t redo_depth = 0;
+};
+
+/// A named selection of one state: how it was made, and its result.
+struct StoredSelection {
+  std::string name;
+  std::string landmark_set;  ///< the set the spec refers to ("" for free pins)
+  landmarks::SelectionSpec spec;
+  landmarks::Selection result;  ///< indices into the state's voxel cloud
+  landmarks::SelectionStats stats;
+  std::string updated_utc;  ///< set by the store
+};
+
+/// A selection as listed (without its voxels).
+struct SelectionInfo {
+  std::string name;
+  std::string landmark_set;
+  landmarks::SelectionSpec spec;
+  landmarks::SelectionStats stats;
+  std::string updated_utc;
+};
+
+/// One virtual cell of a state.
+struct StoredCell {
+  std::int64_t id = 0;  ///< set by the store
+  population::PlacedCell cell;
+  double radius_um = 0.0;
+  std::uint32_t particle_count = 64;
+  std::string selection;  ///< the selection it was populated from ("" for manual cells)
+};
+
+/// JSON for listings: {"name", "landmark_set", "spec", "stats": {"voxel_count", "mean_grey",
+/// "per_source": [{"landmark_id", "label", "voxel_count"}]}, "updated_utc"}.
+[[nodiscard]] nlohmann::json to_json(const SelectionInfo& info);
+[[nodiscard]] nlohmann::json to_json(const landmarks::SelectionStats& stats);
+/// {"id", "type", "position_um", "radius_um", "particle_count", "mean_grey", "voxel_count",
+/// "seed_voxel" (or null), "manual", "selection"}.
+[[nodiscard]] nlohmann::json to_json(const StoredCell& cell);
+
 namespace detail {
 struct ProjectAccess;  // the implementation's and tests' back door (src/store/, detail headers)
 }
@@ -216,6 +276,69 @@ class Project {
   /// Checks the database (PRAGMA integrity_check and foreign_key_check) and the blob files the
   /// catalogue records. kFormat names the first problem found.
   [[nodiscard]] Expected<void> check_integrity(BlobCheck level = BlobCheck::kSize) const;
+
+  // ---- state data ----------------------------------------------------------------------------
+  // Every call is one transaction; `state_id` is StateRecord::id (find_state). Errors name the
+  // state as "series #index" and the set, selection or cell: an unknown state, set or selection is
+  // kNotFound, an existing name without `replace` kConflict. On error nothing changes.
+
+  /// "series #index" of a state, for messages.
+  [[nodiscard]] Expected<std::string> describe_state(std::int64_t state_id) const;
+
+  /// Stores a set under set.name (validated). `replace` overwrites a stored set of that name and
+  /// clears its undo log; otherwise an existing name is kConflict.
+  [[nodiscard]] Expected<void> save_landmark_set(std::int64_t state_id,
+                                                 const landmarks::LandmarkSet& set,
+                                                 bool replace = false);
+  [[nodiscard]] Expected<std::optional<landmarks::LandmarkSet>> find_landmark_set(
+      std::int64_t state_id, std::string_view name) const;
+  /// The set; kNotFound (naming the sets the state has) when absent.
+  [[nodiscard]] Expected<landmarks::LandmarkSet> load_landmark_set(std::int64_t state_id,
+                                                                   std::string_view name) const;
+  [[nodiscard]] Expected<std::vector<LandmarkSetInfo>> list_landmark_sets(
+      std::int64_t state_id) const;
+  /// Deletes a set and its undo log.
+  [[nodiscard]] Expected<void> delete_landmark_set(std::int64_t state_id, std::string_view name);
+
+  /// Applies edits to a stored set as one undo step (all or nothing) and logs the step, so undo
+  /// works across sessions; a new step drops the redo steps. At most kMaxUndoSteps are kept.
+  [[nodiscard]] Expected<LandmarkEditOutcome> edit_landmark_set(
+      std::int64_t state_id, std::string_view name,
+      const std::vector<landmarks::LandmarkEdit>& edits);
+  /// Reverts the newest logged step; kInvalidArgument when there is nothing to undo.
+  [[nodiscard]] Expected<LandmarkEditOutcome> undo_landmark_edit(std::int64_t state_id,
+                                                                 std::string_view name);
+  /// Re-applies the most recently undone step; kInvalidArgument when there is nothing to redo.
+  [[nodiscard]] Expected<LandmarkEditOutcome> redo_landmark_edit(std::int64_t state_id,
+                                                                 std::string_view name);
+  static constexpr std::size_t kMaxUndoSteps = 1000;
+
+  /// Stores a selection under selection.name.
+  [[nodiscard]] Expected<void> save_selection(std::int64_t state_id,
+                                              const StoredSelection& selection,
+                                              bool replace = false);
+  [[nodiscard]] Expected<StoredSelection> load_selection(std::int64_t state_id,
+                                                         std::string_view name) const;
+  [[nodiscard]] Expected<std::vector<SelectionInfo>> list_selections(std::int64_t state_id) const;
+  [[nodiscard]] Expected<void> delete_selection(std::int64_t state_id, std::string_view name);
+
+  /// Adds cells and upserts their types (every cell's type must be in `types` or already stored).
+  /// With `replace_selection`, first removes the automatic cells populated from that selection.
+  /// Returns the new cells' ids in order.
+  [[nodiscard]] Expected<std::vector<std::int64_t>> add_cells(
+      std::int64_t state_id, const std::vector<population::CellType>& types,
+      const std::vector<StoredCell>& cells,
+      const std::optional<std::string>& replace_selection = std::nullopt);
+  /// The state's cells in id order.
+  [[nodiscard]] Expected<std::vector<StoredCell>> load_cells(std::int64_t state_id) const;
+  [[nodiscard]] Expected<std::vector<population::CellType>> cell_types(
+      std::int64_t state_id) const;
+  /// Removes cells by id, all or nothing (an unknown id is kNotFound). Returns how many.
+  [[nodiscard]] Expected<std::size_t> remove_cells(std::int64_t state_id,
+                                                   const std::vector<std::int64_t>& ids);
+  /// Removes every cell of the state, or those populated from `selection`. Returns how many.
+  [[nodiscard]] Expected<std::size_t> clear_cells(
+      std::int64_t state_id, const std::optional<std::string>& selection = std::nullopt);
 
  private:
   struct DbCloser {
