@@ -66,7 +66,20 @@ TEST_P(RoundTrip, KeepsGeometryAndValues) {
   EXPECT_EQ(back->source_pixel_type, PixelType::kUInt16);
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, RoundTrip, ::testing::Values(".nrrd", ".nii.gz", ".nii", ".mha"));
+INSTANTIATE_TEST_SUITE_P(Formats, RoundTrip,
+                         ::testing::Values(".nrrd", ".nhdr", ".nii.gz", ".nii", ".mha", ".mhd"));
+
+TEST(RoundTrip, DetachedHeadersNameTheirDataFiles) {
+  TempDir dir("volume");
+  const Volume v = sample_volume(Eigen::Matrix3d::Identity());
+  for (const char* name : {"d.nhdr", "d.mhd"}) {
+    ASSERT_TRUE(write_volume(v, dir / name));
+    auto info = inspect_source(dir / name);
+    ASSERT_TRUE(info) << info.error().message();
+    ASSERT_EQ(info->files.size(), 2u) << name << ": header and data both feed the content hash";
+    EXPECT_TRUE(std::filesystem::exists(info->files[1])) << info->files[1];
+  }
+}
 
 TEST(RoundTrip, DicomSeriesKeepsSliceGeometry) {
   TempDir dir("volume");
