@@ -19,6 +19,7 @@
 #include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
+#include <vtkPointCloudFilter.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -288,34 +289,26 @@ std::int64_t remove_cloud_outliers(volume::LabelVolume* labels,
   vtkNew<vtkPolyData> cloud;
   cloud->SetPoints(points);
   vtkNew<vtkStaticPointLocator> locator;
-  const vtkIdType* map = nullptr;
+  vtkSmartPointer<vtkPointCloudFilter> filter;
   if (p.method == CloudOutlierMethod::kRadius) {
     // Radius outlier removal (as PCL's RadiusOutlierRemoval): isolated points have few
     // neighbours. Safe on dense voxel clouds, where a statistical cut would eat the surface.
-    vtkNew<vtkRadiusOutlierRemoval> f;
-    f->SetInputData(cloud);
+    auto f = vtkSmartPointer<vtkRadiusOutlierRemoval>::New();
     f->SetLocator(locator);
     f->SetRadius(p.radius_voxels * g.spacing_um.maxCoeff());
     f->SetNumberOfNeighbors(p.min_neighbors);
-    f->Update();
-    map = f->GetPointMap();
-    std::int64_t removed = 0;
-    for (std::size_t n = 0; n < where.size(); ++n) {
-      if (map[n] < 0) {
-        labels->labels[where[n]] = 0;
-        ++removed;
-      }
-    }
-    return removed;
+    filter = f;
+  } else {
+    // Statistical outlier removal (Rusu et al. 2008; PCL's StatisticalOutlierRemoval).
+    auto f = vtkSmartPointer<vtkStatisticalOutlierRemoval>::New();
+    f->SetLocator(locator);
+    f->SetSampleSize(p.k);
+    f->SetStandardDeviationFactor(p.std_factor);
+    filter = f;
   }
-  // Statistical outlier removal (Rusu et al. 2008; PCL's StatisticalOutlierRemoval).
-  vtkNew<vtkStatisticalOutlierRemoval> f;
-  f->SetInputData(cloud);
-  f->SetLocator(locator);
-  f->SetSampleSize(p.k);
-  f->SetStandardDeviationFactor(p.std_factor);
-  f->Update();
-  map = f->GetPointMap();
+  filter->SetInputData(cloud);
+  filter->Update();
+  const vtkIdType* map = filter->GetPointMap();  // -1 marks a removed point
   std::int64_t removed = 0;
   for (std::size_t n = 0; n < where.size(); ++n) {
     if (map[n] < 0) {

@@ -16,6 +16,7 @@
 #include "boodle/phantom/phantom.hpp"
 #include "boodle/population/populate.hpp"
 #include "boodle/store/project.hpp"
+#include "cli_util.hpp"
 #include "test_util.hpp"
 
 namespace boodle {
@@ -25,28 +26,8 @@ using boodle::testing::TempDir;
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-struct Run {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-Run boodle_cli(const std::string& args, const fs::path& scratch) {
-  const auto err_file = scratch / "stderr.txt";
-  const std::string cmd = std::string(BOODLE_CLI) + " " + args + " 2>" + err_file.string();
-  Run r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  return r;
-}
+using Run = boodle::testing::CliRun;
+using boodle::testing::boodle_cli;
 
 json parse(const Run& r) {
   json j = json::parse(r.out, nullptr, false);
