@@ -15,6 +15,7 @@
 #include "boodle/demo/demo.hpp"
 #include "boodle/phantom/phantom.hpp"
 #include "boodle/population/populate.hpp"
+#include "boodle/scans/scans.hpp"
 #include "boodle/store/project.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
@@ -352,31 +353,55 @@ TEST_F(LandmarksCli, BadInputGivesClearErrors) {
   EXPECT_NE(nostate.err.find("ph #9"), std::string::npos) << nostate.err;
 }
 
-// The count against region volume / cell volume (populate.hpp's formula, which holds where r spans
-// 4 to 6 voxels and the region is > 12 r wide). The 48³-64³ phantoms are only a few cells thick:
-// at r = 4 voxels boundary cells claim less and the count is +21 %; at r = 2.5 voxels the lattice
-// lowers it by 21 %. Disabled until a phantom region wide enough for the formula is available
-// within the test time budget (see population_test.cpp for the formula on wide regions).
-TEST_F(LandmarksCli, DISABLED_CellCountWithinTenPercentOfRegionOverCellVolume) {
-  const auto& f = fixture();
+// The demo project at its real size (128³, as scripts/demo builds it): stage 0's cell count is
+// within 10 % of region volume / cell volume (populate.hpp's formula, which needs regions many
+// cells wide: the 48³ phantoms above are too thin for it), and each cell's type matches the
+// phantom's tissue at its centre for at least 95 % of the cells.
+TEST_F(LandmarksCli, DemoProjectCountAndTypesMatchTheGroundTruth) {
   TempDir dir("lmcli");
-  const int stage = 1;
-  const std::string mrk = (f.phantom / f.manifest.stages[stage].landmarks_path).string();
-  ASSERT_EQ(boodle_cli("landmarks import " + mrk + state(stage) + " --set cnt --replace", dir.path())
-                .exit_code,
-            0);
-  ASSERT_EQ(boodle_cli("select sphere" + state(stage) + " --set cnt --radius 1mm --name cnt --replace",
-                       dir.path())
-                .exit_code,
-            0);
-  write_text(dir / "rules4.json", population::to_json(demo::demo_rules(f.manifest.grey, 19.2)).dump());
-  auto count = boodle_cli("populate" + state(stage) + " --selection cnt --rules " +
-                              (dir / "rules4.json").string() + " --seed 3 --json",
-                          dir.path());
-  ASSERT_EQ(count.exit_code, 0) << count.err;
-  const json c = parse(count);
-  const double n = c["cells"].get<double>(), expected = c["expected_cells"].get<double>();
-  EXPECT_NEAR(n / expected, 1.0, 0.10) << n << " vs " << expected;
+  auto built = boodle_cli("demo-project --out " + (dir / "d").string(), dir.path());
+  ASSERT_EQ(built.exit_code, 0) << built.err;
+  const std::string project = (dir / "d" / "project").string();
+  auto cells_run = boodle_cli("cells list --project " + project + " --series phantom --index 0 --json",
+                              dir.path());
+  ASSERT_EQ(cells_run.exit_code, 0) << cells_run.err;
+  const json cells = parse(cells_run);
+  ASSERT_GT(cells.size(), 150u);
+  auto sel_run = boodle_cli("select show --project " + project +
+                                " --series phantom --index 0 --name tissue --json",
+                            dir.path());
+  ASSERT_EQ(sel_run.exit_code, 0) << sel_run.err;
+  const json sel = parse(sel_run);
+  auto p = store::Project::open(dir / "d" / "project", store::OpenMode::kOpenExisting);
+  ASSERT_TRUE(p);
+  auto scan = scans::load_scan(*p, "phantom", 0);
+  ASSERT_TRUE(scan) << scan.error().message();
+  const double region_um3 = static_cast<double>(scan->cloud.size()) *
+                            scan->labels.geometry.voxel_volume_um3();
+  const double radius = cells[0]["radius_um"].get<double>();
+  const double expected = population::expected_cell_count(region_um3, radius);
+  EXPECT_NEAR(static_cast<double>(cells.size()) / expected, 1.0, 0.10)
+      << cells.size() << " cells vs " << expected << " expected (r = " << radius << " µm)";
+  EXPECT_NE(sel.dump().find("tissue"), std::string::npos);
+
+  phantom::PhantomOptions o;  // the demo's defaults
+  const auto truth = phantom::make_phantom_stage(o, 0);
+  std::size_t agree = 0, epithelium = 0, mesenchyme = 0;
+  for (const auto& c : cells) {
+    const auto& pos = c["position_um"];
+    const Eigen::Vector3d idx = truth.labels.geometry.world_to_index(
+        {pos[0].get<double>(), pos[1].get<double>(), pos[2].get<double>()});
+    const auto at = truth.labels.geometry.linear(std::lround(idx[0]), std::lround(idx[1]),
+                                                 std::lround(idx[2]));
+    const int label = truth.labels.labels[static_cast<std::size_t>(at)];
+    const std::string type = c["type"];
+    (type == "epithelium" ? epithelium : mesenchyme)++;
+    agree += (label == 1 && type == "epithelium") || (label == 2 && type == "mesenchyme") ? 1 : 0;
+  }
+  EXPECT_GT(epithelium, 0u);
+  EXPECT_GT(mesenchyme, 0u);
+  EXPECT_GE(static_cast<double>(agree) / static_cast<double>(cells.size()), 0.95)
+      << agree << " of " << cells.size();
 }
 
 TEST_F(LandmarksCli, DemoProjectHasLandmarksSelectionsAndTwoCellTypes) {
