@@ -64,7 +64,7 @@ struct ScanRecord {
   std::string pipeline_params_json;  ///< JSON text of the pipeline parameters ("" means {})
   int pipeline_version = 0;
   std::string code_version;     ///< e.g. the git hash of the build that processed it
-  std::string cache_key;        ///< unique over all scans: (input hash, params, code version)
+  std::string cache_key;        ///< unique over all scans: (input hash, params, pipeline version)
   std::string stats_json;       ///< JSON text of the pipeline's statistics ("" means {})
   std::vector<ScanBlob> blobs;  ///< at most one per role; returned in role order
 };
