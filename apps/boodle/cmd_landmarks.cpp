@@ -70,7 +70,7 @@ void warn_outside(const OpenState& s, const StateArgs& a, const lm::LandmarkSet&
     return;
   }
   for (const auto& w : lm::check_inside(set, lm::bounds_of(scan->grey.geometry)))
-    std::fprintf(stderr, "boodle: warning: %s, set '%s', landmark %llu '%s': %s (kept)\n",
+    std::fprintf(stderr, "boodle: warning: %s, set '%s', landmark %llu '%s': %s\n",
                  s.name.c_str(), set.name.c_str(), static_cast<unsigned long long>(w.landmark_id),
                  w.label.c_str(), w.message.c_str());
 }
