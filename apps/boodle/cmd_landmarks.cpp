@@ -27,20 +27,6 @@ struct LandmarksArgs {
 constexpr const char* kActions =
     "import, list, add, move, rename, remove, show, hide, export, copy, undo, redo";
 
-// --set, or the state's only set.
-Expected<std::string> resolve_set(const OpenState& s, const std::string& given) {
-  if (!given.empty()) return given;
-  auto sets = s.project.list_landmark_sets(s.state.id);
-  if (!sets) return sets.error();
-  if (sets->size() == 1) return sets->front().name;
-  std::string names;
-  for (const auto& i : *sets) names += (names.empty() ? "" : ", ") + i.name;
-  return make_error(ErrorCode::kInvalidArgument, "--set",
-                    sets->empty() ? "the state " + s.name + " has no landmark sets"
-                                  : "the state " + s.name + " has several landmark sets",
-                    sets->empty() ? "'boodle landmarks import FILE' first" : "--set one of: " + names);
-}
-
 // The landmark named by --id or --label.
 Expected<std::uint64_t> resolve_landmark(const lm::LandmarkSet& set, const LandmarksArgs& a) {
   if (a.id) {

@@ -25,19 +25,6 @@ struct SelectArgs {
 
 constexpr const char* kModes = "sphere, knn, polygon, combine, list, show, delete";
 
-Expected<std::string> resolve_set(const OpenState& s, const std::string& given) {
-  if (!given.empty()) return given;
-  auto sets = s.project.list_landmark_sets(s.state.id);
-  if (!sets) return sets.error();
-  if (sets->size() == 1) return sets->front().name;
-  std::string names;
-  for (const auto& i : *sets) names += (names.empty() ? "" : ", ") + i.name;
-  return make_error(ErrorCode::kInvalidArgument, "--set",
-                    sets->empty() ? "the state " + s.name + " has no landmark sets"
-                                  : "the state " + s.name + " has several landmark sets",
-                    sets->empty() ? "'boodle landmarks import FILE' first" : "--set one of: " + names);
-}
-
 // --landmarks "a,b,3": labels or ids, in order.
 Expected<std::vector<std::uint64_t>> landmark_ids(const lm::LandmarkSet& set,
                                                   const std::string& list) {

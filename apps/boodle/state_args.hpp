@@ -92,4 +92,18 @@ inline Expected<double> parse_number(const std::string& text, std::string_view f
                     "'" + text + "' is not a number", "a number");
 }
 
+/// --set, or the state's only landmark set.
+inline Expected<std::string> resolve_set(const OpenState& s, const std::string& given) {
+  if (!given.empty()) return given;
+  auto sets = s.project.list_landmark_sets(s.state.id);
+  if (!sets) return sets.error();
+  if (sets->size() == 1) return sets->front().name;
+  std::string names;
+  for (const auto& i : *sets) names += (names.empty() ? "" : ", ") + i.name;
+  return make_error(ErrorCode::kInvalidArgument, "--set",
+                    sets->empty() ? "the state " + s.name + " has no landmark sets"
+                                  : "the state " + s.name + " has several landmark sets",
+                    sets->empty() ? "'boodle landmarks import FILE' first" : "--set one of: " + names);
+}
+
 }  // namespace boodle::cli
