@@ -1,6 +1,7 @@
-/// The biology stage, once per step after the physics: growth, apoptosis, division (stress-based,
-/// bi-directional, chemical), chemotaxis and emission. Random draws are keyed by
-/// (seed, step, cell slot, purpose), so results do not depend on threads or on cell order.
+/// The biology stage, once per step after the physics: the types' behaviours (behaviour.hpp) in
+/// phase order, with the engine executing their division and death requests in between. Random
+/// draws are keyed by (seed, step, cell slot, purpose), so results do not depend on threads or on
+/// cell order.
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -15,7 +16,7 @@ namespace boodle::sim::detail {
 
 namespace {
 
-enum RngPurpose : std::uint64_t { kApoptosis = 1, kDivisionAxis = 2 };
+enum RngPurpose : std::uint64_t { kDivisionAxis = 2 };
 
 Vec3f random_unit(std::uint64_t seed, std::uint64_t step, std::uint64_t slot) {
   CounterRng rng(seed, step, hash_key(slot, kDivisionAxis));
@@ -86,6 +87,32 @@ double measured_volume(const ShellTemplate& t, const World& world, std::uint32_t
   return six_v / 6.0;
 }
 
+/// Daughter B's attribute row: the mother's, then each behaviour's OnDivision rule.
+void split_attributes(const Model& model, World& world, std::uint32_t a, std::uint32_t b) {
+  const std::size_t stride = model.attribute_stride;
+  std::vector<float>& v = world.cells.attributes;
+  v.resize(v.size() + stride);
+  for (std::size_t k = 0; k < stride; ++k) v[b * stride + k] = v[a * stride + k];
+  for (const BehaviourInstance& inst : model.types[world.cells.type[a]].behaviours) {
+    const Behaviour& beh = model.behaviours[inst.behaviour];
+    for (std::size_t k = 0; k < beh.attributes.size(); ++k) {
+      const std::size_t ka = a * stride + inst.attribute_offset + k;
+      const std::size_t kb = b * stride + inst.attribute_offset + k;
+      switch (beh.attributes[k].on_division) {
+        case OnDivision::kCopy:
+          break;
+        case OnDivision::kSplit:
+          v[ka] *= 0.5f;
+          v[kb] = v[ka];
+          break;
+        case OnDivision::kReset:
+          v[kb] = beh.attributes[k].initial;
+          break;
+      }
+    }
+  }
+}
+
 /// Splits `cell` into daughter A (in place, keeps the handle) and daughter B (appended).
 /// Shells: the daughters start as the two halves of the mother, ellipsoids with semi-axes
 /// (R, R, R/2) along the axis, each an affine image of the template with determinant R^3/2,
@@ -141,6 +168,7 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
     }
   }
   push_cell_record(world, type_index, slot, begin_b, n, scale, rest_volume);
+  split_attributes(model, world, cell, dense_b);
   c.scale_um[cell] = scale;
   c.rest_volume_um3[cell] = rest_volume;
   c.last_division_s[cell] = c.last_division_s[dense_b] = static_cast<float>(world.time_s);
@@ -162,7 +190,7 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
 }
 
 /// Removes flagged cells, keeping the others' order, particle contiguity and handles.
-void compact(World& world) {
+void compact(World& world, std::size_t stride) {
   Cells& c = world.cells;
   Particles& p = world.particles;
   StepScratch& s = world.scratch;
@@ -195,6 +223,8 @@ void compact(World& world) {
     c.pressure[out] = c.pressure[i], c.field_value[out] = c.field_value[i];
     c.last_division_s[out] = c.last_division_s[i], c.bond_count[out] = c.bond_count[i];
     world.slot_dense[c.slot[out]] = out;
+    std::copy_n(c.attributes.begin() + static_cast<std::ptrdiff_t>(i * stride), stride,
+                c.attributes.begin() + static_cast<std::ptrdiff_t>(out * stride));
     pout += cnt;
     ++out;
   }
@@ -208,6 +238,7 @@ void compact(World& world) {
                   &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s})
     shrink(*v, out);
   shrink(c.bond_count, out);
+  shrink(c.attributes, out * stride);
 }
 
 /// Drops the bonds for which drop(cell) holds for either end; remaps the rest through `remap`
@@ -229,34 +260,36 @@ void filter_bonds(World& world, Drop drop, const std::vector<std::uint32_t>* rem
   b.tension.resize(out);
 }
 
+/// Runs every behaviour of `phase`, in registry order, over the cells whose type has it.
+void run_phase(const Model& model, World& world, Phase phase) {
+  Cells& c = world.cells;
+  const std::size_t nb = model.behaviours.size();
+  const std::size_t stride = model.attribute_stride;
+  for (std::size_t b = 0; b < nb; ++b) {
+    const Behaviour& beh = model.behaviours[b];
+    if (beh.phase != phase) continue;
+    BehaviourContext ctx{model, world, model.dt_s, {}, {}, static_cast<std::uint32_t>(b)};
+    for (std::uint32_t i = 0; i < c.size(); ++i) {
+      const std::int32_t slot = model.behaviour_slot[c.type[i] * nb + b];
+      if (slot < 0) continue;
+      const BehaviourInstance& inst =
+          model.types[c.type[i]].behaviours[static_cast<std::size_t>(slot)];
+      ctx.params = std::span<const float>(inst.params.data(), beh.params.size());
+      ctx.attributes = std::span<float>(
+          c.attributes.data() + i * stride + inst.attribute_offset, beh.attributes.size());
+      beh.run(ctx, i);
+    }
+  }
+}
+
 }  // namespace
 
 void run_biology(const Model& model, World& world, StepContext& ctx) {
   Cells& c = world.cells;
-  Particles& p = world.particles;
   StepScratch& s = world.scratch;
   const std::size_t n = c.size();
-  const double dt = model.dt_s;
-  const auto now = static_cast<float>(world.time_s);
 
-  // Growth: the rest volume rises, rest lengths and radii follow (scale ~ V0^(1/3)); the
-  // density stays, so the mass grows with the volume.
-  for (std::size_t i = 0; i < n; ++i) {
-    const CellType& type = model.types[c.type[i]];
-    if (type.growth_rate_per_s == 0) continue;
-    const ShellTemplate& t = model.shells[type.shell];
-    c.rest_volume_um3[i] *= static_cast<float>(std::exp(type.growth_rate_per_s * dt));
-    c.scale_um[i] = static_cast<float>(std::cbrt(c.rest_volume_um3[i] / t.volume_unit));
-    const float radius = c.scale_um[i] * t.particle_radius_unit;
-    const float inv_mass =
-        static_cast<float>(t.particles) / (type.density_pg_per_um3 * c.rest_volume_um3[i]);
-    for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) {
-      p.radius_um[k] = radius;
-      p.inv_mass[k] = inv_mass;
-    }
-  }
-
-  // Cells sample their field at the centre.
+  // Cells sample their type's field at the centre (output, and what behaviours may read).
   for (std::size_t i = 0; i < n; ++i) {
     const CellType& type = model.types[c.type[i]];
     if (type.field < model.fields.size()) {
@@ -265,47 +298,16 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
     }
   }
 
-  // Apoptosis (flag) and division decisions (in dense order, so deterministic).
+  // Growth, then division and death requests (behaviour.hpp's phases).
   s.remove_flag.assign(n, 0);
   s.divide.assign(n, 0);
-  bool any_death = false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const CellType& type = model.types[c.type[i]];
-    if (type.apoptosis_rate_per_s > 0) {
-      CounterRng rng(world.seed, world.step_index, hash_key(c.slot[i], kApoptosis));
-      if (rng.uniform() < type.apoptosis_rate_per_s * dt) {
-        s.remove_flag[i] = 1;
-        any_death = true;
-        continue;
-      }
-    }
-    if (now - c.last_division_s[i] < type.min_division_interval_s) continue;
-    const bool by_stress = type.stress_division && c.tensile_stress[i] >= type.stress_level;
-    const bool by_signal =
-        type.chemical_division && c.field_value[i] >= type.division_signal_strength;
-    if (by_stress || by_signal) s.divide[i] = by_stress ? 2 : 1;
-  }
-  // Bi-directional division: the partner across the most tense bond divides as well.
-  if (std::any_of(model.types.begin(), model.types.end(),
-                  [](const CellType& t) { return t.bidirectional_division; })) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (s.divide[i] != 2 || !model.types[c.type[i]].bidirectional_division) continue;
-      float best = 0;
-      std::uint32_t partner = kNoIndex;
-      for (std::size_t k = 0; k < world.bonds.size(); ++k) {
-        const std::uint32_t a = world.bonds.cell_a[k], b = world.bonds.cell_b[k];
-        if ((a != i && b != i) || world.bonds.tension[k] <= best) continue;
-        best = world.bonds.tension[k];
-        partner = a == i ? b : a;
-      }
-      if (partner != kNoIndex && !s.divide[partner] && !s.remove_flag[partner] &&
-          now - c.last_division_s[partner] >=
-              model.types[c.type[partner]].min_division_interval_s) {
-        s.divide[partner] = 3;
-      }
-    }
-  }
-  bool any_division = false;
+  run_phase(model, world, Phase::kGrow);
+  run_phase(model, world, Phase::kDecide);
+  run_phase(model, world, Phase::kPropagate);
+
+  // The engine executes the requests in dense order (so deterministically).
+  bool any_division = false, any_death = false;
+  for (std::uint32_t i = 0; i < n; ++i) any_death = any_death || s.remove_flag[i] != 0;
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!s.divide[i]) continue;
     if (!divide_cell(model, world, i)) break;
@@ -320,35 +322,15 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
   if (any_death) {
     s.remove_flag.resize(c.size(), 0);
     for (std::uint32_t f : s.remove_flag) ctx.deaths += f ? 1 : 0;
-    compact(world);
+    compact(world, model.attribute_stride);
     filter_bonds(
         world, [&](std::uint32_t cell) { return s.remove_flag[cell] != 0; }, &s.remap);
   }
 
-  // Chemotaxis: an active acceleration along (attraction) or against (repulsion) the gradient.
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const CellType& type = model.types[c.type[i]];
-    if (!type.morphogen_reactivity || type.field >= model.fields.size()) continue;
-    const Vec3f g =
-        gradient(model.fields[type.field], world.fields[type.field], {c.cx[i], c.cy[i], c.cz[i]});
-    const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-    if (len < 1e-12f) continue;
-    const float dv = (type.morphogen_attraction ? 1.0f : -1.0f) * type.chemotaxis_accel_um_per_s2 *
-                     static_cast<float>(dt) / len;
-    for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) {
-      p.vx[k] += dv * g[0];
-      p.vy[k] += dv * g[1];
-      p.vz[k] += dv * g[2];
-    }
-  }
-
-  // Emission: each cell adds its rate per tick at its centre.
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const CellType& type = model.types[c.type[i]];
-    if (type.emission_rate <= 0 || type.field >= model.fields.size()) continue;
-    deposit(model.fields[type.field], world.fields[type.field], {c.cx[i], c.cy[i], c.cz[i]},
-            type.emission_rate);
-  }
+  // Forces and emission on the new population; requests made now are ignored.
+  s.divide.assign(c.size(), 0);
+  s.remove_flag.assign(c.size(), 0);
+  run_phase(model, world, Phase::kAct);
 }
 
 }  // namespace boodle::sim::detail

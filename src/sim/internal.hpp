@@ -24,6 +24,8 @@ std::uint32_t alloc_slot(World& world);
 /// Appends the cell record (not its particles) for particles [begin, begin + count).
 void push_cell_record(World& world, std::uint32_t type, std::uint32_t slot, std::uint32_t begin,
                       std::uint32_t count, float scale_um, float rest_volume_um3);
+/// Appends the attribute row of a new cell of `type`, at the behaviours' initial values.
+void push_attributes(const Model& model, World& world, std::uint32_t type);
 void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
                    float inv_mass, float radius_um, std::uint32_t cell);
 

@@ -189,7 +189,72 @@ Expected<void> compile_model(Model& model) {
     type.rest_scale_um = type.radius_um / (1.0f + t.particle_radius_unit);
     if (type.particles == 1) type.rest_scale_um = type.radius_um;
   }
+  // Behaviours: one instance per behaviour and type, attribute rows, the dispatch table.
+  const std::size_t nb = model.behaviours.size();
+  model.behaviour_slot.assign(model.types.size() * nb, -1);
+  model.attribute_stride = 0;
+  for (std::size_t ti = 0; ti < model.types.size(); ++ti) {
+    CellType& type = model.types[ti];
+    type.attribute_count = 0;
+    for (std::size_t i = 0; i < type.behaviours.size(); ++i) {
+      BehaviourInstance& inst = type.behaviours[i];
+      const std::string where = "cell type '" + type.name + "' behaviour " + std::to_string(i);
+      if (inst.behaviour >= nb)
+        return make_error(ErrorCode::kInvalidArgument, where, "unknown behaviour index",
+                          "an index into Model::behaviours");
+      const Behaviour& b = model.behaviours[inst.behaviour];
+      std::int32_t& slot = model.behaviour_slot[ti * nb + inst.behaviour];
+      if (slot >= 0)
+        return make_error(ErrorCode::kInvalidArgument, where,
+                          "behaviour '" + b.name + "' is enabled twice", "one instance per type");
+      slot = static_cast<std::int32_t>(i);
+      for (std::size_t k = 0; k < b.params.size(); ++k) {
+        const ParamSpec& p = b.params[k];
+        const float v = inst.params[k];
+        const bool in_range = p.kind == ParamKind::kField
+                                  ? v >= 0 && v < static_cast<float>(model.fields.size())
+                                  : v >= static_cast<float>(p.min) && v <= static_cast<float>(p.max);
+        if (!in_range)
+          return make_error(ErrorCode::kInvalidArgument, where + " (" + b.name + ")",
+                            "parameter '" + p.name + "' = " + std::to_string(v) + " is invalid",
+                            p.kind == ParamKind::kField
+                                ? "the index of a field"
+                                : "a value in [" + std::to_string(p.min) + ", " +
+                                      std::to_string(p.max) + "]");
+      }
+      // Migration's speed is a terminal speed against the medium's drag.
+      if (b.name == "migration" && !(model.damping_per_s > 0))
+        return make_error(ErrorCode::kInvalidArgument, where + " (migration)",
+                          "needs drag from the medium, but damping_per_s is 0",
+                          "damping_per_s > 0 (e.g. 5)");
+      inst.attribute_offset = type.attribute_count;
+      type.attribute_count += static_cast<std::uint32_t>(b.attributes.size());
+    }
+    model.attribute_stride = std::max(model.attribute_stride, type.attribute_count);
+  }
   return ok();
+}
+
+const BehaviourInstance* Model::instance(std::uint32_t type, std::string_view name) const {
+  for (const BehaviourInstance& inst : types[type].behaviours) {
+    if (behaviours[inst.behaviour].name == name) return &inst;
+  }
+  return nullptr;
+}
+
+BehaviourInstance* Model::instance(std::uint32_t type, std::string_view name) {
+  return const_cast<BehaviourInstance*>(std::as_const(*this).instance(type, name));
+}
+
+BehaviourInstance* enable_behaviour(Model& model, std::uint32_t type, std::string_view name) {
+  if (BehaviourInstance* inst = model.instance(type, name)) return inst;
+  for (std::size_t b = 0; b < model.behaviours.size(); ++b) {
+    if (model.behaviours[b].name != name) continue;
+    model.types[type].behaviours.push_back(
+        default_instance(model.behaviours[b], static_cast<std::uint32_t>(b)));
+    return &model.types[type].behaviours.back();
+  }
+  return nullptr;
 }
 
 }  // namespace boodle::sim

@@ -67,6 +67,8 @@ class Reader {
   }
 
   bool has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
+  [[nodiscard]] std::string_view where() const { return where_; }
+  [[nodiscard]] std::optional<Error>& error() const { return error_; }
 
   double number(const std::string& key, double fallback, double lo, double hi,
                 bool required = false) {
@@ -175,9 +177,153 @@ constexpr const char* kTypeKeys =
     "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
     "chemical_division, division_signal_strength, emission_rate, morphogen_reactivity, "
     "morphogen_reaction, growth_rate_per_s, apoptosis_rate_per_s, min_division_interval_s, "
-    "chemotaxis_accel_um_per_s2, field";
+    "chemotaxis_accel_um_per_s2, field, behaviours";
 
-CellType read_type(Reader& r, const std::vector<FieldSpec>& fields) {
+/// Index of the named behaviour, or nullopt.
+std::optional<std::uint32_t> behaviour_index(const std::vector<Behaviour>& behaviours,
+                                             std::string_view name) {
+  for (std::size_t b = 0; b < behaviours.size(); ++b) {
+    if (behaviours[b].name == name) return static_cast<std::uint32_t>(b);
+  }
+  return std::nullopt;
+}
+
+std::string names_of(const std::vector<Behaviour>& behaviours) {
+  std::string out;
+  for (const Behaviour& b : behaviours) out += (out.empty() ? "" : ", ") + b.name;
+  return out;
+}
+
+/// Reads parameter `p` of a behaviour from key `key` (range, kind and default from its ParamSpec).
+float read_param(Reader& r, const std::string& key, const ParamSpec& p,
+                 const std::vector<FieldSpec>& fields, float fallback) {
+  switch (p.kind) {
+    case ParamKind::kBool:
+      return r.boolean(key, fallback != 0) ? 1.0f : 0.0f;
+    case ParamKind::kInteger:
+        return static_cast<float>(r.integer(key, static_cast<long long>(fallback),
+                                          static_cast<long long>(p.min),
+                                          static_cast<long long>(p.max)));
+    case ParamKind::kField: {
+      if (!r.has(key)) return fallback;
+      const std::string name = r.string(key, "");
+      for (std::size_t f = 0; f < fields.size(); ++f) {
+        if (fields[f].name == name) return static_cast<float>(f);
+      }
+      r.fail(r.at(key), "no field named '" + name + "'", "the name of an entry of /fields");
+      return fallback;
+    }
+    case ParamKind::kReal:
+      break;
+  }
+  return static_cast<float>(r.number(key, fallback, p.min, p.max));
+}
+
+/// Adds an instance of the named behaviour to `t` (an error when it is there already).
+BehaviourInstance* add_instance(Reader& r, const std::string& pointer, CellType& t,
+                                const std::vector<Behaviour>& behaviours, std::string_view name) {
+  const auto b = behaviour_index(behaviours, name);
+  if (!b) {
+    r.fail(pointer, "no behaviour named '" + std::string(name) + "'",
+           "one of: " + names_of(behaviours));
+    return nullptr;
+  }
+  for (const BehaviourInstance& inst : t.behaviours) {
+    if (inst.behaviour == *b) {
+      r.fail(pointer, "behaviour '" + std::string(name) + "' is enabled twice",
+             "each behaviour at most once per cell type (Table 1 keys enable built-ins)");
+      return nullptr;
+    }
+  }
+  t.behaviours.push_back(default_instance(behaviours[*b], *b));
+  return &t.behaviours.back();
+}
+
+/// Table 1's switches and the extension keys enable built-in behaviours (docs/model.md).
+void read_table1_behaviours(Reader& r, CellType& t, const std::vector<Behaviour>& behaviours,
+                            const std::vector<FieldSpec>& fields) {
+  auto spec = [&](std::string_view b, std::size_t k) -> const ParamSpec& {
+    return behaviours[*behaviour_index(behaviours, b)].params[k];
+  };
+  const auto field = static_cast<float>(t.field);
+  // Parameters are read (and range-checked) even when their switch is off.
+  const float growth = read_param(r, "growth_rate_per_s", spec("growth", 0), fields, 0);
+  const float apoptosis = read_param(r, "apoptosis_rate_per_s", spec("apoptosis", 0), fields, 0);
+  const bool stress = r.boolean("stress_division", false);
+  const float level = read_param(r, "stress_level", spec("stress_division", 0), fields, 1.3f);
+  const bool bidirectional = r.boolean("bidirectional_division", false);
+  const bool chemical = r.boolean("chemical_division", false);
+  const float signal =
+      read_param(r, "division_signal_strength", spec("chemical_division", 0), fields, 10);
+  const float emission = read_param(r, "emission_rate", spec("emission", 0), fields, 0);
+  const bool reactive = r.boolean("morphogen_reactivity", false);
+  const std::string reaction = r.string("morphogen_reaction", "attraction");
+  if (reaction != "attraction" && reaction != "repulsion") {
+    r.fail(r.at("morphogen_reaction"), "'" + reaction + "'", "\"attraction\" or \"repulsion\"");
+  }
+  const float accel = read_param(r, "chemotaxis_accel_um_per_s2", spec("chemotaxis", 1), fields, 50);
+  auto needs_field = [&](const char* key) {
+    if (fields.empty()) r.fail(r.at(key), "needs a morphogen field", "an entry in /fields");
+    return !fields.empty();
+  };
+  auto enable = [&](const char* key, std::string_view name) {
+    return add_instance(r, r.at(key), t, behaviours, name);
+  };
+  if (growth != 0) {
+    if (auto* i = enable("growth_rate_per_s", "growth")) i->params[0] = growth;
+  }
+  if (apoptosis > 0) {
+    if (auto* i = enable("apoptosis_rate_per_s", "apoptosis")) i->params[0] = apoptosis;
+  }
+  if (stress) {
+    if (auto* i = enable("stress_division", "stress_division")) i->params[0] = level;
+  }
+  if (chemical && needs_field("chemical_division")) {
+    if (auto* i = enable("chemical_division", "chemical_division")) {
+      i->params[0] = signal;
+      i->params[1] = field;
+    }
+  }
+  if (bidirectional) (void)enable("bidirectional_division", "bidirectional_division");
+  if (reactive && needs_field("morphogen_reactivity")) {
+    if (auto* i = enable("morphogen_reactivity", "chemotaxis")) {
+      i->params[0] = reaction == "attraction" ? 1.0f : 0.0f;
+      i->params[1] = accel;
+      i->params[2] = field;
+    }
+  }
+  if (emission > 0 && needs_field("emission_rate")) {
+    if (auto* i = enable("emission_rate", "emission")) {
+      i->params[0] = emission;
+      i->params[1] = field;
+    }
+  }
+}
+
+/// One entry of a type's "behaviours" list: {"name": ..., <parameter>: value, ...}.
+void read_behaviour(Reader& r, CellType& t, const std::vector<Behaviour>& behaviours,
+                    const std::vector<FieldSpec>& fields) {
+  const std::string name = r.string("name", "", true);
+  if (name.empty()) return;
+  BehaviourInstance* inst = add_instance(r, r.at("name"), t, behaviours, name);
+  if (!inst) return;
+  const Behaviour& b = behaviours[inst->behaviour];
+  std::string known = "name";
+  for (std::size_t k = 0; k < b.params.size(); ++k) {
+    const ParamSpec& p = b.params[k];
+    const float fallback = p.kind == ParamKind::kField ? static_cast<float>(t.field)
+                                                       : p.default_value;
+    if (p.kind == ParamKind::kField && !r.has(p.name) && fields.empty())
+      r.fail(r.at("name"), "behaviour '" + name + "' needs a morphogen field",
+             "an entry in /fields");
+    inst->params[k] = read_param(r, p.name, p, fields, fallback);
+    known += ", " + p.name;
+  }
+  r.finish(known);
+}
+
+CellType read_type(Reader& r, const std::vector<FieldSpec>& fields,
+                   const std::vector<Behaviour>& behaviours) {
   CellType t;
   t.name = r.string("name", "", true);
   t.particles = static_cast<int>(r.integer("particles", 64, 1, kMaxShellParticles));
@@ -190,24 +336,7 @@ CellType read_type(Reader& r, const std::vector<FieldSpec>& fields) {
   t.cohesion_threshold = static_cast<float>(r.number("cohesion_threshold", 50, 43, 58));
   t.stiffness = static_cast<float>(r.number("stiffness", 0.5, 0.01, 1.0));
   t.max_clusters = static_cast<int>(r.integer("max_clusters", 6, 0, kMaxBondsPerCell));
-  t.stress_division = r.boolean("stress_division", false);
-  t.stress_level = static_cast<float>(r.number("stress_level", 1.3, 1.2, 1.5));
-  t.bidirectional_division = r.boolean("bidirectional_division", false);
-  t.chemical_division = r.boolean("chemical_division", false);
-  t.division_signal_strength = static_cast<float>(r.number("division_signal_strength", 10, 5, 36));
-  t.emission_rate = static_cast<float>(r.number("emission_rate", 0, 0, 127));
-  t.morphogen_reactivity = r.boolean("morphogen_reactivity", false);
-  const std::string reaction = r.string("morphogen_reaction", "attraction");
-  if (reaction != "attraction" && reaction != "repulsion") {
-    r.fail(r.at("morphogen_reaction"), "'" + reaction + "'", "\"attraction\" or \"repulsion\"");
-  }
-  t.morphogen_attraction = reaction == "attraction";
-  // Extensions.
-  t.growth_rate_per_s = static_cast<float>(r.number("growth_rate_per_s", 0, -10, 10));
-  t.apoptosis_rate_per_s = static_cast<float>(r.number("apoptosis_rate_per_s", 0, 0, 100));
   t.min_division_interval_s = static_cast<float>(r.number("min_division_interval_s", 1, 0, 1e6));
-  t.chemotaxis_accel_um_per_s2 =
-      static_cast<float>(r.number("chemotaxis_accel_um_per_s2", 50, 0, 1e6));
   const std::string field = r.string("field", fields.empty() ? "" : fields[0].name);
   t.field = static_cast<std::uint32_t>(fields.size());
   for (std::size_t f = 0; f < fields.size(); ++f) {
@@ -215,15 +344,24 @@ CellType read_type(Reader& r, const std::vector<FieldSpec>& fields) {
   }
   if (!field.empty() && t.field == fields.size())
     r.fail(r.at("field"), "no field named '" + field + "'", "the name of an entry of /fields");
+  read_table1_behaviours(r, t, behaviours, fields);
+  if (const json* list = r.array("behaviours")) {
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      Reader br((*list)[i], r.at("behaviours") + "/" + std::to_string(i), r.where(), r.error());
+      read_behaviour(br, t, behaviours, fields);
+    }
+  }
   r.finish(kTypeKeys);
   return t;
 }
 
 }  // namespace
 
-Expected<Model> compile_scene(const json& scene, std::string_view where) {
+Expected<Model> compile_scene(const json& scene, std::string_view where,
+                              const SceneOptions& options) {
   std::optional<Error> error;
   Model m;
+  if (options.behaviours) m.behaviours = options.behaviours->all();
   Reader top(scene, "", where, error);
   const long long version = top.integer("boodle_scene", 0, 1, 1);
   if (!top.has("boodle_scene") && !error)
@@ -278,7 +416,7 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
     if (types->empty()) top.fail("/cell_types", "is empty", "at least one cell type");
     for (std::size_t i = 0; i < types->size(); ++i) {
       Reader r((*types)[i], "/cell_types/" + std::to_string(i), where, error);
-      CellType t = read_type(r, m.fields);
+      CellType t = read_type(r, m.fields, m.behaviours);
       for (const CellType& other : m.types) {
         if (other.name == t.name)
           r.fail(r.at("name"), "duplicate cell type '" + t.name + "'", "a unique name");
@@ -436,7 +574,8 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
   return m;
 }
 
-Expected<Model> parse_scene(std::string_view text, std::string_view where) {
+Expected<Model> parse_scene(std::string_view text, std::string_view where,
+                            const SceneOptions& options) {
   json j;
   try {
     j = json::parse(text.begin(), text.end());
@@ -444,13 +583,13 @@ Expected<Model> parse_scene(std::string_view text, std::string_view where) {
     return make_error(ErrorCode::kFormat, std::string(where) + ":byte " + std::to_string(e.byte),
                       "invalid JSON: " + std::string(e.what()), "a JSON scene document");
   }
-  return compile_scene(j, where);
+  return compile_scene(j, where, options);
 }
 
-Expected<Model> load_scene(const std::filesystem::path& path) {
+Expected<Model> load_scene(const std::filesystem::path& path, const SceneOptions& options) {
   auto text = read_file(path);
   if (!text) return text.error();
-  return parse_scene(*text, path.string());
+  return parse_scene(*text, path.string(), options);
 }
 
 }  // namespace boodle::sim

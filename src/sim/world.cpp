@@ -61,6 +61,17 @@ void push_particle(World& world, float x, float y, float z, float vx, float vy, 
   p.cell.push_back(cell);
 }
 
+void push_attributes(const Model& model, World& world, std::uint32_t type) {
+  std::vector<float>& a = world.cells.attributes;
+  const std::size_t row = a.size();
+  a.resize(row + model.attribute_stride, 0.0f);
+  for (const BehaviourInstance& inst : model.types[type].behaviours) {
+    const Behaviour& b = model.behaviours[inst.behaviour];
+    for (std::size_t k = 0; k < b.attributes.size(); ++k)
+      a[row + inst.attribute_offset + k] = b.attributes[k].initial;
+  }
+}
+
 }  // namespace detail
 
 namespace {
@@ -88,6 +99,7 @@ void reserve_world(const Model& model, World& world) {
   reserve_all(cells, c.scale_um, c.rest_volume_um3, c.volume_um3, c.cx, c.cy, c.cz, c.stress,
               c.tensile_stress, c.pressure, c.field_value, c.last_division_s);
   c.bond_count.reserve(cells);
+  c.attributes.reserve(cells * model.attribute_stride);
   const std::size_t bonds = cells * kMaxBondsPerCell / 2;
   reserve_all(bonds, world.bonds.cell_a, world.bonds.cell_b);
   reserve_all(bonds, world.bonds.local_a, world.bonds.local_b);
@@ -149,6 +161,7 @@ CellHandle add_cell(const Model& model, World& world, std::uint32_t type_index, 
   }
   detail::push_cell_record(world, type_index, slot, begin, static_cast<std::uint32_t>(t.particles),
                            scale, rest_volume);
+  detail::push_attributes(model, world, type_index);
   world.cells.cx[dense] = center[0];
   world.cells.cy[dense] = center[1];
   world.cells.cz[dense] = center[2];
@@ -253,7 +266,7 @@ Hash128 state_hash(const World& world) {
   put(p.cell);
   const Cells& c = world.cells;
   put(c.begin), put(c.count), put(c.type), put(c.slot), put(c.scale_um), put(c.rest_volume_um3);
-  put(c.stress), put(c.tensile_stress), put(c.last_division_s);
+  put(c.stress), put(c.tensile_stress), put(c.last_division_s), put(c.attributes);
   put(world.bonds.cell_a), put(world.bonds.cell_b), put(world.bonds.local_a),
       put(world.bonds.local_b);
   for (const FieldState& f : world.fields) put(f.value);

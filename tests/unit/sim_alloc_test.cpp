@@ -50,9 +50,17 @@ namespace {
 TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
   auto model = load_scene(std::string(BOODLE_SOURCE_DIR) + "/scenes/fig3-growing-sphere.json");
   ASSERT_TRUE(model.has_value()) << model.error().message();
-  model->types[0].stress_division = false;  // a growing population reallocates by design
-  model->types[0].emission_rate = 10;
+  // A growing population reallocates by design: no stress division; instead emission into a
+  // field and migration (a behaviour with per-cell attributes).
+  auto& behaviours = model->types[0].behaviours;
+  std::erase_if(behaviours, [&](const BehaviourInstance& i) {
+    return model->behaviours[i.behaviour].name == "stress_division";
+  });
   model->fields.push_back(FieldSpec{"m", {-40, -40, -40}, 5, {17, 17, 17}, 20, 0.1f});
+  enable_behaviour(*model, 0, "emission")->params[0] = 10;
+  enable_behaviour(*model, 0, "migration")->params[0] = 0.5f;
+  ASSERT_TRUE(compile_model(*model).has_value());
+  ASSERT_GT(model->attribute_stride, 0u);
   {  // the counter sees operator new
     g_allocations = 0;
     g_counting = true;

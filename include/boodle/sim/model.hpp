@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "boodle/core/error.hpp"
+#include "boodle/sim/behaviour.hpp"
 
 namespace boodle::sim {
 
@@ -55,21 +56,13 @@ struct CellType {
   float cohesion_threshold = 50;  ///< [43, 58] scene units: bond extension past rest that breaks it
   float stiffness = 0.5f;         ///< [0.01, 1]: shell edge stiffness = stiffness^2 * max stiffness
   int max_clusters = 6;           ///< [1, 16] bonds per cell (0 disables cohesion, an extension)
-  bool stress_division = false;
-  float stress_level = 1.3f;  ///< [1.2, 1.5]: tensile stress (equivalent stretch) to divide
-  bool bidirectional_division = false;
-  bool chemical_division = false;
-  float division_signal_strength = 10;  ///< [5, 36] field amount per voxel at the cell centre
-  float emission_rate = 0;              ///< [0, 127] field amount per step (tick)
-  bool morphogen_reactivity = false;
-  bool morphogen_attraction = true;  ///< Table 1 "morphogen reaction": attraction/repulsion
+  float min_division_interval_s = 1;  ///< refractory time after a division (an extension)
+  std::uint32_t field = 0;  ///< the field sampled at the centre into Cells::field_value (output)
 
-  // Extensions (not in Table 1).
-  float growth_rate_per_s = 0;        ///< relative rest-volume growth, dV0/dt = rate * V0
-  float apoptosis_rate_per_s = 0;     ///< probability per second of removal
-  float min_division_interval_s = 1;  ///< refractory time after a division
-  float chemotaxis_accel_um_per_s2 = 50;
-  std::uint32_t field = 0;  ///< the field it emits into, samples and reacts to
+  /// The type's biology: instances of Model::behaviours with their parameter values (Table 1's
+  /// switches compile into built-in behaviours; see behaviour.hpp and docs/model.md).
+  std::vector<BehaviourInstance> behaviours;
+  std::uint32_t attribute_count = 0;  ///< per-cell attributes its behaviours keep
 
   // Compiled from the above.
   float cohesion_distance_um = 0;
@@ -133,7 +126,23 @@ struct Model {
   std::vector<Collider> colliders;
   std::vector<FieldSpec> fields;
   std::vector<InitialCell> cells;
+  /// The behaviours the types may use (a copy of the registry the scene was compiled with).
+  std::vector<Behaviour> behaviours = BehaviourRegistry::builtin().all();
+
+  // Compiled by compile_model.
+  std::uint32_t attribute_stride = 0;  ///< attributes per cell (max over types)
+  /// behaviour_slot[type * behaviours.size() + b]: the type's instance of behaviour b, or -1.
+  std::vector<std::int32_t> behaviour_slot;
+
+  /// The type's instance of the named behaviour, or nullptr.
+  [[nodiscard]] const BehaviourInstance* instance(std::uint32_t type, std::string_view name) const;
+  [[nodiscard]] BehaviourInstance* instance(std::uint32_t type, std::string_view name);
 };
+
+/// Enables behaviour `name` of `registry`-compiled model for `type` with default parameters
+/// (or returns the existing instance), for programmatic users; call compile_model afterwards.
+/// nullptr when the model has no such behaviour.
+BehaviourInstance* enable_behaviour(Model& model, std::uint32_t type, std::string_view name);
 
 /// Fills the compiled members of every type and builds the shell templates the types need.
 /// Scene compilation calls it; programmatic users call it after editing a Model's types.

@@ -11,11 +11,21 @@
 
 namespace boodle::sim {
 
+/// How a scene is compiled.
+struct SceneOptions {
+  /// The behaviours a scene may name (nullptr: BehaviourRegistry::builtin()). The model keeps a
+  /// copy, so the registry need not outlive it.
+  const BehaviourRegistry* behaviours = nullptr;
+};
+
 /// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name).
-[[nodiscard]] Expected<Model> compile_scene(const nlohmann::json& scene, std::string_view where);
+[[nodiscard]] Expected<Model> compile_scene(const nlohmann::json& scene, std::string_view where,
+                                            const SceneOptions& options = {});
 /// Parses JSON text, then compile_scene.
-[[nodiscard]] Expected<Model> parse_scene(std::string_view text, std::string_view where);
+[[nodiscard]] Expected<Model> parse_scene(std::string_view text, std::string_view where,
+                                          const SceneOptions& options = {});
 /// Reads a scene file.
-[[nodiscard]] Expected<Model> load_scene(const std::filesystem::path& path);
+[[nodiscard]] Expected<Model> load_scene(const std::filesystem::path& path,
+                                         const SceneOptions& options = {});
 
 }  // namespace boodle::sim

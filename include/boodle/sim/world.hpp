@@ -50,6 +50,9 @@ struct Cells {
   std::vector<float> field_value;     ///< morphogen sampled at the centre
   std::vector<float> last_division_s;
   std::vector<std::uint16_t> bond_count;
+  /// Behaviour attributes, Model::attribute_stride per cell (row i: cell i), laid out by
+  /// BehaviourInstance::attribute_offset.
+  std::vector<float> attributes;
   [[nodiscard]] std::size_t size() const { return begin.size(); }
 };
 
