@@ -50,7 +50,10 @@ void init_field(const FieldSpec& spec, FieldState& state) {
 
 int field_substeps(const FieldSpec& spec, double dt_s) {
   const double r = spec.diffusion_um2_per_s * dt_s / (double(spec.spacing_um) * spec.spacing_um);
-  return std::max(1, static_cast<int>(std::ceil(r / kFieldCfl)));
+  // Saturate before the conversion (an out-of-range double -> int is undefined); scenes are
+  // limited to kMaxFieldSubsteps by the validator.
+  const double n = std::ceil(r / kFieldCfl);
+  return n >= 1 ? static_cast<int>(std::min(n, 2147483647.0)) : 1;
 }
 
 void advance_field(const FieldSpec& spec, FieldState& state, double dt_s, const ParallelFor& pool) {

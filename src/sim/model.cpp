@@ -186,6 +186,8 @@ Expected<void> compile_model(Model& model) {
     const float k = type.stiffness * type.stiffness * model.max_edge_stiffness;
     type.edge_compliance = 1.0f / k;
     type.volume_compliance = model.volume_compliance;
+    // Shape matching: each particle is tied to its goal by a spring of the edges' stiffness.
+    type.shape_compliance = type.edge_compliance;
     type.rest_scale_um = type.radius_um / (1.0f + t.particle_radius_unit);
     if (type.particles == 1) type.rest_scale_um = type.radius_um;
   }

@@ -177,7 +177,7 @@ constexpr const char* kTypeKeys =
     "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
     "chemical_division, division_signal_strength, emission_rate, morphogen_reactivity, "
     "morphogen_reaction, growth_rate_per_s, apoptosis_rate_per_s, min_division_interval_s, "
-    "chemotaxis_accel_um_per_s2, field, behaviours";
+    "chemotaxis_accel_um_per_s2, field, shape_model, behaviours";
 
 /// Index of the named behaviour, or nullopt.
 std::optional<std::uint32_t> behaviour_index(const std::vector<Behaviour>& behaviours,
@@ -337,6 +337,13 @@ CellType read_type(Reader& r, const std::vector<FieldSpec>& fields,
   t.stiffness = static_cast<float>(r.number("stiffness", 0.5, 0.01, 1.0));
   t.max_clusters = static_cast<int>(r.integer("max_clusters", 6, 0, kMaxBondsPerCell));
   t.min_division_interval_s = static_cast<float>(r.number("min_division_interval_s", 1, 0, 1e6));
+  const std::string shape = r.string("shape_model", "volume");
+  if (shape == "shape_matching") {
+    t.shape_model = ShapeModel::kShapeMatching;
+    if (t.particles < 4) r.fail(r.at("shape_model"), "needs a shell", "particles >= 4");
+  } else if (shape != "volume") {
+    r.fail(r.at("shape_model"), "'" + shape + "'", "\"volume\" or \"shape_matching\"");
+  }
   const std::string field = r.string("field", fields.empty() ? "" : fields[0].name);
   t.field = static_cast<std::uint32_t>(fields.size());
   for (std::size_t f = 0; f < fields.size(); ++f) {

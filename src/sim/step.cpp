@@ -6,10 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "boodle/sim/fields.hpp"
 #include "internal.hpp"
+#include "kernels/shape_matching.hpp"
 #include "kernels/xpbd.hpp"
 
 namespace boodle::sim {
@@ -81,7 +83,11 @@ void predict_and_solve_shells(const Model& model, World& world, float h, bool re
         ++i;
         continue;
       }
-      const float edge_at = type.edge_compliance * inv_h2, vol_at = type.volume_compliance * inv_h2;
+      const bool matching = type.shape_model == ShapeModel::kShapeMatching;
+      const float edge_at = type.edge_compliance * inv_h2;
+      // Shape-matched cells have no volume constraint (infinite compliance: lambda = 0).
+      const float vol_at = matching ? std::numeric_limits<float>::infinity()
+                                    : type.volume_compliance * inv_h2;
       // A run of same-type cells: 8 lanes when at least 4 are available, else one at a time
       // (identical per-cell maths either way).
       std::size_t run = 0;
@@ -117,6 +123,10 @@ void predict_and_solve_shells(const Model& model, World& world, float h, bool re
           p.x[pb + k] = X[k * width + l];
           p.y[pb + k] = Y[k * width + l];
           p.z[pb + k] = Z[k * width + l];
+        }
+        if (matching) {
+          kernels::shape_match(t, c.scale_um[cell], p.inv_mass[pb], type.shape_compliance * inv_h2,
+                               pb, c.count[cell], p.x.data(), p.y.data(), p.z.data());
         }
         record(cell, t, out[l]);
       }

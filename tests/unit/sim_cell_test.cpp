@@ -102,6 +102,79 @@ TEST(SimCell, RecoversShapeAfterDeformation) {
               0.01 * world.cells.rest_volume_um3[0]);
 }
 
+// Shape matching instead of the volume constraint: a kicked free cell (no damping) keeps its
+// volume within 1 %, its momentum to round-off, and a squashed one returns to a sphere. Without
+// shape matching (and without the volume constraint) the soft shell loses volume.
+TEST(SimCell, ShapeMatchedCellHoldsVolumeMomentumAndShape) {
+  auto sub = [](std::string t, const std::string& from, const std::string& to) {
+    return t.replace(t.find(from), from.size(), to);
+  };
+  const std::string text =
+      sub(kOneCell, "\"max_clusters\": 0", "\"max_clusters\": 0, \"shape_model\": \"shape_matching\"");
+  const Model model = scene(text);
+  ASSERT_EQ(model.types[0].shape_model, ShapeModel::kShapeMatching);
+  World world = make_world(model, 7);
+  Particles& p = world.particles;
+  CounterRng rng(3);
+  double scale = 0;  // sum of |m v|: the momentum a drift would be measured against
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] = static_cast<float>(rng.normal() * 20), p.vy[i] = static_cast<float>(rng.normal() * 20);
+    p.vz[i] = static_cast<float>(rng.normal() * 20);
+  }
+  const auto mean = linear_momentum(world);  // remove the net drift: the cell stays put
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double m = 1.0 / p.inv_mass[i], total = m * static_cast<double>(p.size());
+    p.vx[i] -= static_cast<float>(mean[0] / total), p.vy[i] -= static_cast<float>(mean[1] / total);
+    p.vz[i] -= static_cast<float>(mean[2] / total);
+    scale += m * std::hypot(p.vx[i], p.vy[i], p.vz[i]);
+  }
+  const auto m0 = linear_momentum(world);
+  const double rest = world.cells.rest_volume_um3[0];
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  double worst = 0;
+  for (int s = 0; s < 3000; ++s) {
+    step(model, world, ctx);
+    if (s % 50 == 0) {
+      update_cell_geometry(model, world);
+      worst = std::max(worst, std::abs(world.cells.volume_um3[0] - rest) / rest);
+    }
+  }
+  EXPECT_LT(worst, 0.01) << "worst relative volume error";
+  const auto m1 = linear_momentum(world);
+  // Float round-off of 24 000 substeps of 64 corrected positions (a random walk, as in the
+  // momentum test below): about 1e-3 of sum |m v|; a real leak would be of order 1.
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(m1[a], m0[a], 3e-3 * scale) << a;
+
+  // Squash (volume-preserving) and release with damping.
+  const Model dm = scene(sub(text, "\"damping_per_s\": 0", "\"damping_per_s\": 5"));
+  World w2 = make_world(dm, 1);
+  Particles& q = w2.particles;
+  const float squash = 0.6f, widen = 1.0f / std::sqrt(squash);
+  for (std::size_t i = 0; i < q.size(); ++i) q.x[i] *= widen, q.y[i] *= widen, q.z[i] *= squash;
+  for (int s = 0; s < 600; ++s) step(dm, w2, ctx);
+  update_cell_geometry(dm, w2);
+  double rmin = 1e9, rmax = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double r =
+        std::hypot(q.x[i] - w2.cells.cx[0], q.y[i] - w2.cells.cy[0], q.z[i] - w2.cells.cz[0]);
+    rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  }
+  EXPECT_LT(rmax / rmin, 1.02);
+  EXPECT_NEAR(w2.cells.volume_um3[0], w2.cells.rest_volume_um3[0], 0.01 * rest);
+
+  // The control: neither volume constraint nor shape matching (volume compliance huge).
+  const Model lm = scene(sub(sub(text, "\"shape_matching\"", "\"volume\""), "\"substeps\": 8",
+                             "\"substeps\": 8, \"volume_compliance\": 1e6"));
+  World w3 = make_world(lm, 7);
+  for (std::size_t i = 0; i < w3.particles.size(); ++i) {
+    w3.particles.z[i] = w3.cells.cz[0] + (w3.particles.z[i] - w3.cells.cz[0]) * 0.6f;
+  }
+  for (int s = 0; s < 600; ++s) step(lm, w3, ctx);
+  update_cell_geometry(lm, w3);
+  EXPECT_GT(std::abs(w3.cells.volume_um3[0] - rest) / rest, 0.05);
+}
+
 // Three cells collide near the origin and bond, without gravity, damping or colliders. Every
 // internal constraint (edges, volume, Jacobi contacts with symmetric averaging, bonds) is
 // momentum-free, so the only change is float round-off of v = (x - p) / h: per particle and

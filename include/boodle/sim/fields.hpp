@@ -15,6 +15,8 @@ void advance_field(const FieldSpec& spec, FieldState& state, double dt_s, const 
 /// Number of explicit substeps advance_field uses for dt_s (D dt / h^2 <= kFieldCfl per substep).
 [[nodiscard]] int field_substeps(const FieldSpec& spec, double dt_s);
 inline constexpr double kFieldCfl = 0.15;  ///< stability needs <= 1/6 in 3D
+/// Most substeps a scene may need per step (bounds the work: D dt / h^2 <= 1500).
+inline constexpr int kMaxFieldSubsteps = 10000;
 /// Adds `amount` at a world position, split trilinearly over the 8 nearest voxels (clamped).
 void deposit(const FieldSpec& spec, FieldState& state, Vec3f position_um, double amount);
 /// Trilinear sample (amount per voxel), clamped to the grid.

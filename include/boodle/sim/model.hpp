@@ -43,6 +43,10 @@ struct ShellTemplate {
 /// Builds the template for n particles (n == 1 or 4 <= n <= kMaxShellParticles).
 [[nodiscard]] Expected<ShellTemplate> make_shell_template(int n);
 
+/// How a shell keeps its shape besides its edges: a volume (pressure) constraint, or shape
+/// matching (Mueller et al. 2005) toward the rest sphere.
+enum class ShapeModel : std::uint8_t { kVolume, kShapeMatching };
+
 /// One cell type: Table 1's genotype plus the physical parameters the paper leaves implicit.
 struct CellType {
   std::string name;
@@ -57,6 +61,7 @@ struct CellType {
   float stiffness = 0.5f;         ///< [0.01, 1]: shell edge stiffness = stiffness^2 * max stiffness
   int max_clusters = 6;           ///< [1, 16] bonds per cell (0 disables cohesion, an extension)
   float min_division_interval_s = 1;  ///< refractory time after a division (an extension)
+  ShapeModel shape_model = ShapeModel::kVolume;
   std::uint32_t field = 0;  ///< the field sampled at the centre into Cells::field_value (output)
 
   /// The type's biology: instances of Model::behaviours with their parameter values (Table 1's
@@ -69,6 +74,7 @@ struct CellType {
   float cohesion_threshold_um = 0;
   float edge_compliance = 0;    ///< XPBD alpha of shell edges, um / (pg um s^-2)
   float volume_compliance = 0;  ///< XPBD alpha of the volume constraint, um^3 / (pg um s^-2)
+  float shape_compliance = 0;   ///< XPBD alpha pulling each particle to its shape-matching goal
   float rest_scale_um = 0;      ///< shell radius (particle centres) at rest
 };
 
