@@ -11,9 +11,11 @@
 #include "boodle/core/fs.hpp"
 #include "boodle/core/progress.hpp"
 #include "boodle/sim/scene.hpp"
+#include "boodle/sim/state_cells.hpp"
 #include "boodle/sim/step.hpp"
 #include "boodle/sim/vtk_writer.hpp"
 #include "commands.hpp"
+#include "state_args.hpp"
 
 namespace boodle::cli {
 
@@ -28,7 +30,47 @@ struct SimulateArgs {
   long long seed = -1;
   long long every = 10;
   bool no_frames = false;
+  StateArgs state;  ///< --project/--series/--index: start from a stored state's cells
 };
+
+/// The scene, with the stored state's cells when --project is given.
+Expected<sim::Model> load_model(const SimulateArgs& args) {
+  if (args.state.project.empty()) return sim::load_scene(args.scene);
+  auto text = read_file(args.scene);
+  if (!text) return text.error();
+  nlohmann::json scene;
+  try {
+    scene = nlohmann::json::parse(*text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return make_error(ErrorCode::kFormat, args.scene + ":byte " + std::to_string(e.byte),
+                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
+  }
+  auto s = open_state(args.state);
+  if (!s) return s.error();
+  auto stored_types = s->project.cell_types(s->state.id);
+  if (!stored_types) return stored_types.error();
+  auto stored = s->project.load_cells(s->state.id);
+  if (!stored) return stored.error();
+  if (stored->empty())
+    return make_error(ErrorCode::kNotFound, args.state.project, "state " + s->name + " has no cells",
+                      "cells placed with 'boodle populate' or 'boodle cells add'");
+  std::vector<sim::StateCellType> types;
+  for (const population::CellType& t : *stored_types)
+    types.push_back({t.name, t.radius_um, t.particle_count, t.parameters});
+  std::vector<sim::StateCell> cells;
+  for (const store::StoredCell& c : *stored) {
+    const Eigen::Vector3d& p = c.cell.position_um;
+    cells.push_back({c.cell.type,
+                     {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())},
+                     static_cast<float>(c.radius_um)});
+  }
+  auto merged = sim::scene_with_state(std::move(scene), types, cells,
+                                      args.state.project + ", state " + s->name);
+  if (!merged) return merged.error();
+  std::fprintf(stderr, "simulate: %zu cells of %zu types from %s, state %s\n", cells.size(),
+               types.size(), args.state.project.c_str(), s->name.c_str());
+  return sim::compile_scene(*merged, args.scene + " + " + s->name);
+}
 
 std::string stats_header(const sim::Model& model) {
   std::string h =
@@ -51,7 +93,7 @@ std::string stats_row(const sim::Model& model, const sim::World& world) {
 }
 
 int run_simulate(const SimulateArgs& args) {
-  auto model = sim::load_scene(args.scene);
+  auto model = load_model(args);
   if (!model) return report(model.error());
   long long steps = args.steps;
   if (args.until_s >= 0)
@@ -130,10 +172,15 @@ void register_simulate(CLI::App& root, Registry& registry) {
       ->capture_default_str()
       ->check(CLI::Range(1LL, 1000000LL));
   sub->add_flag("--no-frames", args->no_frames, "Write stats.csv only");
+  sub->add_option("--project", args->state.project,
+                  "Start from the cells of a stored state (with --series, --index)");
+  sub->add_option("--series", args->state.series, "The state's series")->capture_default_str();
+  sub->add_option("--index", args->state.index, "The state's index in its series");
   sub->footer(
       "Examples:\n"
       "  boodle simulate scenes/fig3-growing-sphere.json --steps 600 --out out/fig3\n"
       "  boodle simulate scenes/nine-cells.json --until-s 5 --threads 2 --seed 7 --out out/nine\n"
+      "  boodle simulate scenes/tissue.json --project demo-out/project --index 0 --out out/t0\n"
       "Open out/fig3/sim.pvd in ParaView; colour the cells by tensile_stress.");
   registry.add(sub, [args] { return run_simulate(*args); });
 }

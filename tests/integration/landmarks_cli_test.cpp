@@ -431,6 +431,24 @@ TEST_F(LandmarksCli, DemoProjectHasLandmarksSelectionsAndTwoCellTypes) {
     else EXPECT_TRUE(cells->empty());
   }
   EXPECT_GT(cells0, 0u);
+  // The stored cells start a simulation (scenes/tissue.json defines the demo's types).
+  const std::string sim = "simulate " + std::string(BOODLE_SOURCE_DIR) +
+                          "/scenes/tissue.json --project " + (dir / "d" / "project").string() +
+                          " --series phantom --steps 3 --no-frames --out " + (dir / "sim").string();
+  auto ran = boodle_cli(sim + " --index 0", dir.path());
+  ASSERT_EQ(ran.exit_code, 0) << ran.err;
+  EXPECT_NE(ran.err.find(std::to_string(cells0) + " cells"), std::string::npos) << ran.err;
+  std::ifstream stats(dir / "sim" / "stats.csv");
+  std::string header, row0;
+  std::getline(stats, header);
+  std::getline(stats, row0);
+  std::vector<std::string> fields;
+  for (std::stringstream ss(row0); std::getline(ss, header, ',');) fields.push_back(header);
+  ASSERT_GE(fields.size(), 3u) << row0;
+  EXPECT_EQ(fields[2], std::to_string(cells0)) << row0;  // step 0: every stored cell
+  auto empty = boodle_cli(sim + " --index 1", dir.path());
+  EXPECT_EQ(empty.exit_code, 1);
+  EXPECT_NE(empty.err.find("has no cells"), std::string::npos) << empty.err;
   // A rerun gives the same project (cached imports, replaced sets, same cells).
   auto second = boodle_cli(cmd, dir.path());
   ASSERT_EQ(second.exit_code, 0) << second.err;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "boodle/sim/scene.hpp"
+#include "boodle/sim/state_cells.hpp"
 #include "boodle/sim/step.hpp"
 
 namespace boodle::sim {
@@ -212,6 +213,37 @@ TEST(SimMigration, NeedsDamping) {
                        "test");
   ASSERT_FALSE(m.has_value());
   EXPECT_NE(m.error().message().find("damping_per_s"), std::string::npos) << m.error().message();
+}
+
+// Stored cells join a scene: known types keep the scene's definition, unknown ones come from the
+// store with their parameters; errors name the state.
+TEST(SimStateCells, StoredCellsJoinTheScene) {
+  const nlohmann::json base = nlohmann::json::parse(R"({"boodle_scene": 1, "fields": [{"name": "m"}],
+    "cell_types": [{"name": "epi", "particles": 1, "radius_um": 4}]})");
+  const std::vector<StateCellType> types = {
+      {"epi", 9, 64, nlohmann::json::object()},
+      {"mes", 6, 32, nlohmann::json::parse(R"({"emission_rate": 5, "stiffness": 0.2})")}};
+  const std::vector<StateCell> cells = {{"epi", {0, 0, 0}, 0}, {"mes", {30, 0, 0}, 7}};
+  auto merged = scene_with_state(base, types, cells, "p, state s #0");
+  ASSERT_TRUE(merged.has_value()) << merged.error().message();
+  auto m = compile_scene(*merged, "merged");
+  ASSERT_TRUE(m.has_value()) << m.error().message();
+  ASSERT_EQ(m->types.size(), 2u);
+  EXPECT_EQ(m->types[0].particles, 1);  // the scene's definition wins
+  EXPECT_EQ(m->types[1].particles, 32);
+  EXPECT_FLOAT_EQ(m->types[1].stiffness, 0.2f);
+  ASSERT_NE(m->instance(1, "emission"), nullptr);
+  ASSERT_EQ(m->cells.size(), 2u);
+  EXPECT_FLOAT_EQ(m->cells[1].position_um[0], 30);
+  EXPECT_FLOAT_EQ(m->cells[1].radius_um, 7);
+
+  const std::vector<StateCell> stray = {{"nope", {0, 0, 0}, 0}};
+  auto bad = scene_with_state(base, types, stray, "p, state s #0");
+  ASSERT_FALSE(bad.has_value());
+  EXPECT_NE(bad.error().message().find("p, state s #0, cell 0"), std::string::npos);
+  const std::vector<StateCellType> clash = {
+      {"x", 6, 64, nlohmann::json::parse(R"({"radius_um": 3})")}};
+  EXPECT_FALSE(scene_with_state(base, clash, {}, "p").has_value());
 }
 
 }  // namespace

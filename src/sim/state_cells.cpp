@@ -1,0 +1,62 @@
+#include "boodle/sim/state_cells.hpp"
+
+#include <set>
+
+namespace boodle::sim {
+
+Expected<nlohmann::json> scene_with_state(nlohmann::json scene,
+                                          std::span<const StateCellType> types,
+                                          std::span<const StateCell> cells,
+                                          std::string_view where) {
+  using json = nlohmann::json;
+  if (!scene.is_object())
+    return make_error(ErrorCode::kInvalidArgument, "scene", "is not a JSON object",
+                      "a scene document (docs/model.md)");
+  json& scene_types = scene["cell_types"];
+  if (scene_types.is_null()) scene_types = json::array();
+  if (!scene_types.is_array())
+    return make_error(ErrorCode::kInvalidArgument, "scene#/cell_types", "is not an array",
+                      "an array of cell types");
+  std::set<std::string> known;
+  for (const json& t : scene_types) {
+    if (t.is_object() && t.contains("name") && t["name"].is_string())
+      known.insert(t["name"].get<std::string>());
+  }
+  for (const StateCellType& t : types) {
+    if (known.count(t.name)) continue;
+    const std::string at = std::string(where) + ", cell type '" + t.name + "'";
+    if (!t.parameters.is_object())
+      return make_error(ErrorCode::kInvalidArgument, at, "stored parameters are not an object",
+                        "a JSON object of cell_types keys");
+    json entry = {{"name", t.name}, {"particles", t.particles}};
+    if (t.radius_um > 0) entry["radius_um"] = t.radius_um;
+    for (const auto& [key, value] : t.parameters.items()) {
+      if (entry.contains(key))
+        return make_error(ErrorCode::kInvalidArgument, at, "stored parameter '" + key +
+                          "' redefines the type's " + key, "the type's own field instead");
+      entry[key] = value;
+    }
+    scene_types.push_back(std::move(entry));
+    known.insert(t.name);
+  }
+  json& scene_cells = scene["cells"];
+  if (scene_cells.is_null()) scene_cells = json::array();
+  if (!scene_cells.is_array())
+    return make_error(ErrorCode::kInvalidArgument, "scene#/cells", "is not an array",
+                      "an array of cells");
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const StateCell& c = cells[i];
+    if (!known.count(c.type))
+      return make_error(ErrorCode::kInvalidArgument,
+                        std::string(where) + ", cell " + std::to_string(i),
+                        "has type '" + c.type + "', which neither the scene nor the state defines",
+                        "a type of /cell_types or of the state");
+    json cell = {{"type", c.type},
+                 {"position_um", {c.position_um[0], c.position_um[1], c.position_um[2]}}};
+    if (c.radius_um > 0) cell["radius_um"] = c.radius_um;
+    scene_cells.push_back(std::move(cell));
+  }
+  return scene;
+}
+
+}  // namespace boodle::sim
