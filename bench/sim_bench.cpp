@@ -105,6 +105,24 @@ void BM_MockExperiment1296x64(benchmark::State& state) {
 }
 BENCHMARK(BM_MockExperiment1296x64)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The mock experiment with shape matching instead of the volume constraint, and with every
+/// cell migrating (a behaviour with attributes): the cost of the options.
+void BM_MockExperimentShapeMatchingMigration(benchmark::State& state) {
+  static const Model model = [] {
+    Model m = block_scene(64, 1296, 8, 12, 12, 9);
+    m.types[0].shape_model = ShapeModel::kShapeMatching;
+    enable_behaviour(m, 0, "migration")->params[0] = 0.5f;
+    if (!compile_model(m)) throw std::runtime_error("compile_model");
+    return m;
+  }();
+  run(state, model, static_cast<int>(state.range(0)));
+}
+BENCHMARK(BM_MockExperimentShapeMatchingMigration)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 /// Centre-based cells (N = 1), 2 substeps; args: (cells, threads).
 void BM_CentreBased(benchmark::State& state) {
   const Model model = block_scene(1, state.range(0), 2);
