@@ -1,11 +1,13 @@
 #include "boodle/sim/fields.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <utility>
 
 #include "internal.hpp"
 #include "kernels/diffusion.hpp"
+#include "kernels/reaction.hpp"
 
 namespace boodle::sim {
 
@@ -41,6 +43,25 @@ Stencil stencil(const FieldSpec& s, Vec3f p) {
   return st;
 }
 
+/// Calls visit(voxel index, trilinear weight) for the 8 voxels around p (clamped to the grid),
+/// in a fixed order (x fastest), so deposit and sample see the same stencil.
+template <class Visit>
+void for_each_corner(const FieldSpec& s, Vec3f p, Visit&& visit) {
+  const Stencil st = stencil(s, p);
+  for (int dk = 0; dk < 2; ++dk) {
+    for (int dj = 0; dj < 2; ++dj) {
+      for (int di = 0; di < 2; ++di) {
+        const int i = std::min(st.i[0] + di, s.dims[0] - 1);
+        const int j = std::min(st.i[1] + dj, s.dims[1] - 1);
+        const int k = std::min(st.i[2] + dk, s.dims[2] - 1);
+        const double w = (di ? st.f[0] : 1 - st.f[0]) * (dj ? st.f[1] : 1 - st.f[1]) *
+                         (dk ? st.f[2] : 1 - st.f[2]);
+        visit(at(s, i, j, k), w);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void init_field(const FieldSpec& spec, FieldState& state) {
@@ -58,13 +79,17 @@ void advance_field(const FieldSpec& spec, FieldState& state, double dt_s, const 
   const int n = field_substeps(spec, dt_s);
   const double h = dt_s / n;
   const double r = spec.diffusion_um2_per_s * h / (double(spec.spacing_um) * spec.spacing_um);
-  const double decay = std::exp(-static_cast<double>(spec.decay_per_s) * h);
+  const double k = static_cast<double>(spec.decay_per_s);
+  const double decay = std::exp(-k * h);
+  // Exact zero-order production over the substep, with the decay acting on it meanwhile.
+  const double p = static_cast<double>(spec.production_per_s);
+  const double source = p == 0 ? 0.0 : k > 0 ? -p * std::expm1(-k * h) / k : p * h;
   const int nx = spec.dims[0], ny = spec.dims[1], nz = spec.dims[2];
   for (int s = 0; s < n; ++s) {
     const double* in = state.value.data();
     double* out = state.scratch.data();
     detail::parallel(pool, static_cast<std::size_t>(nz), 4, [&](std::size_t b, std::size_t e) {
-      kernels::diffuse_ftcs(b, e, nx, ny, nz, r, decay, in, out);
+      kernels::diffuse_ftcs(b, e, nx, ny, nz, r, decay, source, in, out);
     });
     std::swap(state.value, state.scratch);
   }
@@ -72,37 +97,13 @@ void advance_field(const FieldSpec& spec, FieldState& state, double dt_s, const 
 
 void deposit(const FieldSpec& spec, FieldState& state, Vec3f p, double amount) {
   if (state.value.empty()) return;
-  const Stencil st = stencil(spec, p);
-  for (int dk = 0; dk < 2; ++dk) {
-    for (int dj = 0; dj < 2; ++dj) {
-      for (int di = 0; di < 2; ++di) {
-        const int i = std::min(st.i[0] + di, spec.dims[0] - 1);
-        const int j = std::min(st.i[1] + dj, spec.dims[1] - 1);
-        const int k = std::min(st.i[2] + dk, spec.dims[2] - 1);
-        const double w = (di ? st.f[0] : 1 - st.f[0]) * (dj ? st.f[1] : 1 - st.f[1]) *
-                         (dk ? st.f[2] : 1 - st.f[2]);
-        state.value[at(spec, i, j, k)] += w * amount;
-      }
-    }
-  }
+  for_each_corner(spec, p, [&](std::size_t v, double w) { state.value[v] += w * amount; });
 }
 
 float sample(const FieldSpec& spec, const FieldState& state, Vec3f p) {
   if (state.value.empty()) return 0;
-  const Stencil st = stencil(spec, p);
   double v = 0;
-  for (int dk = 0; dk < 2; ++dk) {
-    for (int dj = 0; dj < 2; ++dj) {
-      for (int di = 0; di < 2; ++di) {
-        const int i = std::min(st.i[0] + di, spec.dims[0] - 1);
-        const int j = std::min(st.i[1] + dj, spec.dims[1] - 1);
-        const int k = std::min(st.i[2] + dk, spec.dims[2] - 1);
-        const double w = (di ? st.f[0] : 1 - st.f[0]) * (dj ? st.f[1] : 1 - st.f[1]) *
-                         (dk ? st.f[2] : 1 - st.f[2]);
-        v += w * state.value[at(spec, i, j, k)];
-      }
-    }
-  }
+  for_each_corner(spec, p, [&](std::size_t c, double w) { v += w * state.value[c]; });
   return static_cast<float>(v);
 }
 
@@ -116,6 +117,26 @@ Vec3f gradient(const FieldSpec& spec, const FieldState& state, Vec3f p) {
     g[a] = (sample(spec, state, hi) - sample(spec, state, lo)) / (2 * h);
   }
   return g;
+}
+
+void react_fields(const std::vector<Reaction>& reactions, std::vector<FieldState>& fields,
+                  double dt_s, const ParallelFor& pool) {
+  if (reactions.empty()) return;
+  const std::size_t n = fields[reactions[0].a].value.size();
+  for (const Reaction& r : reactions) {
+    // The scene validator (and compile_model's callers) guarantee one grid per reaction.
+    assert(fields[r.a].value.size() == n && fields[r.b].value.size() == n);
+    assert(r.product == kNoField || fields[r.product].value.size() == n);
+    (void)r;
+  }
+  // Voxels are independent: chunk by voxel, and run the reactions in order inside each chunk.
+  detail::parallel(pool, n, kReactionGrain, [&](std::size_t b, std::size_t e) {
+    for (const Reaction& r : reactions) {
+      double* product = r.product == kNoField ? nullptr : fields[r.product].value.data();
+      kernels::react_mass_action(b, e, static_cast<double>(r.rate_per_amount_s) * dt_s,
+                                 fields[r.a].value.data(), fields[r.b].value.data(), product);
+    }
+  });
 }
 
 double field_total(const FieldState& state) {

@@ -169,7 +169,7 @@ class Reader {
 constexpr const char* kTopKeys =
     "boodle_scene, name, description, scene_unit_um, dt_s, substeps, seed, gravity_um_per_s2, "
     "damping_per_s, max_edge_stiffness_pg_per_s2, volume_compliance, cohesion_compliance, "
-    "contact_margin_um, max_cells, cell_types, cells, populate, colliders, fields";
+    "contact_margin_um, max_cells, cell_types, cells, populate, colliders, fields, reactions";
 constexpr const char* kTypeKeys =
     "name, particles, radius_um, density_pg_per_um3, cohesion_distance, cohesion_threshold, "
     "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
@@ -268,8 +268,58 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
       }
       f.diffusion_um2_per_s = static_cast<float>(r.number("diffusion_um2_per_s", 10, 0, 1e9));
       f.decay_per_s = static_cast<float>(r.number("decay_per_s", 0, 0, 1e6));
-      r.finish("name, origin_um, spacing_um, dims, diffusion_um2_per_s, decay_per_s");
+      f.production_per_s = static_cast<float>(r.number("production_per_s", 0, 0, 1e9));
+      r.finish(
+          "name, origin_um, spacing_um, dims, diffusion_um2_per_s, decay_per_s, "
+          "production_per_s");
+      for (const FieldSpec& other : m.fields) {
+        if (other.name == f.name)
+          r.fail(r.at("name"), "duplicate field '" + f.name + "'", "a unique name");
+      }
       m.fields.push_back(f);
+    }
+  }
+
+  if (const json* reactions = top.array("reactions")) {
+    // a + b -> product (mass action). Every field of a reaction must be on one grid.
+    for (std::size_t i = 0; i < reactions->size(); ++i) {
+      const std::string ptr = "/reactions/" + std::to_string(i);
+      Reader r((*reactions)[i], ptr, where, error);
+      auto field_index = [&](const std::string& key, bool required) -> std::uint32_t {
+        const std::string name = r.string(key, "", required);
+        if (!r.has(key) || !(*reactions)[i][key].is_string()) return kNoField;
+        for (std::size_t f = 0; f < m.fields.size(); ++f) {
+          if (m.fields[f].name == name) return static_cast<std::uint32_t>(f);
+        }
+        r.fail(r.at(key), "no field named '" + name + "'", "the name of an entry of /fields");
+        return kNoField;
+      };
+      Reaction rx;
+      rx.a = field_index("a", true);
+      rx.b = field_index("b", true);
+      rx.product = field_index("product", false);
+      rx.rate_per_amount_s = static_cast<float>(r.number("rate", 0, 0, 1e12, true));
+      r.finish("a, b, rate, product");
+      if (rx.a == kNoField || rx.b == kNoField) continue;  // already an error
+      if (rx.a == rx.b)
+        r.fail(r.at("b"), "is the same field as /reactions/" + std::to_string(i) + "/a",
+               "a field other than a");
+      if (rx.product != kNoField && (rx.product == rx.a || rx.product == rx.b))
+        r.fail(r.at("product"), "is one of the reactants", "a field other than a and b");
+      const FieldSpec& ga = m.fields[rx.a];
+      auto same_grid = [&](const std::string& key, std::uint32_t f) {
+        const FieldSpec& g = m.fields[f];
+        if (g.dims != ga.dims || g.spacing_um != ga.spacing_um || g.origin_um != ga.origin_um) {
+          r.fail(r.at(key),
+                 "field '" + g.name + "' is not on the grid of '" + ga.name + "' (/fields/" +
+                     std::to_string(rx.a) + ")",
+                 "a field with the dims, spacing_um and origin_um of /fields/" +
+                     std::to_string(rx.a));
+        }
+      };
+      same_grid("b", rx.b);
+      if (rx.product != kNoField) same_grid("product", rx.product);
+      m.reactions.push_back(rx);
     }
   }
 

@@ -240,6 +240,7 @@ void step(const Model& model, World& world, StepContext& ctx) {
   for (std::size_t f = 0; f < model.fields.size(); ++f) {
     advance_field(model.fields[f], world.fields[f], model.dt_s, pool);
   }
+  react_fields(model.reactions, world.fields, model.dt_s, pool);  // operator split after diffusion
   world.step_index += 1;
   world.divisions += ctx.divisions;
   world.deaths += ctx.deaths;

@@ -75,5 +75,39 @@ TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
   }
 }
 
+// Fields with production, decay and two reactions on one grid: diffusion substeps and the
+// per-voxel reactions run in place, so stepping allocates nothing either.
+TEST(SimAlloc, FieldReactionsAllocateNothing) {
+  auto model = parse_scene(R"({
+    "boodle_scene": 1,
+    "fields": [{"name": "a", "origin_um": [-20, -20, -20], "spacing_um": 2, "dims": [21, 21, 21],
+                "diffusion_um2_per_s": 30, "decay_per_s": 0.1},
+               {"name": "b", "origin_um": [-20, -20, -20], "spacing_um": 2, "dims": [21, 21, 21],
+                "diffusion_um2_per_s": 100, "production_per_s": 1},
+               {"name": "c", "origin_um": [-20, -20, -20], "spacing_um": 2, "dims": [21, 21, 21]}],
+    "reactions": [{"a": "a", "b": "b", "rate": 0.2, "product": "c"}, {"a": "c", "b": "b", "rate": 1}],
+    "cell_types": [{"name": "src", "particles": 1, "emission_rate": 20, "field": "a",
+                    "max_clusters": 0}],
+    "cells": [{"type": "src", "position_um": [0, 0, 0]}, {"type": "src", "position_um": [5, 1, 2]}]
+  })",
+                           "alloc");
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  ASSERT_EQ(model->reactions.size(), 2u);
+  for (int threads : {1, 2}) {
+    World world = make_world(*model, 1);
+    ParallelFor pool(threads);
+    StepContext ctx{&pool};
+    for (int s = 0; s < 10; ++s) step(*model, world, ctx);
+    g_allocations = 0;
+    g_counting = true;
+    for (int s = 0; s < 20; ++s) step(*model, world, ctx);
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0u) << threads << " thread(s)";
+    double c = 0;
+    for (double v : world.fields[2].value) c += v;
+    EXPECT_GT(c, 0);
+  }
+}
+
 }  // namespace
 }  // namespace boodle::sim

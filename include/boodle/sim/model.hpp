@@ -105,6 +105,19 @@ struct FieldSpec {
   std::array<int, 3> dims{16, 16, 16};
   float diffusion_um2_per_s = 10;
   float decay_per_s = 0;
+  float production_per_s = 0;  ///< zero-order source: amount per voxel per second, everywhere
+};
+
+/// No field (e.g. a reaction without a product).
+inline constexpr std::uint32_t kNoField = 0xffffffffu;
+
+/// A mass-action reaction between two fields on one grid, a + b -> product, at the rate
+/// rate_per_amount_s * [a] * [b] (amount per voxel per second; [x] is an amount per voxel).
+/// Every unit reacted removes one unit of a and one of b and adds one unit of the product.
+struct Reaction {
+  std::uint32_t a = 0, b = 0;        ///< indices into Model::fields, a != b
+  std::uint32_t product = kNoField;  ///< index into Model::fields, or kNoField (a and b vanish)
+  float rate_per_amount_s = 0;       ///< k, per (amount per voxel) per second
 };
 
 /// A cell of the initial population (a scene's cell list, or later a stored simulation state).
@@ -132,6 +145,7 @@ struct Model {
   std::vector<CellType> types;
   std::vector<Collider> colliders;
   std::vector<FieldSpec> fields;
+  std::vector<Reaction> reactions;  ///< applied in this order after diffusion, every step
   std::vector<InitialCell> cells;
 };
 
