@@ -35,7 +35,9 @@ Stencil stencil(const FieldSpec& s, Vec3f p) {
     const float g =
         (p[static_cast<std::size_t>(a)] - s.origin_um[static_cast<std::size_t>(a)]) / s.spacing_um;
     const int n = s.dims[static_cast<std::size_t>(a)];
-    const float gc = std::clamp(g, 0.0f, static_cast<float>(n - 1));
+    // Written so that NaN (a cell that blew up) clamps to voxel 0 instead of indexing anywhere:
+    // every comparison with NaN is false.
+    const float gc = g > 0.0f ? std::min(g, static_cast<float>(n - 1)) : 0.0f;
     int i0 = std::min(static_cast<int>(std::floor(gc)), std::max(0, n - 2));
     st.i[a] = i0;
     st.f[a] = n > 1 ? gc - static_cast<float>(i0) : 0.0f;
@@ -71,7 +73,10 @@ void init_field(const FieldSpec& spec, FieldState& state) {
 
 int field_substeps(const FieldSpec& spec, double dt_s) {
   const double r = spec.diffusion_um2_per_s * dt_s / (double(spec.spacing_um) * spec.spacing_um);
-  return std::max(1, static_cast<int>(std::ceil(r / kFieldCfl)));
+  // Saturate before the conversion (an out-of-range double -> int is undefined); scenes are
+  // limited to kMaxFieldSubsteps by the validator.
+  const double n = std::ceil(r / kFieldCfl);
+  return n >= 1 ? static_cast<int>(std::min(n, 2147483647.0)) : 1;
 }
 
 void advance_field(const FieldSpec& spec, FieldState& state, double dt_s, const ParallelFor& pool) {

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "boodle/core/fs.hpp"
+#include "boodle/sim/fields.hpp"
 
 namespace boodle::sim {
 
@@ -38,6 +39,12 @@ std::string escape_pointer(const std::string& key) {
   }
   return out;
 }
+
+/// Most voxels of one field (2 x 8 bytes each: 4 GiB at the limit).
+constexpr std::size_t kMaxFieldVoxels = std::size_t{1} << 28;
+
+/// Largest magnitude of a vector component (positions, velocities, gravity, normals).
+constexpr double kMaxCoordinate = 1e9;
 
 /// Reads one JSON object, remembering the first error and the keys it consumed.
 class Reader {
@@ -132,6 +139,15 @@ class Reader {
         !(*v)[2].is_number()) {
       fail(at(key), "is not an array of 3 numbers", "an array of 3 numbers");
       return fallback;
+    }
+    for (std::size_t a = 0; a < 3; ++a) {
+      // Beyond this a float overflows (or the simulation's arithmetic does).
+      const double x = (*v)[a].get<double>();
+      if (!(std::abs(x) <= kMaxCoordinate)) {
+        fail(at(key) + "/" + std::to_string(a), "value " + fmt_num(x) + " is out of range",
+             "a number in [-" + fmt_num(kMaxCoordinate) + ", " + fmt_num(kMaxCoordinate) + "]");
+        return fallback;
+      }
     }
     return {(*v)[0].get<float>(), (*v)[1].get<float>(), (*v)[2].get<float>()};
   }
@@ -269,6 +285,21 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
       f.diffusion_um2_per_s = static_cast<float>(r.number("diffusion_um2_per_s", 10, 0, 1e9));
       f.decay_per_s = static_cast<float>(r.number("decay_per_s", 0, 0, 1e6));
       f.production_per_s = static_cast<float>(r.number("production_per_s", 0, 0, 1e9));
+      if (static_cast<double>(f.diffusion_um2_per_s) * m.dt_s /
+              (static_cast<double>(f.spacing_um) * f.spacing_um) >
+          kFieldCfl * kMaxFieldSubsteps) {
+        r.fail(r.at("diffusion_um2_per_s"),
+               "needs more than " + std::to_string(kMaxFieldSubsteps) +
+                   " stable substeps per step with this dt_s and spacing_um",
+               "diffusion_um2_per_s * dt_s / spacing_um^2 <= " +
+                   fmt_num(kFieldCfl * kMaxFieldSubsteps));
+      }
+      const std::size_t voxels = static_cast<std::size_t>(f.dims[0]) *
+                                 static_cast<std::size_t>(f.dims[1]) *
+                                 static_cast<std::size_t>(f.dims[2]);
+      if (voxels > kMaxFieldVoxels)
+        r.fail(r.at("dims"), std::to_string(voxels) + " voxels",
+               "at most " + std::to_string(kMaxFieldVoxels) + " voxels (nx * ny * nz)");
       r.finish(
           "name, origin_um, spacing_um, dims, diffusion_um2_per_s, decay_per_s, "
           "production_per_s");
@@ -368,7 +399,15 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
         // Cells evenly over a sphere (Fibonacci spiral): the population of Fig. 3.
         const Vec3f c = r.vec3("center_um", {0, 0, 0});
         const double radius = r.number("radius_um", 10, 0, 1e6, true);
-        const long long count = r.integer("count", 100, 1, 1000000);
+        long long count = r.integer("count", 100, 1, 1000000);
+        // Check the size before generating (the final max_cells check comes too late).
+        if (m.cells.size() + static_cast<std::size_t>(count) > m.max_cells) {
+          r.fail(r.at("count"),
+                 "makes " + std::to_string(m.cells.size() + static_cast<std::size_t>(count)) +
+                     " cells in all, above max_cells",
+                 "at most max_cells (" + std::to_string(m.max_cells) + ") cells in all");
+          count = 0;
+        }
         const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
         for (long long k = 0; k < count; ++k) {
           const double y = 1.0 - 2.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(count);
@@ -399,6 +438,15 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
               n[a] = (*counts)[a].get<long long>();
             }
           }
+        }
+        // The product may overflow: check the running count against what max_cells leaves.
+        const long long room =
+            static_cast<long long>(m.max_cells) - static_cast<long long>(m.cells.size());
+        if (n[0] > room || n[1] > room || n[2] > room || n[0] * n[1] > room ||
+            n[0] * n[1] * n[2] > room) {
+          r.fail(r.at("counts"), "makes more cells than max_cells allows",
+                 "at most max_cells (" + std::to_string(m.max_cells) + ") cells in all");
+          n[0] = n[1] = n[2] = 0;
         }
         const double jitter = r.number("jitter_um", 0, 0, 1e6);
         std::uint64_t k = 0;
@@ -473,6 +521,17 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
   }
   top.finish(kTopKeys);
   if (error) return *error;
+  {
+    // Particle and cell indices are 32-bit, and make_world reserves max_cells of the largest.
+    std::uint64_t max_n = 1;
+    for (const CellType& t : m.types) max_n = std::max<std::uint64_t>(max_n, t.particles);
+    if (max_n * m.max_cells > 0xffffffffULL) {
+      return make_error(ErrorCode::kInvalidArgument, std::string(where) + "#/max_cells",
+                        std::to_string(m.max_cells) + " cells of " + std::to_string(max_n) +
+                            " particles exceed 32-bit particle indices",
+                        "max_cells * the largest cell type's particles <= 4294967295");
+    }
+  }
   if (m.cells.size() > m.max_cells) {
     return make_error(ErrorCode::kInvalidArgument, std::string(where) + "#/max_cells",
                       "the scene has " + std::to_string(m.cells.size()) + " cells, above max_cells",
@@ -492,6 +551,10 @@ Expected<Model> parse_scene(std::string_view text, std::string_view where) {
     j = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     return make_error(ErrorCode::kFormat, std::string(where) + ":byte " + std::to_string(e.byte),
+                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
+  } catch (const json::exception& e) {
+    // e.g. out_of_range 406: a number literal beyond double ("1e999").
+    return make_error(ErrorCode::kFormat, std::string(where),
                       "invalid JSON: " + std::string(e.what()), "a JSON scene document");
   }
   return compile_scene(j, where);

@@ -16,6 +16,8 @@ void advance_field(const FieldSpec& spec, FieldState& state, double dt_s, const 
 /// Number of explicit substeps advance_field uses for dt_s (D dt / h^2 <= kFieldCfl per substep).
 [[nodiscard]] int field_substeps(const FieldSpec& spec, double dt_s);
 inline constexpr double kFieldCfl = 0.15;  ///< stability needs <= 1/6 in 3D
+/// Most substeps a scene may need per step (bounds the work: D dt / h^2 <= 1500).
+inline constexpr int kMaxFieldSubsteps = 10000;
 /// Applies the reactions, in order, to every voxel over dt_s (the exact solution of each
 /// a + b -> p, so amounts stay >= 0 for any rate). Every field a reaction names must have the
 /// same voxel count (one grid: the scene validator checks it). In place, allocation-free, and
