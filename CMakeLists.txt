@@ -11,6 +11,7 @@ option(BOODLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(BOODLE_TSAN "Build with ThreadSanitizer" OFF)
 option(BOODLE_BUILD_TESTS "Build the tests" ON)
 option(BOODLE_BUILD_BENCH "Build the benchmarks" ON)
+option(BOODLE_FUZZ "Build the libFuzzer targets (clang: -fsanitize=fuzzer); see docs/model.md" OFF)
 
 include(cmake/BoodleOptions.cmake)
 include(cmake/BoodleDependencies.cmake)

@@ -26,3 +26,20 @@ execute_process(COMMAND git rev-parse --short HEAD
 if(NOT BOODLE_GIT_HASH)
   set(BOODLE_GIT_HASH "unknown")
 endif()
+
+# libFuzzer: coverage instrumentation for every project target; the fuzz executables link the
+# fuzzer's main (tests/fuzz). Needs a compiler with -fsanitize=fuzzer (clang).
+if(BOODLE_FUZZ)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -fsanitize=fuzzer)
+  check_cxx_source_compiles([[
+    #include <cstddef>
+    #include <cstdint>
+    extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }
+  ]] BOODLE_HAS_LIBFUZZER)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(NOT BOODLE_HAS_LIBFUZZER)
+    message(FATAL_ERROR "BOODLE_FUZZ needs a compiler with -fsanitize=fuzzer (clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
