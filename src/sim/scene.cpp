@@ -13,6 +13,7 @@
 #include <string>
 
 #include "boodle/core/fs.hpp"
+#include "boodle/io/mesh_io.hpp"
 
 namespace boodle::sim {
 
@@ -219,9 +220,114 @@ CellType read_type(Reader& r, const std::vector<FieldSpec>& fields) {
   return t;
 }
 
+/// Dynamic rigid-body keys of a sphere or box collider: "dynamic", "mass_pg" or
+/// "density_pg_per_um3" (default 1); the mass of a dynamic body from its volume.
+void read_dynamic(Reader& r, Collider& c, double volume_um3) {
+  c.dynamic = r.boolean("dynamic", false);
+  if (r.has("mass_pg") && r.has("density_pg_per_um3"))
+    r.fail(r.at("mass_pg"), "given with density_pg_per_um3", "one of mass_pg, density_pg_per_um3");
+  const double density = r.number("density_pg_per_um3", 1, 1e-9, 1e9);
+  const double mass = r.number("mass_pg", density * volume_um3, 1e-9, 1e18);
+  if (c.dynamic) c.mass_pg = static_cast<float>(mass);
+  if (!c.dynamic && (r.has("mass_pg") || r.has("density_pg_per_um3")))
+    r.fail(r.at(r.has("mass_pg") ? "mass_pg" : "density_pg_per_um3"),
+           "given for a kinematic collider", "\"dynamic\": true with a mass or density");
+  if (c.dynamic && !(c.mass_pg > 0))
+    r.fail(r.at("mass_pg"), "the body has no mass", "a positive mass (or a non-zero volume)");
+}
+
+/// A mesh collider's triangles: a PLY file ("path", relative to base_dir) or inline
+/// "vertices_um" and "triangles", then "scale" and "translate_um"; compiled into model.meshes.
+void read_mesh(Reader& r, const std::string& pointer, Collider& c, Model& model,
+               const std::filesystem::path& base_dir) {
+  std::vector<Vec3f> vertices;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  const bool inline_mesh = r.has("vertices_um") || r.has("triangles");
+  std::string source;  // JSON pointer of the triangles' source, for errors
+  if (r.has("path")) {
+    source = r.at("path");
+    if (inline_mesh)
+      r.fail(source, "given with vertices_um/triangles", "either path or both inline arrays");
+    std::filesystem::path path = r.string("path", "");
+    if (path.is_relative() && !base_dir.empty()) path = base_dir / path;
+    auto mesh = io::read_mesh_ply(path);
+    if (!mesh) {
+      r.fail(source, "cannot read the mesh: " + mesh.error().message(),
+             "a PLY triangle mesh (the path is relative to the scene file's folder)");
+      return;
+    }
+    vertices = std::move(mesh->vertices_um);
+    triangles = std::move(mesh->triangles);
+  } else {
+    const json* v = r.array("vertices_um", true);
+    const json* t = r.array("triangles", true);
+    if (!v || !t) return;
+    source = r.at("triangles");
+    for (std::size_t i = 0; i < v->size(); ++i) {
+      const json& p = (*v)[i];
+      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
+          !p[2].is_number()) {
+        r.fail(r.at("vertices_um") + "/" + std::to_string(i), "is not an array of 3 numbers",
+               "[x, y, z] in um");
+        return;
+      }
+      vertices.push_back({p[0].get<float>(), p[1].get<float>(), p[2].get<float>()});
+    }
+    for (std::size_t i = 0; i < t->size(); ++i) {
+      const json& tri = (*t)[i];
+      const std::string at = source + "/" + std::to_string(i);
+      if (!tri.is_array() || tri.size() != 3) {
+        r.fail(at, "is not an array of 3 vertex indices", "[a, b, c] indices into vertices_um");
+        return;
+      }
+      std::array<std::uint32_t, 3> abc{};
+      for (std::size_t k = 0; k < 3; ++k) {
+        const std::string range = "an integer in [0, " + std::to_string(vertices.size()) + ")";
+        if (!tri[k].is_number_integer()) {
+          r.fail(at + "/" + std::to_string(k), "is " + std::string(tri[k].type_name()), range);
+          return;
+        }
+        const long long idx = tri[k].get<long long>();
+        if (idx < 0 || idx >= static_cast<long long>(vertices.size())) {
+          r.fail(at + "/" + std::to_string(k),
+                 "vertex index " + std::to_string(idx) + " is out of range", range);
+          return;
+        }
+        abc[k] = static_cast<std::uint32_t>(idx);
+      }
+      triangles.push_back(abc);
+    }
+  }
+  const double scale = r.number("scale", 1, 1e-9, 1e9);
+  const Vec3f shift = r.vec3("translate_um", {0, 0, 0});
+  for (Vec3f& p : vertices) {
+    for (std::size_t a = 0; a < 3; ++a)
+      p[a] = static_cast<float>(p[a] * scale + static_cast<double>(shift[a]));
+  }
+  auto mesh = make_collision_mesh(std::move(vertices), std::move(triangles));
+  if (!mesh) {
+    const Error& e = mesh.error();
+    // Inline meshes: the builder's location is relative to the collider ("triangles/3/1").
+    if (r.has("path"))
+      r.fail(source, e.where + ": " + e.what, e.expected);
+    else
+      r.fail(pointer + "/" + e.where, e.what, e.expected);
+    return;
+  }
+  if (c.inside && !(mesh->enclosed_volume_um3 > 0)) {
+    r.fail(r.at("inside"),
+           "the mesh encloses a volume of " + fmt_num(mesh->enclosed_volume_um3) + " um^3",
+           "a closed surface with outward-facing triangles (counter-clockwise seen from "
+           "outside, positive enclosed volume)");
+  }
+  c.mesh = static_cast<std::uint32_t>(model.meshes.size());
+  model.meshes.push_back(std::move(*mesh));
+}
+
 }  // namespace
 
-Expected<Model> compile_scene(const json& scene, std::string_view where) {
+Expected<Model> compile_scene(const json& scene, std::string_view where,
+                              const std::filesystem::path& base_dir) {
   std::optional<Error> error;
   Model m;
   Reader top(scene, "", where, error);
@@ -390,7 +496,12 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
             static_cast<float>(r.number("volume_rate_um3_per_s", 0, -1e12, 1e12));
         c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
         c.inside = r.boolean("inside", false);
-        r.finish("type, center_um, radius_um, volume_rate_um3_per_s, velocity_um_per_s, inside");
+        read_dynamic(r, c, 4.0 / 3.0 * std::numbers::pi * std::pow(double{c.radius_um}, 3));
+        if (c.dynamic && c.volume_rate_um3_per_s != 0)
+          r.fail(r.at("volume_rate_um3_per_s"), "is set on a dynamic sphere",
+                 "0 (only kinematic spheres grow)");
+        r.finish("type, center_um, radius_um, volume_rate_um3_per_s, velocity_um_per_s, inside, "
+                 "dynamic, mass_pg, density_pg_per_um3");
       } else if (kind == "plane") {
         c.kind = ColliderKind::kPlane;
         Vec3f n = r.vec3("normal", {0, 0, 1}, true);
@@ -412,9 +523,21 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
         }
         c.inside = r.boolean("inside", false);
         c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
-        r.finish("type, min_um, max_um, inside, velocity_um_per_s");
+        read_dynamic(r, c,
+                     double{c.max_um[0] - c.min_um[0]} * double{c.max_um[1] - c.min_um[1]} *
+                         double{c.max_um[2] - c.min_um[2]});
+        r.finish("type, min_um, max_um, inside, velocity_um_per_s, dynamic, mass_pg, "
+                 "density_pg_per_um3");
+      } else if (kind == "mesh") {
+        c.kind = ColliderKind::kMesh;
+        c.inside = r.boolean("inside", false);
+        c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
+        c.band_um = static_cast<float>(r.number("band_um", 1, 0, 1e4));
+        read_mesh(r, "/colliders/" + std::to_string(i), c, m, base_dir);
+        r.finish("type, path, vertices_um, triangles, scale, translate_um, inside, "
+                 "velocity_um_per_s, band_um");
       } else {
-        r.fail(r.at("type"), "'" + kind + "'", "\"sphere\", \"plane\" or \"box\"");
+        r.fail(r.at("type"), "'" + kind + "'", "\"sphere\", \"plane\", \"box\" or \"mesh\"");
       }
       m.colliders.push_back(c);
     }
@@ -436,7 +559,8 @@ Expected<Model> compile_scene(const json& scene, std::string_view where) {
   return m;
 }
 
-Expected<Model> parse_scene(std::string_view text, std::string_view where) {
+Expected<Model> parse_scene(std::string_view text, std::string_view where,
+                            const std::filesystem::path& base_dir) {
   json j;
   try {
     j = json::parse(text.begin(), text.end());
@@ -444,13 +568,13 @@ Expected<Model> parse_scene(std::string_view text, std::string_view where) {
     return make_error(ErrorCode::kFormat, std::string(where) + ":byte " + std::to_string(e.byte),
                       "invalid JSON: " + std::string(e.what()), "a JSON scene document");
   }
-  return compile_scene(j, where);
+  return compile_scene(j, where, base_dir);
 }
 
 Expected<Model> load_scene(const std::filesystem::path& path) {
   auto text = read_file(path);
   if (!text) return text.error();
-  return parse_scene(*text, path.string());
+  return parse_scene(*text, path.string(), path.parent_path());
 }
 
 }  // namespace boodle::sim

@@ -22,13 +22,19 @@ using detail::parallel;
 
 constexpr std::size_t kMaxColliders = 16;
 
-std::size_t colliders_now(const Model& model, double t, kernels::ColliderNow* out) {
+std::size_t colliders_now(const Model& model, const World& world, double t,
+                          kernels::ColliderNow* out) {
   const std::size_t n = std::min(model.colliders.size(), kMaxColliders);
+  std::size_t body = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const Collider& c = model.colliders[k];
     kernels::ColliderNow& o = out[k];
     o.kind = c.kind;
     o.inside = c.inside;
+    o.dynamic = false;
+    o.mesh = c.kind == ColliderKind::kMesh ? &model.meshes[c.mesh] : nullptr;
+    o.band = c.band_um;
+    o.w_body = o.w_split = 0;
     const float tt = static_cast<float>(t);
     o.cx = c.center_um[0] + c.velocity_um_per_s[0] * tt;
     o.cy = c.center_um[1] + c.velocity_um_per_s[1] * tt;
@@ -42,8 +48,58 @@ std::size_t colliders_now(const Model& model, double t, kernels::ColliderNow* ou
       o.lo[a] = c.min_um[a] + c.velocity_um_per_s[a] * tt;
       o.hi[a] = c.max_um[a] + c.velocity_um_per_s[a] * tt;
     }
+    if (c.dynamic) {  // a rigid body: placed where the World has it
+      const Bodies& b = world.bodies;
+      const float at[3] = {b.x[body], b.y[body], b.z[body]};
+      o.dynamic = true;
+      o.cx = at[0], o.cy = at[1], o.cz = at[2];
+      o.radius = c.radius_um;
+      for (std::size_t a = 0; a < 3; ++a) {
+        const float half = 0.5f * (c.max_um[a] - c.min_um[a]);
+        o.lo[a] = at[a] - half;
+        o.hi[a] = at[a] + half;
+      }
+      o.w_body = 1.0f / c.mass_pg;
+      o.w_split = o.w_body * static_cast<float>(std::max<std::uint32_t>(1, b.contacts[body]));
+      ++body;
+    }
   }
   return n;
+}
+
+/// Stage: predict the rigid bodies, p = x, v += h g, x += h v ([Small] Alg. 1, as particles).
+void predict_bodies(const Model& model, World& world, float h) {
+  Bodies& b = world.bodies;
+  const Vec3f g = model.gravity_um_per_s2;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    b.vx[k] += g[0] * h, b.vy[k] += g[1] * h, b.vz[k] += g[2] * h;
+    b.px[k] = b.x[k], b.py[k] = b.y[k], b.pz[k] = b.z[k];
+    b.x[k] += h * b.vx[k], b.y[k] += h * b.vy[k], b.z[k] += h * b.vz[k];
+  }
+}
+
+/// Stage: each body takes the sum of its contacts' corrections, added chunk by chunk in chunk
+/// order (the chunks do not depend on the thread count), then v = (x - p) / h, damped.
+void finish_bodies(const Model& model, World& world, std::size_t chunks, float h, float damp) {
+  Bodies& b = world.bodies;
+  const double* sums = world.scratch.body_sums.data();
+  const std::size_t nk = std::min(model.colliders.size(), kMaxColliders);
+  const float inv_h = 1.0f / h;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const std::size_t col = b.collider[k];
+    double sx = 0, sy = 0, sz = 0, n = 0;
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const double* s = sums + 4 * (c * nk + col);
+      sx += s[0], sy += s[1], sz += s[2], n += s[3];
+    }
+    b.x[k] += static_cast<float>(sx);
+    b.y[k] += static_cast<float>(sy);
+    b.z[k] += static_cast<float>(sz);
+    b.contacts[k] = static_cast<std::uint32_t>(n);
+    b.vx[k] = (b.x[k] - b.px[k]) * inv_h * damp;
+    b.vy[k] = (b.y[k] - b.py[k]) * inv_h * damp;
+    b.vz[k] = (b.z[k] - b.pz[k]) * inv_h * damp;
+  }
 }
 
 /// Stage: predict every particle and project every cell's shell (edges + volume). Cells own
@@ -141,13 +197,19 @@ void solve_bonds(const Model& model, World& world, float h) {
   }
 }
 
-/// Stage: Jacobi contacts, then colliders and the velocity update, per particle.
-void solve_contacts_and_finish(World& world, float h, float damp,
-                               const kernels::ColliderNow* colliders, std::size_t ncol,
-                               const ParallelFor& pool) {
+/// Stage: Jacobi contacts, then colliders and the velocity update, per particle. Rigid-body
+/// corrections go to per-chunk slots of scratch.body_sums; returns the chunk count.
+/// record_force: keep each particle's collider force (the last substep).
+std::size_t solve_contacts_and_finish(World& world, float h, float damp,
+                                      const kernels::ColliderNow* colliders, std::size_t ncol,
+                                      bool record_force, const ParallelFor& pool) {
   Particles& p = world.particles;
   StepScratch& s = world.scratch;
   const float inv_h = 1.0f / h;
+  const std::size_t chunks = (p.size() + kParticleGrain - 1) / kParticleGrain;
+  const bool bodies = world.bodies.size() > 0;
+  if (bodies) s.body_sums.resize(std::max(s.body_sums.size(), chunks * ncol * 4));
+  if (record_force) s.collider_force.resize(p.size());
   parallel(pool, p.size(), kParticleGrain, [&](std::size_t b, std::size_t e) {
     kernels::gather_contacts(b, e, s.nbr_start.data(), s.nbr.data(), p.x.data(), p.y.data(),
                              p.z.data(), p.radius_um.data(), p.inv_mass.data(),
@@ -156,11 +218,49 @@ void solve_contacts_and_finish(World& world, float h, float damp,
   });
   std::swap(s.active_prev, s.active_next);
   parallel(pool, p.size(), kParticleGrain, [&](std::size_t b, std::size_t e) {
+    double* sums = nullptr;
+    if (bodies) {
+      sums = s.body_sums.data() + (b / kParticleGrain) * ncol * 4;
+      std::fill(sums, sums + ncol * 4, 0.0);
+    }
     kernels::finish_substep(b, e, p.x.data(), p.y.data(), p.z.data(), p.px.data(), p.py.data(),
                             p.pz.data(), p.vx.data(), p.vy.data(), p.vz.data(), s.dx.data(),
                             s.dy.data(), s.dz.data(), p.radius_um.data(), p.inv_mass.data(),
-                            colliders, ncol, inv_h, damp);
+                            colliders, ncol, inv_h, damp,
+                            record_force ? s.collider_force.data() : nullptr, sums);
   });
+  return chunks;
+}
+
+/// Per cell, the sum of its particles' collider forces, kept by slot (stable across the
+/// biology stage's compaction and divisions) until publish_collider_force.
+void gather_collider_force(World& world, const ParallelFor& pool) {
+  const Cells& c = world.cells;
+  StepScratch& s = world.scratch;
+  s.slot_collider_force.resize(world.slot_generation.size());
+  s.slot_collider_generation.resize(world.slot_generation.size());
+  const float* f = s.collider_force.data();
+  parallel(pool, c.size(), kCellGrain * 4, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      float sum = 0;
+      for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) sum += f[k];
+      s.slot_collider_force[c.slot[i]] = sum;
+      s.slot_collider_generation[c.slot[i]] = world.slot_generation[c.slot[i]];
+    }
+  });
+}
+
+/// Cells::collider_force in the current cell order; cells born in this step read 0.
+void publish_collider_force(World& world) {
+  Cells& c = world.cells;
+  const StepScratch& s = world.scratch;
+  c.collider_force.resize(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const std::uint32_t slot = c.slot[i];
+    const bool known = slot < s.slot_collider_force.size() &&
+                       s.slot_collider_generation[slot] == world.slot_generation[slot];
+    c.collider_force[i] = known ? s.slot_collider_force[slot] : 0.0f;
+  }
 }
 
 /// Cell centres (and N = 1 volumes), per cell.
@@ -227,16 +327,22 @@ void step(const Model& model, World& world, StepContext& ctx) {
   kernels::ColliderNow colliders[kMaxColliders];
   for (int s = 0; s < substeps; ++s) {
     const double t = world.time_s + (s + 1) * static_cast<double>(h);
-    const std::size_t ncol = colliders_now(model, t, colliders);
-    predict_and_solve_shells(model, world, h, s == substeps - 1, pool);  // shape
-    solve_bonds(model, world, h);                                        // adhesion
-    solve_contacts_and_finish(world, h, damp, colliders, ncol, pool);    // no overlap, rigid
+    const bool last = s == substeps - 1;
+    predict_bodies(model, world, h);                                   // rigid bodies
+    const std::size_t ncol = colliders_now(model, world, t, colliders);
+    predict_and_solve_shells(model, world, h, last, pool);             // shape
+    solve_bonds(model, world, h);                                      // adhesion
+    const std::size_t chunks =                                         // no overlap, rigid
+        solve_contacts_and_finish(world, h, damp, colliders, ncol, last, pool);
+    finish_bodies(model, world, chunks, h, damp);                      // bodies take the rest
   }
   update_centres(model, world, pool);
+  gather_collider_force(world, pool);
   centre_cell_stress(model, world);
   ctx.bonds_broken = detail::break_bonds(model, world);
   world.time_s += model.dt_s;
   detail::run_biology(model, world, ctx);  // growth, apoptosis, division, chemotaxis, emission
+  publish_collider_force(world);
   for (std::size_t f = 0; f < model.fields.size(); ++f) {
     advance_field(model.fields[f], world.fields[f], model.dt_s, pool);
   }

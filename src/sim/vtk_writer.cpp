@@ -88,6 +88,9 @@ std::string cells_vtp(const Model& m, const World& w) {
              [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.tensile_stress[i]); });
   data_array(s, "Float32", "pressure", 1, n,
              [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.pressure[i]); });
+  data_array(s, "Float32", "collider_force", 1, n, [&](std::string& o, std::size_t i) {
+    o += fmt::format("{}", i < c.collider_force.size() ? c.collider_force[i] : 0.0f);
+  });
   data_array(s, "Float32", "morphogen", 1, n,
              [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.field_value[i]); });
   data_array(s, "Float32", "radius_um", 1, n, [&](std::string& o, std::size_t i) {

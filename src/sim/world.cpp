@@ -39,6 +39,7 @@ void push_cell_record(World& world, std::uint32_t type, std::uint32_t slot, std:
   c.stress.push_back(1);
   c.tensile_stress.push_back(1);
   c.pressure.push_back(0);
+  c.collider_force.push_back(0);
   c.field_value.push_back(0);
   c.last_division_s.push_back(-1e30f);  // new cells are not refractory; division sets it
   c.bond_count.push_back(0);
@@ -88,6 +89,7 @@ void reserve_world(const Model& model, World& world) {
   reserve_all(cells, c.scale_um, c.rest_volume_um3, c.volume_um3, c.cx, c.cy, c.cz, c.stress,
               c.tensile_stress, c.pressure, c.field_value, c.last_division_s);
   c.bond_count.reserve(cells);
+  c.collider_force.reserve(cells);
   const std::size_t bonds = cells * kMaxBondsPerCell / 2;
   reserve_all(bonds, world.bonds.cell_a, world.bonds.cell_b);
   reserve_all(bonds, world.bonds.local_a, world.bonds.local_b);
@@ -108,6 +110,33 @@ void reserve_world(const Model& model, World& world) {
   s.cell_bucket_start.reserve(4 * cells + 4097);  // dense grid <= max(4n, 4096) buckets
   s.partner.reserve(cells * kMaxBondsPerCell);
   reserve_all(cells, s.divide, s.remove_flag, s.remap);
+  s.collider_force.reserve(parts);
+  s.slot_collider_force.reserve(cells);
+  s.slot_collider_generation.reserve(cells);
+  const bool dynamic = std::any_of(model.colliders.begin(), model.colliders.end(),
+                                   [](const Collider& k) { return k.dynamic; });
+  if (dynamic)
+    s.body_sums.reserve((parts / detail::kParticleGrain + 1) * model.colliders.size() * 4);
+}
+
+/// One body per dynamic collider, at its placement and initial velocity.
+void init_bodies(const Model& model, World& world) {
+  Bodies& b = world.bodies;
+  for (std::size_t k = 0; k < model.colliders.size(); ++k) {
+    const Collider& c = model.colliders[k];
+    if (!c.dynamic) continue;
+    Vec3f at = c.center_um;
+    if (c.kind == ColliderKind::kBox) {
+      for (std::size_t a = 0; a < 3; ++a) at[a] = 0.5f * (c.min_um[a] + c.max_um[a]);
+    }
+    b.collider.push_back(static_cast<std::uint32_t>(k));
+    b.x.push_back(at[0]), b.y.push_back(at[1]), b.z.push_back(at[2]);
+    b.px.push_back(at[0]), b.py.push_back(at[1]), b.pz.push_back(at[2]);
+    b.vx.push_back(c.velocity_um_per_s[0]);
+    b.vy.push_back(c.velocity_um_per_s[1]);
+    b.vz.push_back(c.velocity_um_per_s[2]);
+    b.contacts.push_back(0);
+  }
 }
 
 }  // namespace
@@ -116,6 +145,7 @@ World make_world(const Model& model, std::uint64_t seed) {
   World world;
   world.seed = seed;
   reserve_world(model, world);
+  init_bodies(model, world);
   world.fields.resize(model.fields.size());
   for (std::size_t f = 0; f < model.fields.size(); ++f)
     init_field(model.fields[f], world.fields[f]);
@@ -211,6 +241,18 @@ std::array<double, 3> linear_momentum(const World& world) {
   return m;
 }
 
+std::array<double, 3> linear_momentum(const Model& model, const World& world) {
+  std::array<double, 3> m = linear_momentum(world);
+  const Bodies& b = world.bodies;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const double mass = model.colliders[b.collider[k]].mass_pg;
+    m[0] += mass * b.vx[k];
+    m[1] += mass * b.vy[k];
+    m[2] += mass * b.vz[k];
+  }
+  return m;
+}
+
 double kinetic_energy(const World& world) {
   const Particles& p = world.particles;
   double e = 0;
@@ -256,6 +298,8 @@ Hash128 state_hash(const World& world) {
   put(c.stress), put(c.tensile_stress), put(c.last_division_s);
   put(world.bonds.cell_a), put(world.bonds.cell_b), put(world.bonds.local_a),
       put(world.bonds.local_b);
+  const Bodies& rb = world.bodies;
+  put(rb.x), put(rb.y), put(rb.z), put(rb.vx), put(rb.vy), put(rb.vz), put(rb.contacts);
   for (const FieldState& f : world.fields) put(f.value);
   h.update_pod(world.time_s);
   h.update_pod(world.step_index);

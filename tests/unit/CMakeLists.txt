@@ -8,4 +8,6 @@ target_include_directories(test_preprocess PRIVATE ${PROJECT_SOURCE_DIR}/src)
 boodle_add_test(test_phantom SOURCES phantom_test.cpp LIBS boodle::phantom boodle::volume)
 boodle_add_test(test_landmarks SOURCES landmarks_io_test.cpp landmarks_set_test.cpp landmarks_selection_test.cpp LIBS boodle::landmarks)
 boodle_add_test(test_population SOURCES population_test.cpp LIBS boodle::population)
-boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_scene_test.cpp sim_alloc_test.cpp LIBS boodle::sim)
+boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_scene_test.cpp sim_alloc_test.cpp
+  sim_collider_test.cpp LIBS boodle::sim boodle::io)
+target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)

@@ -3,6 +3,7 @@
 // test enables it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -72,6 +73,42 @@ TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
     g_counting = false;
     EXPECT_EQ(g_allocations.load(), 0u) << threads << " thread(s)";
     EXPECT_GT(world.bonds.size(), 0u);
+  }
+}
+
+// The same with a triangle-mesh container (a closed box of 12 triangles) and a dynamic rigid
+// sphere falling onto the cells under gravity: mesh queries and body sums allocate nothing.
+TEST(SimAlloc, MeshAndRigidBodyStepAllocatesNothingAfterWarmUp) {
+  auto model = parse_scene(R"({
+    "boodle_scene": 1, "gravity_um_per_s2": [0, 0, -300],
+    "cell_types": [{"name": "a", "max_clusters": 2}],
+    "populate": [{"type": "a", "shape": "grid", "origin_um": [-11, -11, -20], "spacing_um": 11,
+                  "counts": [3, 3, 2]}],
+    "colliders": [
+      {"type": "sphere", "center_um": [0, 0, 6], "radius_um": 5, "dynamic": true},
+      {"type": "mesh", "inside": true,
+       "vertices_um": [[-25, -25, -25], [25, -25, -25], [-25, 25, -25], [25, 25, -25],
+                       [-25, -25, 25], [25, -25, 25], [-25, 25, 25], [25, 25, 25]],
+       "triangles": [[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
+                     [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]]}]
+  })",
+                           "alloc");
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  for (int threads : {1, 2}) {
+    World world = make_world(*model, 1);
+    ParallelFor pool(threads);
+    StepContext ctx{&pool};
+    for (int s = 0; s < 30; ++s) step(*model, world, ctx);
+    g_allocations = 0;
+    g_counting = true;
+    std::uint32_t contacts = 0;
+    for (int s = 0; s < 30; ++s) {
+      step(*model, world, ctx);
+      contacts = std::max(contacts, world.bodies.contacts[0]);
+    }
+    g_counting = false;
+    EXPECT_EQ(g_allocations.load(), 0u) << threads << " thread(s)";
+    EXPECT_GT(contacts, 0u);
   }
 }
 

@@ -79,19 +79,55 @@ struct CellType {
   float rest_scale_um = 0;      ///< shell radius (particle centres) at rest
 };
 
-enum class ColliderKind : std::uint8_t { kSphere, kPlane, kBox };
+enum class ColliderKind : std::uint8_t { kSphere, kPlane, kBox, kMesh };
 
-/// A kinematic rigid collider. Particles are kept outside it, or inside when `inside` is set.
+/// An immutable triangle mesh prepared for particle queries (make_collision_mesh): flat arrays of
+/// the vertices, the non-degenerate triangles, their angle-weighted pseudo-normals (Baerentzen &
+/// Aanaes 2005, "Signed distance computation using the angle weighted pseudonormal", IEEE TVCG
+/// 11(3)) and a uniform grid of triangle indices in CSR form. Triangles face outward
+/// (counter-clockwise seen from outside, positive enclosed volume).
+struct CollisionMesh {
+  std::vector<float> vx, vy, vz;   ///< vertices, um
+  std::vector<std::uint32_t> tri;  ///< 3 vertex indices per kept triangle
+  std::vector<float> fnx, fny, fnz;  ///< unit face normal per triangle
+  std::vector<float> enx, eny, enz;  ///< pseudo-normal of edge e (ab, bc, ca) of triangle t at 3t+e
+  std::vector<float> vnx, vny, vnz;  ///< angle-weighted pseudo-normal per vertex
+  // Uniform grid over the bounding box: cell (i, j, k) holds the triangles whose bounding box
+  // overlaps it, at cell_tris[cell_start[c] .. cell_start[c + 1]), c = i + dims0 (j + dims1 k).
+  Vec3f grid_origin_um{0, 0, 0};
+  float grid_cell_um = 1;
+  std::array<int, 3> grid_dims{1, 1, 1};
+  std::vector<std::uint32_t> cell_start, cell_tris;
+  Vec3f min_um{0, 0, 0}, max_um{0, 0, 0};  ///< bounding box of the vertices
+  double enclosed_volume_um3 = 0;          ///< signed (positive for outward triangles)
+  std::size_t triangles_in = 0;            ///< triangles given
+  std::size_t degenerate_skipped = 0;      ///< triangles dropped as (near) zero area
+  [[nodiscard]] std::size_t triangles() const { return tri.size() / 3; }
+};
+
+/// Builds a collision mesh from a triangle soup. Errors: an index past the vertex list (`where`
+/// "triangles/T/C"), a non-finite vertex, or no triangle of non-zero area. Degenerate triangles
+/// are skipped and counted.
+[[nodiscard]] Expected<CollisionMesh> make_collision_mesh(
+    std::vector<Vec3f> vertices, std::vector<std::array<std::uint32_t, 3>> triangles);
+
+/// A rigid collider. Particles are kept outside it, or inside when `inside` is set. Kinematic
+/// colliders follow their scripted motion; a `dynamic` sphere or box is a rigid body whose
+/// position and velocity live in World::bodies (translation only, see docs/model.md).
 struct Collider {
   ColliderKind kind = ColliderKind::kSphere;
   bool inside = false;
   Vec3f center_um{0, 0, 0};          ///< sphere centre
   float radius_um = 10;              ///< sphere radius at t = 0
   float volume_rate_um3_per_s = 0;   ///< sphere: V(t) = V(0) + rate * t (Fig. 3's growing sphere)
-  Vec3f velocity_um_per_s{0, 0, 0};  ///< sphere centre / box translation
+  Vec3f velocity_um_per_s{0, 0, 0};  ///< sphere centre / box / mesh translation (dynamic: at t = 0)
   Vec3f normal{0, 0, 1};             ///< plane: n . x >= offset
   float offset_um = 0;
   Vec3f min_um{0, 0, 0}, max_um{0, 0, 0};  ///< box
+  std::uint32_t mesh = 0;                  ///< mesh: index into Model::meshes
+  float band_um = 1;  ///< mesh: particles within r + band of the surface are tested (tunnelling)
+  bool dynamic = false;  ///< sphere or box: a rigid body moved by gravity and particle contacts
+  float mass_pg = 0;     ///< dynamic body mass
 
   /// Sphere radius at time t.
   [[nodiscard]] float sphere_radius_at(double t_s) const;
@@ -131,6 +167,7 @@ struct Model {
   std::vector<ShellTemplate> shells;
   std::vector<CellType> types;
   std::vector<Collider> colliders;
+  std::vector<CollisionMesh> meshes;  ///< triangle meshes of kMesh colliders
   std::vector<FieldSpec> fields;
   std::vector<InitialCell> cells;
 };

@@ -11,11 +11,15 @@
 
 namespace boodle::sim {
 
-/// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name).
-[[nodiscard]] Expected<Model> compile_scene(const nlohmann::json& scene, std::string_view where);
+/// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name);
+/// relative file paths in the scene (mesh colliders' "path") are taken from `base_dir` (empty:
+/// the working directory).
+[[nodiscard]] Expected<Model> compile_scene(const nlohmann::json& scene, std::string_view where,
+                                            const std::filesystem::path& base_dir = {});
 /// Parses JSON text, then compile_scene.
-[[nodiscard]] Expected<Model> parse_scene(std::string_view text, std::string_view where);
-/// Reads a scene file.
+[[nodiscard]] Expected<Model> parse_scene(std::string_view text, std::string_view where,
+                                          const std::filesystem::path& base_dir = {});
+/// Reads a scene file (relative paths in it are relative to its folder).
 [[nodiscard]] Expected<Model> load_scene(const std::filesystem::path& path);
 
 }  // namespace boodle::sim

@@ -47,6 +47,10 @@ struct Cells {
   std::vector<float> stress;          ///< 1 + mean signed edge strain-equivalent (1 = rest)
   std::vector<float> tensile_stress;  ///< 1 + peak tensile edge strain-equivalent
   std::vector<float> pressure;        ///< volume multiplier as a pressure, pg/(um s^2)
+  /// Collider contact force of the last substep, sum over the cell's particles of
+  /// m |dx_collider| / h^2 (pg um/s^2; a cell resting on a floor under gravity shows its weight).
+  /// Refreshed at the end of every step; cells born in the step read 0.
+  std::vector<float> collider_force;
   std::vector<float> field_value;     ///< morphogen sampled at the centre
   std::vector<float> last_division_s;
   std::vector<std::uint16_t> bond_count;
@@ -59,6 +63,18 @@ struct Bonds {
   std::vector<std::uint16_t> local_a, local_b;  ///< particle within each cell
   std::vector<float> tension;                   ///< last substep's force, pg um/s^2 (>0 pulls)
   [[nodiscard]] std::size_t size() const { return cell_a.size(); }
+};
+
+/// Dynamic rigid bodies (dynamic sphere and box colliders), in collider order. Translation
+/// only: a frictionless contact on a sphere passes through its centre and exerts no torque; a
+/// box stays axis-aligned (docs/model.md). Masses stay in the Model (Collider::mass_pg).
+struct Bodies {
+  std::vector<std::uint32_t> collider;  ///< index into Model::colliders
+  std::vector<float> x, y, z;           ///< centre, um
+  std::vector<float> px, py, pz;        ///< centre at the start of the substep
+  std::vector<float> vx, vy, vz;        ///< um/s
+  std::vector<std::uint32_t> contacts;  ///< particle contacts of the last substep
+  [[nodiscard]] std::size_t size() const { return x.size(); }
 };
 
 /// One morphogen grid's values (amount per voxel), x fastest.
@@ -76,6 +92,13 @@ struct StepScratch {
   std::uint32_t contact_overflow = 0;                   ///< neighbour cells dropped (should be 0)
   std::vector<float> dx, dy, dz;
   std::vector<std::uint16_t> active_prev, active_next;  ///< contact averaging counts
+  // colliders: per-particle contact force (last substep); per-slot cell sums with the slot's
+  // generation (they survive the biology stage's reordering); rigid-body sums per particle
+  // chunk x collider (dx, dy, dz, contacts), added in chunk order
+  std::vector<float> collider_force;
+  std::vector<float> slot_collider_force;
+  std::vector<std::uint32_t> slot_collider_generation;
+  std::vector<double> body_sums;
   // cell-centre spatial hash (contacts, then bond formation)
   std::vector<std::uint64_t> cell_key;
   std::vector<std::uint32_t> cell_bucket_start, cell_sorted;
@@ -95,6 +118,7 @@ struct World {
   Particles particles;
   Cells cells;
   Bonds bonds;
+  Bodies bodies;
   std::vector<FieldState> fields;
   double time_s = 0;
   std::uint64_t step_index = 0;
@@ -122,12 +146,14 @@ void update_cell_geometry(const Model& model, World& world);
 
 /// Total linear momentum (pg um/s), summed in double in particle order.
 [[nodiscard]] std::array<double, 3> linear_momentum(const World& world);
+/// Total linear momentum of the particles and the dynamic bodies (pg um/s).
+[[nodiscard]] std::array<double, 3> linear_momentum(const Model& model, const World& world);
 /// Kinetic energy (pg um^2/s^2).
 [[nodiscard]] double kinetic_energy(const World& world);
 /// Elastic energy of shell edges, 1/2 C^2 / alpha (pg um^2/s^2).
 [[nodiscard]] double elastic_energy(const Model& model, const World& world);
 
-/// Hash of everything that evolves: particles, cells, bonds, fields, time.
+/// Hash of everything that evolves: particles, cells, bonds, rigid bodies, fields, time.
 [[nodiscard]] Hash128 state_hash(const World& world);
 
 }  // namespace boodle::sim

@@ -19,6 +19,7 @@
 #include <cstdint>
 
 #include "boodle/sim/model.hpp"
+#include "mesh.hpp"
 
 namespace boodle::sim::kernels {
 
@@ -222,17 +223,63 @@ inline void gather_contacts(std::size_t begin, std::size_t end,
 struct ColliderNow {
   ColliderKind kind;
   bool inside;
-  float cx, cy, cz, radius;  ///< sphere
+  bool dynamic;              ///< a rigid body: the correction is shared (mass splitting)
+  float cx, cy, cz, radius;  ///< sphere; mesh: (cx, cy, cz) is the mesh's translation
   float nx, ny, nz, offset;  ///< plane
   float lo[3], hi[3];        ///< box
+  const CollisionMesh* mesh;  ///< mesh
+  float band;                 ///< mesh: search reach beyond the particle radius
+  float w_body;               ///< dynamic: the body's inverse mass
+  float w_split;              ///< dynamic: w_body times the body's contact count (>= 1)
 };
 
-/// Projects one particle of radius r out of (or into) every collider ([PBD] Sec. 4.4 collision
-/// constraints, solved per particle, so particles are independent).
+/// Mesh collider ([BA05] side rule, see kernels/mesh.hpp): the closest surface point c within
+/// r + band and its pseudo-normal n give the side of p, sign((p - c) . n) (> 0: outside). A
+/// particle on its side closer than r, or on the wrong side (it tunnelled through the surface
+/// in this substep: sound while a particle moves less than band per substep), goes to c + r u,
+/// u the unit direction from c towards its side. Returns false when nothing moved.
+inline bool collide_mesh(const ColliderNow& c, float& x, float& y, float& z, float r) {
+  const float qx = x - c.cx, qy = y - c.cy, qz = z - c.cz;
+  MeshHit hit;
+  if (!closest_on_mesh(*c.mesh, qx, qy, qz, r + c.band, hit)) return false;
+  const float ex = qx - hit.cx, ey = qy - hit.cy, ez = qz - hit.cz;
+  const bool outside = ex * hit.nx + ey * hit.ny + ez * hit.nz > 0.0f;
+  const bool right_side = hit.d2 > 1e-12f && outside != c.inside;
+  if (right_side && hit.d2 >= r * r) return false;
+  float ux, uy, uz;
+  if (hit.d2 > 1e-12f) {
+    const float s = (right_side ? 1.0f : -1.0f) / std::sqrt(hit.d2);
+    ux = ex * s, uy = ey * s, uz = ez * s;
+  } else {  // on the surface: leave along the normal
+    const float s = c.inside ? -1.0f : 1.0f;
+    ux = hit.nx * s, uy = hit.ny * s, uz = hit.nz * s;
+  }
+  x = c.cx + hit.cx + r * ux;
+  y = c.cy + hit.cy + r * uy;
+  z = c.cz + hit.cz + r * uz;
+  return true;
+}
+
+/// Passes over a mesh collider per substep: a particle in a concave corner leaves one face and
+/// may still touch the next.
+inline constexpr int kMeshPasses = 2;
+
+/// Projects one particle of radius r and inverse mass w out of (or into) every collider ([PBD]
+/// Sec. 4.4 collision constraints, solved per particle, so particles are independent).
+/// Kinematic colliders move the particle all the way. A dynamic collider is a rigid body of
+/// inverse mass w_b: the correction dx splits by the generalised inverse masses, the particle
+/// takes w / (w + n w_b) dx and the body -w_b / (w + n w_b) dx, n being the body's contact count
+/// of the previous substep ("mass splitting", Tonge, Benevolenski & Voroshilov 2012, "Mass
+/// Splitting for Jitter-Free Parallel Rigid Body Simulation", SIGGRAPH): each contact sees 1/n
+/// of the body, so the summed body motion stays bounded, and the two sides of every contact
+/// have equal and opposite momenta. body_sums (per collider: dx, dy, dz, contacts; nullptr when
+/// no collider is dynamic) receives the body side.
 inline void collide(const ColliderNow* __restrict colliders, std::size_t count, float& x, float& y,
-                    float& z, float r) {
+                    float& z, float r, float w, double* __restrict body_sums) {
   for (std::size_t k = 0; k < count; ++k) {
     const ColliderNow& c = colliders[k];
+    const float ox = x, oy = y, oz = z;
+    bool moved = false;
     switch (c.kind) {
       case ColliderKind::kSphere: {
         const float ex = x - c.cx, ey = y - c.cy, ez = z - c.cz;
@@ -245,6 +292,7 @@ inline void collide(const ColliderNow* __restrict colliders, std::size_t count, 
           x = c.cx + ex * s;
           y = c.cy + ey * s;
           z = c.cz + ez * s;
+          moved = true;
         }
         break;
       }
@@ -254,6 +302,7 @@ inline void collide(const ColliderNow* __restrict colliders, std::size_t count, 
           x -= s * c.nx;
           y -= s * c.ny;
           z -= s * c.nz;
+          moved = true;
         }
         break;
       }
@@ -264,6 +313,7 @@ inline void collide(const ColliderNow* __restrict colliders, std::size_t count, 
             const float lo = c.lo[a] + r, hi = c.hi[a] - r;
             p[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
           }
+          moved = p[0] != x || p[1] != y || p[2] != z;
         } else {
           // Push out through the face of least penetration.
           bool penetrating = true;
@@ -284,19 +334,37 @@ inline void collide(const ColliderNow* __restrict colliders, std::size_t count, 
             }
           }
           if (penetrating) p[best_axis] = best_to;
+          moved = penetrating;
         }
         x = p[0];
         y = p[1];
         z = p[2];
         break;
       }
+      case ColliderKind::kMesh:
+        for (int pass = 0; pass < kMeshPasses && collide_mesh(c, x, y, z, r); ++pass) moved = true;
+        break;
+    }
+    if (moved && c.dynamic) {
+      const float ex = x - ox, ey = y - oy, ez = z - oz;
+      const float inv = 1.0f / (w + c.w_split);
+      const float fp = w * inv, fb = c.w_body * inv;
+      x = ox + fp * ex;
+      y = oy + fp * ey;
+      z = oz + fp * ez;
+      double* sum = body_sums + 4 * k;
+      sum[0] -= static_cast<double>(fb * ex);
+      sum[1] -= static_cast<double>(fb * ey);
+      sum[2] -= static_cast<double>(fb * ez);
+      sum[3] += 1.0;
     }
   }
 }
 
 /// Applies the Jacobi contact deltas, the colliders, and the [Small] Alg. 1 velocity update
 /// v = (x - p) / h, damped by the medium (v *= damp). Kinematic particles (inverse mass 0)
-/// keep their velocity.
+/// keep their velocity. When collider_force is given, it receives each particle's collider
+/// contact force m |dx_collider| / h^2 (pg um/s^2). body_sums: see collide.
 inline void finish_substep(std::size_t begin, std::size_t end, float* __restrict x,
                            float* __restrict y, float* __restrict z, const float* __restrict px,
                            const float* __restrict py, const float* __restrict pz,
@@ -304,11 +372,20 @@ inline void finish_substep(std::size_t begin, std::size_t end, float* __restrict
                            const float* __restrict dx, const float* __restrict dy,
                            const float* __restrict dz, const float* __restrict radius,
                            const float* __restrict inv_mass, const ColliderNow* colliders,
-                           std::size_t collider_count, float inv_h, float damp) {
+                           std::size_t collider_count, float inv_h, float damp,
+                           float* __restrict collider_force, double* __restrict body_sums) {
   for (std::size_t i = begin; i < end; ++i) {
     float xi = x[i] + dx[i], yi = y[i] + dy[i], zi = z[i] + dz[i];
-    if (collider_count > 0 && inv_mass[i] > 0.0f)
-      collide(colliders, collider_count, xi, yi, zi, radius[i]);
+    if (collider_count > 0 && inv_mass[i] > 0.0f) {
+      const float ox = xi, oy = yi, oz = zi;
+      collide(colliders, collider_count, xi, yi, zi, radius[i], inv_mass[i], body_sums);
+      if (collider_force) {
+        const float ex = xi - ox, ey = yi - oy, ez = zi - oz;
+        collider_force[i] = std::sqrt(ex * ex + ey * ey + ez * ez) * inv_h * inv_h / inv_mass[i];
+      }
+    } else if (collider_force) {
+      collider_force[i] = 0.0f;
+    }
     x[i] = xi;
     y[i] = yi;
     z[i] = zi;
