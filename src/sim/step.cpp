@@ -78,9 +78,34 @@ void predict_bodies(const Model& model, World& world, float h) {
   }
 }
 
+/// Keeps body k (collider `col`) clear of the kinematic colliders, which are infinitely heavy: a
+/// sphere body as a particle of its radius ([PBD] Sec. 4.4, kernels::collide); a box body from
+/// planes only, through its support point along the normal.
+void collide_body(const Model& model, World& world, std::size_t k, std::size_t col,
+                  const kernels::ColliderNow* colliders, std::size_t ncol) {
+  Bodies& b = world.bodies;
+  const Collider& body = model.colliders[col];
+  for (std::size_t j = 0; j < ncol; ++j) {
+    const kernels::ColliderNow& c = colliders[j];
+    if (c.dynamic) continue;  // body-body contacts are not modelled
+    if (body.kind == ColliderKind::kSphere) {
+      kernels::collide(&c, 1, b.x[k], b.y[k], b.z[k], body.radius_um, 1.0f / body.mass_pg,
+                       nullptr);
+    } else if (c.kind == ColliderKind::kPlane) {
+      const float support = 0.5f * (std::abs(c.nx) * (body.max_um[0] - body.min_um[0]) +
+                                    std::abs(c.ny) * (body.max_um[1] - body.min_um[1]) +
+                                    std::abs(c.nz) * (body.max_um[2] - body.min_um[2]));
+      const float gap = c.nx * b.x[k] + c.ny * b.y[k] + c.nz * b.z[k] - c.offset - support;
+      if (gap < 0.0f) b.x[k] -= gap * c.nx, b.y[k] -= gap * c.ny, b.z[k] -= gap * c.nz;
+    }
+  }
+}
+
 /// Stage: each body takes the sum of its contacts' corrections, added chunk by chunk in chunk
-/// order (the chunks do not depend on the thread count), then v = (x - p) / h, damped.
-void finish_bodies(const Model& model, World& world, std::size_t chunks, float h, float damp) {
+/// order (the chunks do not depend on the thread count), is kept clear of the kinematic
+/// colliders, then v = (x - p) / h, damped.
+void finish_bodies(const Model& model, World& world, std::size_t chunks, float h, float damp,
+                   const kernels::ColliderNow* colliders, std::size_t ncol) {
   Bodies& b = world.bodies;
   const double* sums = world.scratch.body_sums.data();
   const std::size_t nk = std::min(model.colliders.size(), kMaxColliders);
@@ -96,6 +121,7 @@ void finish_bodies(const Model& model, World& world, std::size_t chunks, float h
     b.y[k] += static_cast<float>(sy);
     b.z[k] += static_cast<float>(sz);
     b.contacts[k] = static_cast<std::uint32_t>(n);
+    collide_body(model, world, k, col, colliders, ncol);
     b.vx[k] = (b.x[k] - b.px[k]) * inv_h * damp;
     b.vy[k] = (b.y[k] - b.py[k]) * inv_h * damp;
     b.vz[k] = (b.z[k] - b.pz[k]) * inv_h * damp;
@@ -334,7 +360,7 @@ void step(const Model& model, World& world, StepContext& ctx) {
     solve_bonds(model, world, h);                                      // adhesion
     const std::size_t chunks =                                         // no overlap, rigid
         solve_contacts_and_finish(world, h, damp, colliders, ncol, last, pool);
-    finish_bodies(model, world, chunks, h, damp);                      // bodies take the rest
+    finish_bodies(model, world, chunks, h, damp, colliders, ncol);     // bodies take the rest
   }
   update_centres(model, world, pool);
   gather_collider_force(world, pool);

@@ -387,6 +387,32 @@ TEST(SimRigidBody, DynamicBoxFallsOntoCells) {
   EXPECT_NEAR(force, 200 * (cells_mass + 100) + 200 * 100, 0.15 * 200 * (cells_mass + 200));
 }
 
+// Dynamic bodies fall under gravity onto kinematic colliders and rest on them: a box on a
+// plane (its lowest face on it), a sphere on a two-triangle mesh floor (its centre one radius
+// above it).
+TEST(SimRigidBody, BodiesFallOntoStaticColliders) {
+  const Model model = compile(json::parse(R"({
+    "boodle_scene": 1, "gravity_um_per_s2": [0, 0, -500],
+    "cell_types": [{"name": "a"}],
+    "colliders": [{"type": "plane", "normal": [0, 0, 1], "offset_um": -5},
+                  {"type": "box", "min_um": [-2, -3, 10], "max_um": [2, 3, 12], "dynamic": true},
+                  {"type": "mesh", "translate_um": [100, 0, 0],
+                   "vertices_um": [[-20, -20, 0], [20, -20, 0], [20, 20, 0], [-20, 20, 0]],
+                   "triangles": [[0, 1, 2], [0, 2, 3]]},
+                  {"type": "sphere", "center_um": [101, 2, 8], "radius_um": 3, "dynamic": true,
+                   "velocity_um_per_s": [0, 0, 10]}]
+  })"));
+  World world = make_world(model, 1);
+  ASSERT_EQ(world.bodies.size(), 2u);
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  for (int s = 0; s < 120; ++s) step(model, world, ctx);
+  EXPECT_NEAR(world.bodies.z[0], -5 + 1, 1e-3);  // half height 1 above the plane
+  EXPECT_NEAR(world.bodies.z[1], 3, 1e-3);       // radius 3 above the mesh floor at z = 0
+  EXPECT_NEAR(world.bodies.x[1], 101, 1e-3);
+  for (std::size_t k = 0; k < 2; ++k) EXPECT_NEAR(world.bodies.vz[k], 0, 1e-2) << k;
+}
+
 /// Cells in a closed mesh box with a dynamic sphere among them, under gravity: more particles
 /// than one parallel chunk.
 json busy_scene() {
