@@ -16,6 +16,9 @@ struct SceneOptions {
   /// The behaviours a scene may name (nullptr: BehaviourRegistry::builtin()). The model keeps a
   /// copy, so the registry need not outlive it.
   const BehaviourRegistry* behaviours = nullptr;
+  /// Relative file paths in the scene (mesh colliders' "path") are taken from here (empty: the
+  /// working directory). load_scene sets it to the scene file's folder.
+  std::filesystem::path base_dir;
 };
 
 /// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name).
@@ -24,7 +27,8 @@ struct SceneOptions {
 /// Parses JSON text, then compile_scene.
 [[nodiscard]] Expected<Model> parse_scene(std::string_view text, std::string_view where,
                                           const SceneOptions& options = {});
-/// Reads a scene file.
+/// Reads a scene file (relative paths in it are relative to its folder unless
+/// options.base_dir is set).
 [[nodiscard]] Expected<Model> load_scene(const std::filesystem::path& path,
                                          const SceneOptions& options = {});
 
