@@ -8,6 +8,7 @@
 #include "boodle/sim/scene.hpp"
 #include "boodle/sim/step.hpp"
 #include "commands.hpp"
+#include "mesh_loader.hpp"
 #include "demo_report.hpp"
 
 namespace boodle::cli {
@@ -22,7 +23,9 @@ int run_scene_briefly(const fs::path& path, int steps, int threads) {
                 path.string().c_str());
     return 0;
   }
-  auto model = sim::load_scene(path);
+  sim::SceneOptions options;
+  options.mesh_loader = ply_mesh_loader();
+  auto model = sim::load_scene(path, options);
   if (!model) return report(model.error());
   auto world = sim::make_world(*model, model->seed);
   const ParallelFor pool(threads);

@@ -10,11 +10,13 @@
 
 #include "boodle/core/fs.hpp"
 #include "boodle/core/progress.hpp"
+#include "boodle/scans/scans.hpp"
 #include "boodle/sim/scene.hpp"
 #include "boodle/sim/state_cells.hpp"
 #include "boodle/sim/step.hpp"
 #include "boodle/sim/vtk_writer.hpp"
 #include "commands.hpp"
+#include "mesh_loader.hpp"
 #include "state_args.hpp"
 
 namespace boodle::cli {
@@ -31,11 +33,51 @@ struct SimulateArgs {
   long long every = 10;
   bool no_frames = false;
   StateArgs state;  ///< --project/--series/--index: start from a stored state's cells
+  bool tissue_collider = false;  ///< keep the cells inside the state's tissue surface
 };
+
+/// Adds the state's tissue surface (its display mesh) as an inside mesh collider.
+Expected<void> add_tissue_collider(const SimulateArgs& args, sim::Model& model) {
+  auto project = store::Project::open(args.state.project, store::OpenMode::kOpenExisting);
+  if (!project) return project.error();
+  auto scan = scans::load_scan(*project, args.state.series, args.state.index);
+  if (!scan) return scan.error();
+  std::vector<sim::Vec3f> vertices(scan->mesh.vertices_um.begin(), scan->mesh.vertices_um.end());
+  auto mesh = sim::make_collision_mesh(std::move(vertices), scan->mesh.triangles);
+  if (!mesh) {
+    Error e = mesh.error();
+    e.where = args.state.project + ", state " + args.state.series + " #" +
+              std::to_string(args.state.index) + " tissue surface: " + e.where;
+    return e;
+  }
+  if (mesh->enclosed_volume_um3 <= 0)
+    return make_error(ErrorCode::kFormat, args.state.project,
+                      "the tissue surface encloses no volume (its triangles face inward?)",
+                      "a closed, outward-facing surface from 'boodle import'");
+  if (model.colliders.size() >= 16)
+    return make_error(ErrorCode::kInvalidArgument, "--tissue-collider",
+                      "the scene already has 16 colliders", "at most 15 in the scene");
+  std::fprintf(stderr, "simulate: tissue surface collider, %zu triangles, %.3g um^3 enclosed\n",
+               mesh->triangles(), mesh->enclosed_volume_um3);
+  model.meshes.push_back(std::move(mesh).value());
+  sim::Collider c;
+  c.kind = sim::ColliderKind::kMesh;
+  c.inside = true;
+  c.mesh = static_cast<std::uint32_t>(model.meshes.size() - 1);
+  model.colliders.push_back(c);
+  return ok();
+}
 
 /// The scene, with the stored state's cells when --project is given.
 Expected<sim::Model> load_model(const SimulateArgs& args) {
-  if (args.state.project.empty()) return sim::load_scene(args.scene);
+  if (args.state.project.empty()) {
+    if (args.tissue_collider)
+      return make_error(ErrorCode::kInvalidArgument, "--tissue-collider", "needs a stored state",
+                        "--project, --series and --index");
+    sim::SceneOptions options;
+    options.mesh_loader = ply_mesh_loader();
+    return sim::load_scene(args.scene, options);
+  }
   auto text = read_file(args.scene);
   if (!text) return text.error();
   nlohmann::json scene;
@@ -69,7 +111,15 @@ Expected<sim::Model> load_model(const SimulateArgs& args) {
   if (!merged) return merged.error();
   std::fprintf(stderr, "simulate: %zu cells of %zu types from %s, state %s\n", cells.size(),
                types.size(), args.state.project.c_str(), s->name.c_str());
-  return sim::compile_scene(*merged, args.scene + " + " + s->name);
+  sim::SceneOptions options;
+  options.base_dir = std::filesystem::path(args.scene).parent_path();
+  options.mesh_loader = ply_mesh_loader();
+  auto model = sim::compile_scene(*merged, args.scene + " + " + s->name, options);
+  if (!model) return model.error();
+  if (args.tissue_collider) {
+    if (auto r = add_tissue_collider(args, *model); !r) return r.error();
+  }
+  return model;
 }
 
 std::string stats_header(const sim::Model& model) {
@@ -176,11 +226,14 @@ void register_simulate(CLI::App& root, Registry& registry) {
                   "Start from the cells of a stored state (with --series, --index)");
   sub->add_option("--series", args->state.series, "The state's series")->capture_default_str();
   sub->add_option("--index", args->state.index, "The state's index in its series");
+  sub->add_flag("--tissue-collider", args->tissue_collider,
+                "Keep the cells inside the state's tissue surface (its imported mesh)");
   sub->footer(
       "Examples:\n"
       "  boodle simulate scenes/fig3-growing-sphere.json --steps 600 --out out/fig3\n"
       "  boodle simulate scenes/nine-cells.json --until-s 5 --threads 2 --seed 7 --out out/nine\n"
-      "  boodle simulate scenes/tissue.json --project demo-out/project --index 0 --out out/t0\n"
+      "  boodle simulate scenes/tissue.json --project demo-out/project --series phantom --index 0 \\\n"
+      "      --tissue-collider --out out/t0\n"
       "Open out/fig3/sim.pvd in ParaView; colour the cells by tensile_stress.");
   registry.add(sub, [args] { return run_simulate(*args); });
 }

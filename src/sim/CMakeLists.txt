@@ -3,7 +3,7 @@ add_library(boodle_sim STATIC
   model.cpp world.cpp contacts.cpp step.cpp biology.cpp behaviour.cpp fields.cpp scene.cpp
   state_cells.cpp vtk_writer.cpp collision_mesh.cpp)
 add_library(boodle::sim ALIAS boodle_sim)
-target_link_libraries(boodle_sim PUBLIC boodle::core PRIVATE boodle::io)
+target_link_libraries(boodle_sim PUBLIC boodle::core)
 target_include_directories(boodle_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 boodle_target_defaults(boodle_sim)
 # sqrt without errno lets the lane kernels vectorise; it changes no result.

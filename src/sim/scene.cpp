@@ -14,7 +14,6 @@
 
 #include "boodle/core/fs.hpp"
 #include "boodle/sim/fields.hpp"
-#include "boodle/io/mesh_io.hpp"
 
 namespace boodle::sim {
 
@@ -398,7 +397,8 @@ void read_dynamic(Reader& r, Collider& c, double volume_um3) {
 /// A mesh collider's triangles: a PLY file ("path", relative to base_dir) or inline
 /// "vertices_um" and "triangles", then "scale" and "translate_um"; compiled into model.meshes.
 void read_mesh(Reader& r, const std::string& pointer, Collider& c, Model& model,
-               const std::filesystem::path& base_dir) {
+               const SceneOptions& options) {
+  const std::filesystem::path& base_dir = options.base_dir;
   std::vector<Vec3f> vertices;
   std::vector<std::array<std::uint32_t, 3>> triangles;
   const bool inline_mesh = r.has("vertices_um") || r.has("triangles");
@@ -409,7 +409,12 @@ void read_mesh(Reader& r, const std::string& pointer, Collider& c, Model& model,
       r.fail(source, "given with vertices_um/triangles", "either path or both inline arrays");
     std::filesystem::path path = r.string("path", "");
     if (path.is_relative() && !base_dir.empty()) path = base_dir / path;
-    auto mesh = io::read_mesh_ply(path);
+    if (!options.mesh_loader) {
+      r.fail(source, "mesh files need a loader (SceneOptions::mesh_loader)",
+             "inline vertices_um and triangles, or a loader such as boodle::io::read_mesh_ply");
+      return;
+    }
+    auto mesh = options.mesh_loader(path);
     if (!mesh) {
       r.fail(source, "cannot read the mesh: " + mesh.error().message(),
              "a PLY triangle mesh (the path is relative to the scene file's folder)");
@@ -775,7 +780,7 @@ Expected<Model> compile_scene(const json& scene, std::string_view where,
         c.inside = r.boolean("inside", false);
         c.velocity_um_per_s = r.vec3("velocity_um_per_s", {0, 0, 0});
         c.band_um = static_cast<float>(r.number("band_um", 1, 0, 1e4));
-        read_mesh(r, "/colliders/" + std::to_string(i), c, m, options.base_dir);
+        read_mesh(r, "/colliders/" + std::to_string(i), c, m, options);
         r.finish("type, path, vertices_um, triangles, scale, translate_um, inside, "
                  "velocity_um_per_s, band_um");
       } else {

@@ -446,6 +446,10 @@ TEST_F(LandmarksCli, DemoProjectHasLandmarksSelectionsAndTwoCellTypes) {
   for (std::stringstream ss(row0); std::getline(ss, header, ',');) fields.push_back(header);
   ASSERT_GE(fields.size(), 3u) << row0;
   EXPECT_EQ(fields[2], std::to_string(cells0)) << row0;  // step 0: every stored cell
+  // The state's tissue surface keeps them in: an inside mesh collider.
+  auto walled = boodle_cli(sim + " --index 0 --tissue-collider", dir.path());
+  ASSERT_EQ(walled.exit_code, 0) << walled.err;
+  EXPECT_NE(walled.err.find("tissue surface collider"), std::string::npos) << walled.err;
   auto empty = boodle_cli(sim + " --index 1", dir.path());
   EXPECT_EQ(empty.exit_code, 1);
   EXPECT_NE(empty.err.find("has no cells"), std::string::npos) << empty.err;

@@ -252,7 +252,17 @@ TEST(SimMeshCollider, LoadsAPlyMeshRelativeToTheSceneFile) {
     "colliders": [{"type": "mesh", "path": "meshes/box.ply", "inside": true, "scale": 2,
                    "translate_um": [1, 0, 0]}]})");
   { std::ofstream(dir / "scene.json") << j.dump(); }
-  auto model = load_scene(dir / "scene.json");
+  // The engine reads no file format itself: without a loader the scene says what is missing.
+  auto no_loader = load_scene(dir / "scene.json");
+  ASSERT_FALSE(no_loader.has_value());
+  EXPECT_NE(no_loader.error().message().find("mesh_loader"), std::string::npos);
+  SceneOptions options;
+  options.mesh_loader = [](const std::filesystem::path& path) -> Expected<MeshFile> {
+    auto mesh = io::read_mesh_ply(path);
+    if (!mesh) return mesh.error();
+    return MeshFile{std::move(mesh->vertices_um), std::move(mesh->triangles)};
+  };
+  auto model = load_scene(dir / "scene.json", options);
   ASSERT_TRUE(model.has_value()) << model.error().message();
   ASSERT_EQ(model->meshes.size(), 1u);
   EXPECT_EQ(model->meshes[0].triangles(), 12u);
@@ -261,7 +271,7 @@ TEST(SimMeshCollider, LoadsAPlyMeshRelativeToTheSceneFile) {
   EXPECT_EQ(model->colliders[0].kind, ColliderKind::kMesh);
   j["colliders"][0]["path"] = "meshes/none.ply";
   { std::ofstream(dir / "scene.json") << j.dump(); }
-  auto missing = load_scene(dir / "scene.json");
+  auto missing = load_scene(dir / "scene.json", options);
   ASSERT_FALSE(missing.has_value());
   EXPECT_NE(missing.error().where.find("scene.json#/colliders/0/path"), std::string::npos)
       << missing.error().message();

@@ -2,14 +2,27 @@
 /// Scene files: JSON, validated against the schema documented in docs/model.md and compiled into
 /// a Model. Errors name the JSON pointer and the expected value; unknown keys are errors.
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string_view>
+#include <vector>
 
 #include "boodle/core/error.hpp"
 #include "boodle/sim/model.hpp"
 
 namespace boodle::sim {
+
+/// A triangle soup read from a file (µm, outward counter-clockwise triangles).
+struct MeshFile {
+  std::vector<Vec3f> vertices_um;
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+};
+/// Reads the mesh file of a mesh collider's "path". The engine reads no file formats itself; the
+/// CLI passes a PLY reader (boodle::io::read_mesh_ply), see apps/boodle/mesh_loader.hpp.
+using MeshLoader = std::function<Expected<MeshFile>(const std::filesystem::path&)>;
 
 /// How a scene is compiled.
 struct SceneOptions {
@@ -19,6 +32,9 @@ struct SceneOptions {
   /// Relative file paths in the scene (mesh colliders' "path") are taken from here (empty: the
   /// working directory). load_scene sets it to the scene file's folder.
   std::filesystem::path base_dir;
+  /// Reads mesh colliders' "path" (empty: a scene with a mesh file is an error that says so;
+  /// inline meshes need no loader).
+  MeshLoader mesh_loader;
 };
 
 /// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name).
