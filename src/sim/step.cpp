@@ -5,6 +5,7 @@
 #include "boodle/sim/step.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <utility>
 
@@ -32,6 +33,8 @@ std::size_t colliders_now(const Model& model, const World& world, double t,
     o.kind = c.kind;
     o.inside = c.inside;
     o.dynamic = false;
+    assert(c.kind != ColliderKind::kMesh || c.mesh < model.meshes.size());
+    assert(!c.dynamic || c.mass_pg > 0);
     o.mesh = c.kind == ColliderKind::kMesh ? &model.meshes[c.mesh] : nullptr;
     o.band = c.band_um;
     o.w_body = o.w_split = 0;

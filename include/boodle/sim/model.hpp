@@ -117,7 +117,7 @@ struct CollisionMesh {
 struct Collider {
   ColliderKind kind = ColliderKind::kSphere;
   bool inside = false;
-  Vec3f center_um{0, 0, 0};          ///< sphere centre
+  Vec3f center_um{0, 0, 0};          ///< sphere centre (mesh: a translation added to it)
   float radius_um = 10;              ///< sphere radius at t = 0
   float volume_rate_um3_per_s = 0;   ///< sphere: V(t) = V(0) + rate * t (Fig. 3's growing sphere)
   Vec3f velocity_um_per_s{0, 0, 0};  ///< sphere centre / box / mesh translation (dynamic: at t = 0)
@@ -127,7 +127,7 @@ struct Collider {
   std::uint32_t mesh = 0;                  ///< mesh: index into Model::meshes
   float band_um = 1;  ///< mesh: particles within r + band of the surface are tested (tunnelling)
   bool dynamic = false;  ///< sphere or box: a rigid body moved by gravity and particle contacts
-  float mass_pg = 0;     ///< dynamic body mass
+  float mass_pg = 0;     ///< dynamic body mass (> 0)
 
   /// Sphere radius at time t.
   [[nodiscard]] float sphere_radius_at(double t_s) const;
