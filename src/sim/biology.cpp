@@ -175,6 +175,7 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
   c.stress[dense_b] = c.stress[cell] = 1;
   c.tensile_stress[dense_b] = c.tensile_stress[cell] = 1;
   c.field_value[dense_b] = c.field_value[cell];
+  c.collider_force[dense_b] = c.collider_force[cell] *= 0.5f;
   // Centres of the daughters (the next step recomputes them exactly).
   const float shift =
       n == 1 ? 0.5f * scale
@@ -221,6 +222,7 @@ void compact(World& world, std::size_t stride) {
     c.cx[out] = c.cx[i], c.cy[out] = c.cy[i], c.cz[out] = c.cz[i];
     c.stress[out] = c.stress[i], c.tensile_stress[out] = c.tensile_stress[i];
     c.pressure[out] = c.pressure[i], c.field_value[out] = c.field_value[i];
+    c.collider_force[out] = c.collider_force[i];
     c.last_division_s[out] = c.last_division_s[i], c.bond_count[out] = c.bond_count[i];
     world.slot_dense[c.slot[out]] = out;
     std::copy_n(c.attributes.begin() + static_cast<std::ptrdiff_t>(i * stride), stride,
@@ -235,7 +237,8 @@ void compact(World& world, std::size_t stride) {
   shrink(p.cell, pout);
   for (auto* v : {&c.begin, &c.count, &c.type, &c.slot}) shrink(*v, out);
   for (auto* v : {&c.scale_um, &c.rest_volume_um3, &c.volume_um3, &c.cx, &c.cy, &c.cz, &c.stress,
-                  &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s})
+                  &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s,
+                  &c.collider_force})
     shrink(*v, out);
   shrink(c.bond_count, out);
   shrink(c.attributes, out * stride);

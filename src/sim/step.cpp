@@ -271,35 +271,18 @@ std::size_t solve_contacts_and_finish(World& world, float h, float damp,
   return chunks;
 }
 
-/// Per cell, the sum of its particles' collider forces, kept by slot (stable across the
-/// biology stage's compaction and divisions) until publish_collider_force.
+/// Per cell, the sum of its particles' collider forces (Cells::collider_force), before the
+/// biology stage, so behaviours can read it; divisions split it between the daughters.
 void gather_collider_force(World& world, const ParallelFor& pool) {
-  const Cells& c = world.cells;
-  StepScratch& s = world.scratch;
-  s.slot_collider_force.resize(world.slot_generation.size());
-  s.slot_collider_generation.resize(world.slot_generation.size());
-  const float* f = s.collider_force.data();
+  Cells& c = world.cells;
+  const float* f = world.scratch.collider_force.data();
   parallel(pool, c.size(), kCellGrain * 4, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
       float sum = 0;
       for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) sum += f[k];
-      s.slot_collider_force[c.slot[i]] = sum;
-      s.slot_collider_generation[c.slot[i]] = world.slot_generation[c.slot[i]];
+      c.collider_force[i] = sum;
     }
   });
-}
-
-/// Cells::collider_force in the current cell order; cells born in this step read 0.
-void publish_collider_force(World& world) {
-  Cells& c = world.cells;
-  const StepScratch& s = world.scratch;
-  c.collider_force.resize(c.size());
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    const std::uint32_t slot = c.slot[i];
-    const bool known = slot < s.slot_collider_force.size() &&
-                       s.slot_collider_generation[slot] == world.slot_generation[slot];
-    c.collider_force[i] = known ? s.slot_collider_force[slot] : 0.0f;
-  }
 }
 
 /// Cell centres (and N = 1 volumes), per cell.
@@ -381,7 +364,6 @@ void step(const Model& model, World& world, StepContext& ctx) {
   ctx.bonds_broken = detail::break_bonds(model, world);
   world.time_s += model.dt_s;
   detail::run_biology(model, world, ctx);  // growth, apoptosis, division, chemotaxis, emission
-  publish_collider_force(world);
   for (std::size_t f = 0; f < model.fields.size(); ++f) {
     advance_field(model.fields[f], world.fields[f], model.dt_s, pool);
   }

@@ -123,8 +123,6 @@ void reserve_world(const Model& model, World& world) {
   s.partner.reserve(cells * kMaxBondsPerCell);
   reserve_all(cells, s.divide, s.remove_flag, s.remap);
   s.collider_force.reserve(parts);
-  s.slot_collider_force.reserve(cells);
-  s.slot_collider_generation.reserve(cells);
   const bool dynamic = std::any_of(model.colliders.begin(), model.colliders.end(),
                                    [](const Collider& k) { return k.dynamic; });
   if (dynamic)

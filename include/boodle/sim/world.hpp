@@ -95,12 +95,10 @@ struct StepScratch {
   std::uint32_t contact_overflow = 0;                   ///< neighbour cells dropped (should be 0)
   std::vector<float> dx, dy, dz;
   std::vector<std::uint16_t> active_prev, active_next;  ///< contact averaging counts
-  // colliders: per-particle contact force (last substep); per-slot cell sums with the slot's
-  // generation (they survive the biology stage's reordering); rigid-body sums per particle
-  // chunk x collider (dx, dy, dz, contacts), added in chunk order
+  // colliders: per-particle contact force (last substep, summed per cell into
+  // Cells::collider_force); rigid-body sums per particle chunk x collider (dx, dy, dz,
+  // contacts), added in chunk order
   std::vector<float> collider_force;
-  std::vector<float> slot_collider_force;
-  std::vector<std::uint32_t> slot_collider_generation;
   std::vector<double> body_sums;
   // cell-centre spatial hash (contacts, then bond formation)
   std::vector<std::uint64_t> cell_key;
