@@ -124,6 +124,18 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
       m.enz[slot] = static_cast<float>(n.z);
     }
   }
+  // Bounding spheres (centroid, farthest vertex) let queries skip far triangles cheaply.
+  m.tcx.resize(nt), m.tcy.resize(nt), m.tcz.resize(nt), m.trad.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const D3 p[3] = {vert(m.tri[3 * t]), vert(m.tri[3 * t + 1]), vert(m.tri[3 * t + 2])};
+    const D3 c = (1.0 / 3.0) * (p[0] + p[1] + p[2]);
+    m.tcx[t] = static_cast<float>(c.x), m.tcy[t] = static_cast<float>(c.y);
+    m.tcz[t] = static_cast<float>(c.z);
+    // Rounded up a little so float round-off never rejects a touching triangle.
+    m.trad[t] = static_cast<float>(std::max({norm(p[0] - c), norm(p[1] - c), norm(p[2] - c)}) *
+                                       (1.0 + 1e-5) +
+                                   1e-4);
+  }
   m.fnx.resize(nt), m.fny.resize(nt), m.fnz.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
     m.fnx[t] = static_cast<float>(fn[t].x);

@@ -17,11 +17,12 @@ Expected<nlohmann::json> scene_with_state(nlohmann::json scene,
   if (!scene_types.is_array())
     return make_error(ErrorCode::kInvalidArgument, "scene#/cell_types", "is not an array",
                       "an array of cell types");
-  std::set<std::string> known;
+  std::set<std::string> known, scene_defined;
   for (const json& t : scene_types) {
     if (t.is_object() && t.contains("name") && t["name"].is_string())
       known.insert(t["name"].get<std::string>());
   }
+  scene_defined = known;
   for (const StateCellType& t : types) {
     if (known.count(t.name)) continue;
     const std::string at = std::string(where) + ", cell type '" + t.name + "'";
@@ -53,7 +54,9 @@ Expected<nlohmann::json> scene_with_state(nlohmann::json scene,
                         "a type of /cell_types or of the state");
     json cell = {{"type", c.type},
                  {"position_um", {c.position_um[0], c.position_um[1], c.position_um[2]}}};
-    if (c.radius_um > 0) cell["radius_um"] = c.radius_um;
+    // A type the scene defines keeps the scene's radius (the stored one is the population
+    // rule's gather radius); stored types keep each cell's stored radius.
+    if (c.radius_um > 0 && !scene_defined.count(c.type)) cell["radius_um"] = c.radius_um;
     scene_cells.push_back(std::move(cell));
   }
   return scene;

@@ -266,9 +266,49 @@ std::size_t solve_contacts_and_finish(World& world, float h, float damp,
                             p.pz.data(), p.vx.data(), p.vy.data(), p.vz.data(), s.dx.data(),
                             s.dy.data(), s.dz.data(), p.radius_um.data(), p.inv_mass.data(),
                             colliders, ncol, inv_h, damp,
-                            record_force ? s.collider_force.data() : nullptr, sums);
+                            record_force ? s.collider_force.data() : nullptr, sums,
+                            s.mesh_skip.empty() ? nullptr : s.mesh_skip.data());
   });
   return chunks;
+}
+
+/// Once per step: the cells too far from a mesh collider to reach it in this step skip its
+/// per-particle queries (bit k of scratch.mesh_skip: collider k). A particle is tested only
+/// within r + band of the surface, and moves less than band per substep (the mesh side rule's
+/// assumption), so a cell whose bounding sphere stays farther than band * substeps, plus the
+/// mesh's own travel, from the surface cannot touch it: the result is the same as testing.
+void mark_far_from_meshes(const Model& model, World& world, const ParallelFor& pool) {
+  StepScratch& s = world.scratch;
+  const std::size_t ncol = std::min(model.colliders.size(), kMaxColliders);
+  bool any = false;
+  for (std::size_t k = 0; k < ncol; ++k) any = any || model.colliders[k].kind == ColliderKind::kMesh;
+  if (!any) {
+    s.mesh_skip.clear();
+    return;
+  }
+  const Cells& c = world.cells;
+  s.mesh_skip.resize(world.particles.size());
+  const auto substeps = static_cast<float>(std::max(1, model.substeps));
+  const auto t = static_cast<float>(world.time_s);
+  const auto dt = static_cast<float>(model.dt_s);
+  parallel(pool, c.size(), kCellGrain, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      std::uint16_t mask = 0;
+      for (std::size_t k = 0; k < ncol; ++k) {
+        const Collider& col = model.colliders[k];
+        if (col.kind != ColliderKind::kMesh) continue;
+        const Vec3f& v = col.velocity_um_per_s;
+        const float travel = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * dt;
+        const float reach = s.cell_radius[i] + col.band_um * substeps + travel;
+        kernels::MeshHit hit;
+        if (!kernels::closest_on_mesh(model.meshes[col.mesh], c.cx[i] - col.center_um[0] - v[0] * t,
+                                      c.cy[i] - col.center_um[1] - v[1] * t,
+                                      c.cz[i] - col.center_um[2] - v[2] * t, reach, hit))
+          mask = static_cast<std::uint16_t>(mask | (1u << k));
+      }
+      std::fill_n(s.mesh_skip.begin() + c.begin[i], c.count[i], mask);
+    }
+  });
 }
 
 /// Per cell, the sum of its particles' collider forces (Cells::collider_force), before the
@@ -345,6 +385,7 @@ void step(const Model& model, World& world, StepContext& ctx) {
   // Once per step: neighbour candidates (with a margin) and new cohesion bonds.
   ctx.contact_candidates = detail::build_contacts(model, world, pool);
   ctx.bonds_formed = detail::form_bonds(model, world);
+  mark_far_from_meshes(model, world, pool);
 
   kernels::ColliderNow colliders[kMaxColliders];
   for (int s = 0; s < substeps; ++s) {

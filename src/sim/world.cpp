@@ -123,6 +123,7 @@ void reserve_world(const Model& model, World& world) {
   s.partner.reserve(cells * kMaxBondsPerCell);
   reserve_all(cells, s.divide, s.remove_flag, s.remap);
   s.collider_force.reserve(parts);
+  s.mesh_skip.reserve(parts);
   const bool dynamic = std::any_of(model.colliders.begin(), model.colliders.end(),
                                    [](const Collider& k) { return k.dynamic; });
   if (dynamic)

@@ -237,6 +237,33 @@ TEST(SimMeshCollider, CellsStayInsideAClosedMesh) {
 }
 
 // A mesh written as PLY by boodle::io loads through the scene's "path", relative to the scene
+// Cells far from a mesh skip its per-particle queries for the step (a cull that changes no
+// result); a cell near the surface is tested and held inside.
+TEST(SimMeshCollider, FarCellsSkipTheMeshQueries) {
+  json j = json::parse(R"({"boodle_scene": 1, "damping_per_s": 5,
+    "cell_types": [{"name": "a", "max_clusters": 0}],
+    "cells": [{"type": "a", "position_um": [0, 0, 0]},
+              {"type": "a", "position_um": [42, 0, 0], "velocity_um_per_s": [30, 0, 0]}],
+    "colliders": [{"type": "mesh", "inside": true}]})");
+  const Soup box = box_soup(50);  // the closed box [-50, 50]^3
+  const json mesh = soup_json(box);
+  for (const auto& [k, v] : mesh.items()) j["colliders"][0][k] = v;
+  const Model m = compile(j);
+  World w = make_world(m, 1);
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  for (int s = 0; s < 120; ++s) {
+    step(m, w, ctx);
+    ASSERT_EQ(w.scratch.mesh_skip.size(), w.particles.size());
+    EXPECT_EQ(w.scratch.mesh_skip[w.cells.begin[0]], 1u) << s;  // 45 um from every face
+    EXPECT_EQ(w.scratch.mesh_skip[w.cells.begin[1]], 0u) << s;  // at the +x face
+  }
+  float max_x = 0;
+  for (std::uint32_t k = w.cells.begin[1]; k < w.cells.begin[1] + w.cells.count[1]; ++k)
+    max_x = std::max(max_x, w.particles.x[k] + w.particles.radius_um[k]);
+  EXPECT_LE(max_x, 50.0f + 1e-3f);
+}
+
 // file's folder; a missing file is an error at the path's pointer.
 TEST(SimMeshCollider, LoadsAPlyMeshRelativeToTheSceneFile) {
   const auto dir =

@@ -223,7 +223,7 @@ TEST(SimStateCells, StoredCellsJoinTheScene) {
   const std::vector<StateCellType> types = {
       {"epi", 9, 64, nlohmann::json::object()},
       {"mes", 6, 32, nlohmann::json::parse(R"({"emission_rate": 5, "stiffness": 0.2})")}};
-  const std::vector<StateCell> cells = {{"epi", {0, 0, 0}, 0}, {"mes", {30, 0, 0}, 7}};
+  const std::vector<StateCell> cells = {{"epi", {0, 0, 0}, 9}, {"mes", {30, 0, 0}, 7}};
   auto merged = scene_with_state(base, types, cells, "p, state s #0");
   ASSERT_TRUE(merged.has_value()) << merged.error().message();
   auto m = compile_scene(*merged, "merged");
@@ -235,7 +235,8 @@ TEST(SimStateCells, StoredCellsJoinTheScene) {
   ASSERT_NE(m->instance(1, "emission"), nullptr);
   ASSERT_EQ(m->cells.size(), 2u);
   EXPECT_FLOAT_EQ(m->cells[1].position_um[0], 30);
-  EXPECT_FLOAT_EQ(m->cells[1].radius_um, 7);
+  EXPECT_FLOAT_EQ(m->cells[0].radius_um, 0);  // the scene's type radius (4 um)
+  EXPECT_FLOAT_EQ(m->cells[1].radius_um, 7);  // a stored type: the stored radius
 
   const std::vector<StateCell> stray = {{"nope", {0, 0, 0}, 0}};
   auto bad = scene_with_state(base, types, stray, "p, state s #0");

@@ -91,6 +91,7 @@ struct CollisionMesh {
   std::vector<float> fnx, fny, fnz;  ///< unit face normal per triangle
   std::vector<float> enx, eny, enz;  ///< pseudo-normal of edge e (ab, bc, ca) of triangle t at 3t+e
   std::vector<float> vnx, vny, vnz;  ///< angle-weighted pseudo-normal per vertex
+  std::vector<float> tcx, tcy, tcz, trad;  ///< bounding sphere per triangle (query culling)
   // Uniform grid over the bounding box: cell (i, j, k) holds the triangles whose bounding box
   // overlaps it, at cell_tris[cell_start[c] .. cell_start[c + 1]), c = i + dims0 (j + dims1 k).
   Vec3f grid_origin_um{0, 0, 0};

@@ -31,7 +31,8 @@ struct StateCell {
 };
 
 /// Returns `scene` with the state's types (those it lacks) and cells appended. `where` names the
-/// state in errors ("project P, state S"). Errors: a cell of an unknown type, stored parameters
+/// state in errors ("project P, state S"). Cells of a type the scene defines take the scene's
+/// radius; cells of a stored type keep their stored radius. Errors: a cell of an unknown type, stored parameters
 /// that are not an object or that redefine name/radius_um/particles.
 [[nodiscard]] Expected<nlohmann::json> scene_with_state(nlohmann::json scene,
                                                         std::span<const StateCellType> types,

@@ -99,6 +99,7 @@ struct StepScratch {
   // Cells::collider_force); rigid-body sums per particle chunk x collider (dx, dy, dz,
   // contacts), added in chunk order
   std::vector<float> collider_force;
+  std::vector<std::uint16_t> mesh_skip;  ///< per particle: bit k = far from mesh collider k
   std::vector<double> body_sums;
   // cell-centre spatial hash (contacts, then bond formation)
   std::vector<std::uint64_t> cell_key;

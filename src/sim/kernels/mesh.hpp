@@ -97,6 +97,7 @@ inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz
     hi[a] = h >= static_cast<float>(d) ? d - 1 : static_cast<int>(h);
   }
   float best = reach * reach;
+  float best_d = reach;  // sqrt(best): triangles whose bounding sphere is farther are skipped
   bool found = false;
   std::uint32_t best_t = 0;
   TriFeature best_f = TriFeature::kFace;
@@ -109,6 +110,9 @@ inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz
                               dxy * static_cast<std::size_t>(k);
         for (std::uint32_t s = m.cell_start[c]; s < m.cell_start[c + 1]; ++s) {
           const std::uint32_t t = m.cell_tris[s];
+          const float sx = p[0] - m.tcx[t], sy = p[1] - m.tcy[t], sz = p[2] - m.tcz[t];
+          const float lim = best_d + m.trad[t];
+          if (sx * sx + sy * sy + sz * sz > lim * lim) continue;
           const std::uint32_t ia = m.tri[3 * t], ib = m.tri[3 * t + 1], ic = m.tri[3 * t + 2];
           const float a[3] = {m.vx[ia], m.vy[ia], m.vz[ia]};
           const float b[3] = {m.vx[ib], m.vy[ib], m.vz[ib]};
@@ -119,6 +123,7 @@ inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz
           const float d2 = ex * ex + ey * ey + ez * ez;
           if (d2 < best) {
             best = d2;
+            best_d = std::sqrt(d2);
             found = true;
             best_t = t;
             best_f = f;

@@ -275,9 +275,11 @@ inline constexpr int kMeshPasses = 2;
 /// have equal and opposite momenta. body_sums (per collider: dx, dy, dz, contacts; nullptr when
 /// no collider is dynamic) receives the body side.
 inline void collide(const ColliderNow* __restrict colliders, std::size_t count, float& x, float& y,
-                    float& z, float r, float w, double* __restrict body_sums) {
+                    float& z, float r, float w, double* __restrict body_sums,
+                    std::uint16_t mesh_skip = 0) {
   for (std::size_t k = 0; k < count; ++k) {
     const ColliderNow& c = colliders[k];
+    if (c.kind == ColliderKind::kMesh && ((mesh_skip >> k) & 1u)) continue;  // far: no contact
     const float ox = x, oy = y, oz = z;
     bool moved = false;
     switch (c.kind) {
@@ -373,12 +375,14 @@ inline void finish_substep(std::size_t begin, std::size_t end, float* __restrict
                            const float* __restrict dz, const float* __restrict radius,
                            const float* __restrict inv_mass, const ColliderNow* colliders,
                            std::size_t collider_count, float inv_h, float damp,
-                           float* __restrict collider_force, double* __restrict body_sums) {
+                           float* __restrict collider_force, double* __restrict body_sums,
+                           const std::uint16_t* __restrict mesh_skip = nullptr) {
   for (std::size_t i = begin; i < end; ++i) {
     float xi = x[i] + dx[i], yi = y[i] + dy[i], zi = z[i] + dz[i];
     if (collider_count > 0 && inv_mass[i] > 0.0f) {
       const float ox = xi, oy = yi, oz = zi;
-      collide(colliders, collider_count, xi, yi, zi, radius[i], inv_mass[i], body_sums);
+      collide(colliders, collider_count, xi, yi, zi, radius[i], inv_mass[i], body_sums,
+              mesh_skip ? mesh_skip[i] : std::uint16_t{0});
       if (collider_force) {
         const float ex = xi - ox, ey = yi - oy, ez = zi - oz;
         collider_force[i] = std::sqrt(ex * ex + ey * ey + ez * ez) * inv_h * inv_h / inv_mass[i];
