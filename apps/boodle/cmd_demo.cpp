@@ -122,6 +122,9 @@ void register_demo(CLI::App& root, Registry& registry) {
                 "phantom --index 0 --out %s\n",
                 (out / "project").string().c_str(), (out / "project").string().c_str(),
                 (out / "export0").string().c_str());
+    std::printf("      boodle simulate scenes/tissue.json --project %s --series phantom --index 0 "
+                "--tissue-collider --steps 300 --out %s   (stage 0's cells)\n",
+                (out / "project").string().c_str(), (out / "tissue").string().c_str());
     return 0;
   });
 }
