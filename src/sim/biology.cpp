@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numbers>
 
@@ -268,6 +269,7 @@ void run_phase(const Model& model, World& world, Phase phase) {
   Cells& c = world.cells;
   const std::size_t nb = model.behaviours.size();
   const std::size_t stride = model.attribute_stride;
+  assert(model.behaviour_slot.size() == model.types.size() * nb && "call compile_model");
   for (std::size_t b = 0; b < nb; ++b) {
     const Behaviour& beh = model.behaviours[b];
     if (beh.phase != phase) continue;
