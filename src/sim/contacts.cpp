@@ -236,6 +236,12 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
     const float ri = s.cell_radius[i];
     for (std::uint32_t k = 0; k < s.cell_nbr_count[i]; ++k) {
       const std::uint32_t j = s.cell_nbr[i * kMaxCellNeighbours + k];
+      if (cnt == 1 && c.count[j] == 1) {
+        // Two centre-based cells: the cell-level test above was exactly the particle test
+        // (centre = particle, bounding radius = particle radius), so the pair is a candidate.
+        emit(pb, c.begin[j]);
+        continue;
+      }
       const float cj[3] = {c.cx[j], c.cy[j], c.cz[j]};
       const float rj = s.cell_radius[j];
       std::uint32_t ns = 0;
