@@ -45,6 +45,26 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::f
 namespace boodle::sim {
 namespace {
 
+/// Steps `warm` times, then returns how often operator new ran during `counted` more steps;
+/// after_step(world) runs after each counted step.
+template <class AfterStep>
+std::uint64_t allocations_after_warm_up(const Model& model, World& world, StepContext& ctx,
+                                        int warm, int counted, AfterStep after_step) {
+  for (int s = 0; s < warm; ++s) step(model, world, ctx);
+  g_allocations = 0;
+  g_counting = true;
+  for (int s = 0; s < counted; ++s) {
+    step(model, world, ctx);
+    after_step(world);
+  }
+  g_counting = false;
+  return g_allocations.load();
+}
+std::uint64_t allocations_after_warm_up(const Model& model, World& world, StepContext& ctx,
+                                        int warm, int counted) {
+  return allocations_after_warm_up(model, world, ctx, warm, counted, [](const World&) {});
+}
+
 // Warm up, then count: contacts, bonds forming, a kinematic sphere, a field with emission,
 // with 1 and 2 threads.
 TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
@@ -73,12 +93,7 @@ TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
     World world = make_world(*model, 1);
     ParallelFor pool(threads);
     StepContext ctx{&pool};
-    for (int s = 0; s < 30; ++s) step(*model, world, ctx);
-    g_allocations = 0;
-    g_counting = true;
-    for (int s = 0; s < 30; ++s) step(*model, world, ctx);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0u) << threads << " thread(s)";
+    EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 30, 30), 0u) << threads << " thread(s)";
     EXPECT_GT(world.bonds.size(), 0u);
   }
 }
@@ -105,12 +120,7 @@ TEST(SimAlloc, FieldReactionsAllocateNothing) {
     World world = make_world(*model, 1);
     ParallelFor pool(threads);
     StepContext ctx{&pool};
-    for (int s = 0; s < 10; ++s) step(*model, world, ctx);
-    g_allocations = 0;
-    g_counting = true;
-    for (int s = 0; s < 20; ++s) step(*model, world, ctx);
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0u) << threads << " thread(s)";
+    EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 10, 20), 0u) << threads << " thread(s)";
     double c = 0;
     for (double v : world.fields[2].value) c += v;
     EXPECT_GT(c, 0);
@@ -139,16 +149,13 @@ TEST(SimAlloc, MeshAndRigidBodyStepAllocatesNothingAfterWarmUp) {
     World world = make_world(*model, 1);
     ParallelFor pool(threads);
     StepContext ctx{&pool};
-    for (int s = 0; s < 30; ++s) step(*model, world, ctx);
-    g_allocations = 0;
-    g_counting = true;
     std::uint32_t contacts = 0;
-    for (int s = 0; s < 30; ++s) {
-      step(*model, world, ctx);
-      contacts = std::max(contacts, world.bodies.contacts[0]);
-    }
-    g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0u) << threads << " thread(s)";
+    EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 30, 30,
+                                        [&](const World& w) {
+                                          contacts = std::max(contacts, w.bodies.contacts[0]);
+                                        }),
+              0u)
+        << threads << " thread(s)";
     EXPECT_GT(contacts, 0u);
   }
 }

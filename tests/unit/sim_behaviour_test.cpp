@@ -8,16 +8,13 @@
 
 #include "boodle/sim/fields.hpp"
 #include "boodle/sim/scene.hpp"
+#include "sim_test_util.hpp"
 #include "boodle/sim/step.hpp"
 
 namespace boodle::sim {
 namespace {
 
-Model scene(const std::string& text) {
-  auto m = parse_scene(text, "test");
-  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message());
-  return std::move(m).value();
-}
+using test_util::scene;
 
 double bond_length(const World& w, std::size_t k) {
   const std::uint32_t p = w.cells.begin[w.bonds.cell_a[k]] + w.bonds.local_a[k];

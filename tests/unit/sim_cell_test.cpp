@@ -7,16 +7,13 @@
 
 #include "boodle/core/rng.hpp"
 #include "boodle/sim/scene.hpp"
+#include "sim_test_util.hpp"
 #include "boodle/sim/step.hpp"
 
 namespace boodle::sim {
 namespace {
 
-Model scene(const std::string& text) {
-  auto m = parse_scene(text, "test");
-  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message());
-  return std::move(m).value();
-}
+using test_util::scene;
 
 TEST(SimShell, FibonacciTemplatesTriangulateAsClosedSpheres) {
   for (int n : {4, 12, 32, 64, 100, 128, 256}) {
@@ -41,35 +38,70 @@ constexpr const char* kOneCell = R"({
   "cells": [{"type": "a", "position_um": [0, 0, 0]}]
 })";
 
-// A free cell, kicked by random particle velocities (zero net momentum), keeps its rest volume.
-// Without the volume constraint the soft shell (stiffness 0.05) loses > 1 %.
-TEST(SimCell, FreeCellHoldsRestVolumeOver10000Steps) {
-  const Model model = scene(kOneCell);
-  World world = make_world(model, 7);
+// Random particle velocities (normal, sigma um/s) with the net momentum removed, so the cell
+// stays put. Returns sum |m v|, the scale a momentum drift is measured against.
+double kick(World& world, std::uint64_t seed, double sigma) {
   Particles& p = world.particles;
-  CounterRng rng(3);
-  double mx = 0, my = 0, mz = 0;
+  CounterRng rng(seed);
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.vx[i] = static_cast<float>(rng.normal() * 20),
-    p.vy[i] = static_cast<float>(rng.normal() * 20);
-    p.vz[i] = static_cast<float>(rng.normal() * 20);
-    mx += p.vx[i], my += p.vy[i], mz += p.vz[i];
+    p.vx[i] = static_cast<float>(rng.normal() * sigma);
+    p.vy[i] = static_cast<float>(rng.normal() * sigma);
+    p.vz[i] = static_cast<float>(rng.normal() * sigma);
   }
+  const auto mean = linear_momentum(world);
+  double total = 0, scale = 0;
+  for (float w : p.inv_mass) total += 1.0 / w;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.vx[i] -= static_cast<float>(mx / p.size()), p.vy[i] -= static_cast<float>(my / p.size());
-    p.vz[i] -= static_cast<float>(mz / p.size());
+    p.vx[i] -= static_cast<float>(mean[0] / total), p.vy[i] -= static_cast<float>(mean[1] / total);
+    p.vz[i] -= static_cast<float>(mean[2] / total);
+    scale += std::hypot(p.vx[i], p.vy[i], p.vz[i]) / p.inv_mass[i];
   }
+  return scale;
+}
+
+// Steps `steps` times; the worst relative error of cell 0's volume, sampled every 50 steps.
+double worst_volume_error(const Model& model, World& world, StepContext& ctx, int steps) {
   const double rest = world.cells.rest_volume_um3[0];
-  ParallelFor pool(1);
-  StepContext ctx{&pool};
   double worst = 0;
-  for (int s = 0; s < 10000; ++s) {
+  for (int s = 0; s < steps; ++s) {
     step(model, world, ctx);
     if (s % 50 == 0) {
       update_cell_geometry(model, world);
       worst = std::max(worst, std::abs(world.cells.volume_um3[0] - rest) / rest);
     }
   }
+  return worst;
+}
+
+// Squashes the (single) cell to 60 % height at constant volume.
+void squash(World& world) {
+  Particles& p = world.particles;
+  const float s = 0.6f, widen = 1.0f / std::sqrt(s);
+  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] *= widen, p.y[i] *= widen, p.z[i] *= s;
+}
+
+// Largest over smallest particle distance from cell 0's centre (1 for a sphere).
+double anisotropy(const Model& model, World& world) {
+  update_cell_geometry(model, world);
+  const Particles& p = world.particles;
+  double rmin = 1e9, rmax = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r =
+        std::hypot(p.x[i] - world.cells.cx[0], p.y[i] - world.cells.cy[0], p.z[i] - world.cells.cz[0]);
+    rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  }
+  return rmax / rmin;
+}
+
+// A free cell, kicked by random particle velocities (zero net momentum), keeps its rest volume.
+// Without the volume constraint the soft shell (stiffness 0.05) loses > 1 %.
+TEST(SimCell, FreeCellHoldsRestVolumeOver10000Steps) {
+  const Model model = scene(kOneCell);
+  World world = make_world(model, 7);
+  kick(world, 3, 20);
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  const double worst = worst_volume_error(model, world, ctx, 10000);
   EXPECT_LT(worst, 0.01) << "worst relative volume error";
   EXPECT_GT(kinetic_energy(world), 0.0);  // undamped: it keeps wobbling, and still holds
 }
@@ -80,24 +112,12 @@ TEST(SimCell, RecoversShapeAfterDeformation) {
   text.replace(text.find("\"damping_per_s\": 0"), 18, "\"damping_per_s\": 5");
   const Model model = scene(text);
   World world = make_world(model, 1);
-  Particles& p = world.particles;
-  const float squash = 0.6f, widen = 1.0f / std::sqrt(squash);
-  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] *= widen, p.y[i] *= widen, p.z[i] *= squash;
-  auto anisotropy = [&] {
-    update_cell_geometry(model, world);
-    double rmin = 1e9, rmax = 0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      const double r = std::hypot(p.x[i] - world.cells.cx[0], p.y[i] - world.cells.cy[0],
-                                  p.z[i] - world.cells.cz[0]);
-      rmin = std::min(rmin, r), rmax = std::max(rmax, r);
-    }
-    return rmax / rmin;
-  };
-  EXPECT_GT(anisotropy(), 1.5);
+  squash(world);
+  EXPECT_GT(anisotropy(model, world), 1.5);
   ParallelFor pool(1);
   StepContext ctx{&pool};
   for (int s = 0; s < 600; ++s) step(model, world, ctx);
-  EXPECT_LT(anisotropy(), 1.02);
+  EXPECT_LT(anisotropy(model, world), 1.02);
   EXPECT_NEAR(world.cells.volume_um3[0], world.cells.rest_volume_um3[0],
               0.01 * world.cells.rest_volume_um3[0]);
 }
@@ -114,33 +134,12 @@ TEST(SimCell, ShapeMatchedCellHoldsVolumeMomentumAndShape) {
   const Model model = scene(text);
   ASSERT_EQ(model.types[0].shape_model, ShapeModel::kShapeMatching);
   World world = make_world(model, 7);
-  Particles& p = world.particles;
-  CounterRng rng(3);
-  double scale = 0;  // sum of |m v|: the momentum a drift would be measured against
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    p.vx[i] = static_cast<float>(rng.normal() * 20), p.vy[i] = static_cast<float>(rng.normal() * 20);
-    p.vz[i] = static_cast<float>(rng.normal() * 20);
-  }
-  const auto mean = linear_momentum(world);  // remove the net drift: the cell stays put
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double m = 1.0 / p.inv_mass[i], total = m * static_cast<double>(p.size());
-    p.vx[i] -= static_cast<float>(mean[0] / total), p.vy[i] -= static_cast<float>(mean[1] / total);
-    p.vz[i] -= static_cast<float>(mean[2] / total);
-    scale += m * std::hypot(p.vx[i], p.vy[i], p.vz[i]);
-  }
+  const double scale = kick(world, 3, 20);
   const auto m0 = linear_momentum(world);
   const double rest = world.cells.rest_volume_um3[0];
   ParallelFor pool(1);
   StepContext ctx{&pool};
-  double worst = 0;
-  for (int s = 0; s < 3000; ++s) {
-    step(model, world, ctx);
-    if (s % 50 == 0) {
-      update_cell_geometry(model, world);
-      worst = std::max(worst, std::abs(world.cells.volume_um3[0] - rest) / rest);
-    }
-  }
-  EXPECT_LT(worst, 0.01) << "worst relative volume error";
+  EXPECT_LT(worst_volume_error(model, world, ctx, 3000), 0.01) << "worst relative volume error";
   const auto m1 = linear_momentum(world);
   // Float round-off of 24 000 substeps of 64 corrected positions (a random walk, as in the
   // momentum test below): about 1e-3 of sum |m v|; a real leak would be of order 1.
@@ -149,18 +148,9 @@ TEST(SimCell, ShapeMatchedCellHoldsVolumeMomentumAndShape) {
   // Squash (volume-preserving) and release with damping.
   const Model dm = scene(sub(text, "\"damping_per_s\": 0", "\"damping_per_s\": 5"));
   World w2 = make_world(dm, 1);
-  Particles& q = w2.particles;
-  const float squash = 0.6f, widen = 1.0f / std::sqrt(squash);
-  for (std::size_t i = 0; i < q.size(); ++i) q.x[i] *= widen, q.y[i] *= widen, q.z[i] *= squash;
+  squash(w2);
   for (int s = 0; s < 600; ++s) step(dm, w2, ctx);
-  update_cell_geometry(dm, w2);
-  double rmin = 1e9, rmax = 0;
-  for (std::size_t i = 0; i < q.size(); ++i) {
-    const double r =
-        std::hypot(q.x[i] - w2.cells.cx[0], q.y[i] - w2.cells.cy[0], q.z[i] - w2.cells.cz[0]);
-    rmin = std::min(rmin, r), rmax = std::max(rmax, r);
-  }
-  EXPECT_LT(rmax / rmin, 1.02);
+  EXPECT_LT(anisotropy(dm, w2), 1.02);
   EXPECT_NEAR(w2.cells.volume_um3[0], w2.cells.rest_volume_um3[0], 0.01 * rest);
 
   // The control: neither volume constraint nor shape matching (volume compliance huge).

@@ -16,6 +16,7 @@
 
 #include "boodle/io/mesh_io.hpp"
 #include "boodle/sim/scene.hpp"
+#include "sim_test_util.hpp"
 #include "boodle/sim/step.hpp"
 #include "boodle/sim/vtk_writer.hpp"
 #include "kernels/xpbd.hpp"
@@ -83,11 +84,7 @@ json soup_json(const Soup& s) {
   return {{"vertices_um", v}, {"triangles", t}};
 }
 
-Model compile(const json& j) {
-  auto m = compile_scene(j, "test");
-  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message());
-  return std::move(m).value();
-}
+using test_util::compile;
 
 float min_particle_z(const World& w) {
   return *std::min_element(w.particles.z.begin(), w.particles.z.end());

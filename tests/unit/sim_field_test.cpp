@@ -10,16 +10,13 @@
 
 #include "boodle/sim/fields.hpp"
 #include "boodle/sim/scene.hpp"
+#include "sim_test_util.hpp"
 #include "boodle/sim/step.hpp"
 
 namespace boodle::sim {
 namespace {
 
-Model scene(const std::string& text) {
-  auto m = parse_scene(text, "test");
-  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message());
-  return std::move(m).value();
-}
+using test_util::scene;
 
 Error scene_error(const std::string& text) {
   auto m = parse_scene(text, "s.json");

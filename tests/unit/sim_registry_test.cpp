@@ -7,17 +7,14 @@
 #include <string>
 
 #include "boodle/sim/scene.hpp"
+#include "sim_test_util.hpp"
 #include "boodle/sim/state_cells.hpp"
 #include "boodle/sim/step.hpp"
 
 namespace boodle::sim {
 namespace {
 
-Model scene(const std::string& text, const SceneOptions& options = {}) {
-  auto m = parse_scene(text, "test", options);
-  EXPECT_TRUE(m.has_value()) << (m ? "" : m.error().message());
-  return std::move(m).value();
-}
+using test_util::scene;
 
 std::string error_of(const std::string& text) {
   auto m = parse_scene(text, "test");
