@@ -14,3 +14,7 @@ add_executable(bench_median median_bench.cpp)
 target_link_libraries(bench_median PRIVATE boodle::preprocess boodle_itk benchmark::benchmark)
 target_include_directories(bench_median PRIVATE ${PROJECT_SOURCE_DIR}/src)
 boodle_target_defaults(bench_median)
+# N = 1 (or shell) cost per cell against population size: interleaved, same state age.
+add_executable(bench_sim_scaling sim_scaling.cpp)
+target_link_libraries(bench_sim_scaling PRIVATE boodle::sim)
+boodle_target_defaults(bench_sim_scaling)

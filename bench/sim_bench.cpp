@@ -1,43 +1,20 @@
 // Cell engine throughput (Google Benchmark). Run in a Release build, in the foreground:
 //   build/release/bench/bench_sim --benchmark_counters_tabular=true
-// Counters: particle-substeps/s, steps/s, cell-steps/s, and bytes per particle / per cell of the
-// world (state + solver scratch, by vector size).
+// Counters: particle-substeps/s, steps/s, cell-steps/s, contacts and candidates per cell at the
+// end, and bytes per particle / per cell of the world (state + solver scratch, by vector size).
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
 #include <cmath>
 #include <string>
 
-#include "boodle/sim/scene.hpp"
 #include "boodle/sim/step.hpp"
+#include "sim_scenes.hpp"
 
 namespace {
 
 using namespace boodle::sim;
-
-/// A packed block of cells (grid spacing 0.96 diameters, slight jitter, cohesion on).
-Model block_scene(int particles_per_cell, long long cells, int substeps, int nx = 0, int ny = 0,
-                  int nz = 0) {
-  if (nx == 0) {
-    const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(cells))));
-    nx = ny = nz = side;
-    while (static_cast<long long>(nx) * ny * (nz - 1) >= cells && nz > 1) --nz;
-  }
-  const double spacing = particles_per_cell == 1 ? 9.0 : 9.6;
-  const std::string text =
-      fmt::format(R"({{
-    "boodle_scene": 1, "substeps": {}, "damping_per_s": 5, "max_cells": {},
-    "cell_types": [{{"name": "a", "particles": {}, "radius_um": 5, "stiffness": 0.3,
-                     "max_clusters": {}}}],
-    "populate": [{{"type": "a", "shape": "grid", "origin_um": [0, 0, 0], "spacing_um": {},
-                   "counts": [{}, {}, {}], "jitter_um": 0.3}}]
-  }})",
-                  substeps, static_cast<long long>(nx) * ny * nz + 16, particles_per_cell,
-                  particles_per_cell == 1 ? 0 : 6, spacing, nx, ny, nz);
-  auto m = parse_scene(text, "bench");
-  if (!m) throw std::runtime_error(m.error().message());
-  return std::move(m).value();
-}
+using boodle::bench::block_scene;
 
 template <class V>
 double bytes(const V& v) {
@@ -47,7 +24,7 @@ double bytes(const V& v) {
 double world_bytes_per_particle(const World& w) {
   const Particles& p = w.particles;
   const StepScratch& s = w.scratch;
-  double b = bytes(p.x) * 11 + bytes(p.cell) + bytes(s.nbr_start) + bytes(s.nbr) + bytes(s.fill) +
+  double b = bytes(p.x) * 11 + bytes(p.cell) + bytes(s.nbr_start) + bytes(s.nbr) * 2 +
              bytes(s.dx) * 3 + bytes(s.active_prev) * 2;
   return b / static_cast<double>(p.size());
 }
@@ -57,17 +34,17 @@ double world_bytes_per_cell(const World& w) {
   const StepScratch& s = w.scratch;
   const double b = bytes(c.begin) * 4 + bytes(c.scale_um) * 13 + bytes(c.bond_count) +
                    bytes(w.bonds.cell_a) * 2 + bytes(w.bonds.local_a) * 2 + bytes(w.bonds.tension) +
-                   bytes(s.cell_radius) + bytes(s.cell_nbr) + bytes(s.cell_nbr_count) +
-                   bytes(s.cell_key) + bytes(s.cell_sorted) + bytes(s.cell_bucket_start) +
-                   bytes(s.partner) + bytes(w.slot_generation) * 2;
+                   bytes(s.cell_radius) + bytes(s.cell_sorted_sphere) + bytes(s.cell_key) +
+                   bytes(s.cell_sorted) + bytes(s.cell_bucket_start) + bytes(s.partner) +
+                   bytes(w.slot_generation) * 2;
   return b / static_cast<double>(c.size());
 }
 
-void run(benchmark::State& state, const Model& model, int threads) {
+void run(benchmark::State& state, const Model& model, int threads, int warm_up = 5) {
   World world = make_world(model, 1);
   boodle::ParallelFor pool(threads);
   StepContext ctx{&pool};
-  for (int s = 0; s < 5; ++s) step(model, world, ctx);  // warm-up: buffers reach their size
+  for (int s = 0; s < warm_up; ++s) step(model, world, ctx);  // buffers reach their size
   for (auto _ : state) step(model, world, ctx);
   const double steps = static_cast<double>(state.iterations());
   const double particles = static_cast<double>(world.particles.size());
@@ -78,6 +55,12 @@ void run(benchmark::State& state, const Model& model, int threads) {
       benchmark::Counter(steps * particles * model.substeps, benchmark::Counter::kIsRate);
   state.counters["cell-steps/s"] = benchmark::Counter(
       steps * static_cast<double>(world.cells.size()), benchmark::Counter::kIsRate);
+  // Contact work at the end: particle contacts active in the last substep, and candidates.
+  double active = 0;
+  for (const auto a : world.scratch.active_prev) active += a;
+  const double cells = static_cast<double>(world.cells.size());
+  state.counters["contacts/cell"] = active / cells;
+  state.counters["candidates/cell"] = static_cast<double>(ctx.contact_candidates) / cells;
   state.counters["B/particle"] = world_bytes_per_particle(world);
   state.counters["B/cell"] = world_bytes_per_cell(world);
 }
@@ -123,10 +106,11 @@ BENCHMARK(BM_MockExperimentShapeMatchingMigration)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-/// Centre-based cells (N = 1), 2 substeps; args: (cells, threads).
+/// Centre-based cells (N = 1) touching at rest, 2 substeps, 50 warm-up steps; args: (cells,
+/// threads). The cost per cell against size, at equal state age: bench_sim_scaling.
 void BM_CentreBased(benchmark::State& state) {
   const Model model = block_scene(1, state.range(0), 2);
-  run(state, model, static_cast<int>(state.range(1)));
+  run(state, model, static_cast<int>(state.range(1)), 50);
 }
 BENCHMARK(BM_CentreBased)
     ->ArgsProduct({{10000, 100000}, {1, 2}})

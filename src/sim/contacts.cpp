@@ -123,7 +123,9 @@ Grid build_grid(std::size_t n, float inv_cell, std::vector<std::uint64_t>& keys,
   return g;
 }
 
-/// Visits the points in the 27 grid cells around position (x, y, z): visit(j), in a fixed order.
+/// Visits the points in the 27 grid cells around position (x, y, z): visit(t) with t the
+/// point's slot in `sorted` (the point is sorted[t]), in a fixed order. Dense grids visit each
+/// row of three x cells as one contiguous slot range.
 template <class Visit>
 void for_neighbours(const Grid& g, float x, float y, float z, const std::uint64_t* keys,
                     const std::uint32_t* bucket_start, const std::uint32_t* sorted, Visit&& visit) {
@@ -139,7 +141,7 @@ void for_neighbours(const Grid& g, float x, float y, float z, const std::uint64_
            cy <= std::min<std::int64_t>(iy + 1, g.lo[1] + g.n[1] - 1); ++cy) {
         const std::int64_t row = ((cz - g.lo[2]) * g.n[1] + (cy - g.lo[1])) * g.n[0];
         const std::uint32_t s0 = bucket_start[row + x0], s1 = bucket_start[row + x1 + 1];
-        for (std::uint32_t s = s0; s < s1; ++s) visit(sorted[s]);
+        for (std::uint32_t t = s0; t < s1; ++t) visit(t);
       }
     }
     return;
@@ -149,31 +151,46 @@ void for_neighbours(const Grid& g, float x, float y, float z, const std::uint64_
       for (std::int64_t dx = -1; dx <= 1; ++dx) {
         const std::uint64_t key = pack(ix + dx, iy + dy, iz + dz);
         const std::uint32_t b = bucket_of(ix + dx, iy + dy, iz + dz, g.mask);
-        for (std::uint32_t s = bucket_start[b]; s < bucket_start[b + 1]; ++s) {
-          const std::uint32_t j = sorted[s];
-          if (keys[j] == key) visit(j);
+        for (std::uint32_t t = bucket_start[b]; t < bucket_start[b + 1]; ++t) {
+          if (keys[sorted[t]] == key) visit(t);
         }
       }
     }
   }
 }
 
+/// Cells per chunk of the contact pass: about kParticleGrain particles, from the mean cell
+/// size (so the chunking depends only on the world, never on the thread count).
+std::size_t contact_grain(std::size_t particles, std::size_t cells) {
+  const std::size_t mean = std::max<std::size_t>(1, particles / std::max<std::size_t>(1, cells));
+  return std::clamp<std::size_t>(kParticleGrain / mean, kCellGrain, 1024);
+}
+
 }  // namespace
 
 // Two-level broadphase: cells are hashed by centre (bounding spheres), then for each pair of
 // overlapping cell spheres only the particles of each cell that reach into the other's sphere
-// are tested pairwise. Each cell's task writes only its own particles' lists, so the result
-// does not depend on the thread count.
+// are tested pairwise. One pass per chunk of cells finds a cell's neighbours and runs its narrow
+// phase at once, writing the chunk's candidate lists, in particle order, to the chunk's own
+// buffer; a prefix sum then places the buffers in the CSR arrays. A cell's particles are a
+// contiguous range after the previous cell's (world invariant), so a chunk's particles are too.
+// Each chunk writes only its own particles' lists, so the result does not depend on the thread
+// count.
 std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor& pool) {
   Particles& p = world.particles;
   Cells& c = world.cells;
   StepScratch& s = world.scratch;
   const std::size_t n = p.size(), nc = c.size();
-  s.nbr_start.assign(n + 1, 0);
-  s.dx.assign(n, 0.0f);
-  s.dy.assign(n, 0.0f);
-  s.dz.assign(n, 0.0f);
-  if (n == 0) return 0;
+  // Every entry below is written before it is read: no clearing.
+  s.nbr_start.resize(n + 1);
+  s.dx.resize(n);
+  s.dy.resize(n);
+  s.dz.resize(n);
+  s.nbr_start[0] = 0;
+  if (n == 0) {
+    s.nbr.clear();
+    return 0;
+  }
   const float margin = model.contact_margin_um;
   // Centres and bounding radii (particle radius included).
   s.cell_radius.resize(nc);
@@ -203,73 +220,104 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
                                  y = c.cy[i];
                                  z = c.cz[i];
                                });
-  // Neighbouring cells: bounding spheres within the margin.
-  s.cell_nbr.resize(nc * kMaxCellNeighbours);
-  s.cell_nbr_count.resize(nc);
+  // Bounding spheres in bucket order: the neighbour scan reads them contiguously.
+  s.cell_sorted_sphere.resize(4 * nc);
+  parallel(pool, nc, kCellGrain * 16, [&](std::size_t b, std::size_t e) {
+    for (std::size_t t = b; t < e; ++t) {
+      const std::uint32_t j = s.cell_sorted[t];
+      float* q = &s.cell_sorted_sphere[4 * t];
+      q[0] = c.cx[j], q[1] = c.cy[j], q[2] = c.cz[j], q[3] = s.cell_radius[j];
+    }
+  });
+  const std::size_t grain = contact_grain(n, nc);
+  const std::size_t chunks = (nc + grain - 1) / grain;
+  if (s.chunk_nbr.size() < chunks) s.chunk_nbr.resize(chunks);
+  std::uint32_t* start = s.nbr_start.data();
   std::atomic<std::uint32_t> overflow{0};
-  parallel(pool, nc, kCellGrain, [&](std::size_t b, std::size_t e) {
+  parallel(pool, nc, grain, [&](std::size_t b, std::size_t e) {
+    std::vector<std::uint32_t>& out = s.chunk_nbr[b / grain];
+    out.clear();
+    std::uint32_t nb[kMaxCellNeighbours];  // neighbouring cells, in visit order
+    std::uint32_t count[kMaxShellParticles];
+    std::uint32_t sj[kMaxShellParticles];
     for (std::size_t i = b; i < e; ++i) {
+      // Neighbouring cells: bounding spheres within the margin.
       std::uint32_t k = 0;
       const float cx = c.cx[i], cy = c.cy[i], cz = c.cz[i], ri = s.cell_radius[i];
       for_neighbours(grid, cx, cy, cz, s.cell_key.data(), s.cell_bucket_start.data(),
-                     s.cell_sorted.data(), [&](std::uint32_t j) {
-                       if (j == i) return;
-                       const float ex = cx - c.cx[j], ey = cy - c.cy[j], ez = cz - c.cz[j];
-                       const float rr = ri + s.cell_radius[j] + margin;
+                     s.cell_sorted.data(), [&](std::uint32_t t) {
+                       const float* q = &s.cell_sorted_sphere[4 * t];
+                       const float ex = cx - q[0], ey = cy - q[1], ez = cz - q[2];
+                       const float rr = ri + q[3] + margin;
                        if (ex * ex + ey * ey + ez * ez >= rr * rr) return;
+                       const std::uint32_t j = s.cell_sorted[t];
+                       if (j == i) return;
                        if (k < kMaxCellNeighbours) {
-                         s.cell_nbr[i * kMaxCellNeighbours + k++] = j;
+                         nb[k++] = j;
                        } else {
                          overflow.fetch_add(1, std::memory_order_relaxed);
                        }
                      });
-      s.cell_nbr_count[i] = k;
-    }
-  });
-  s.contact_overflow = overflow.load();
-  // Narrow phase per cell i: for each neighbour j, the particles of j reaching into i's sphere
-  // (set Sj) against the particles of i reaching into j's sphere. emit(p, q) in a fixed order.
-  auto narrow = [&](std::size_t i, auto&& emit) {
-    std::uint32_t sj[kMaxShellParticles];
-    const std::uint32_t pb = c.begin[i], cnt = c.count[i];
-    const float ci[3] = {c.cx[i], c.cy[i], c.cz[i]};
-    const float ri = s.cell_radius[i];
-    for (std::uint32_t k = 0; k < s.cell_nbr_count[i]; ++k) {
-      const std::uint32_t j = s.cell_nbr[i * kMaxCellNeighbours + k];
-      if (cnt == 1 && c.count[j] == 1) {
-        // Two centre-based cells: the cell-level test above was exactly the particle test
-        // (centre = particle, bounding radius = particle radius), so the pair is a candidate.
-        emit(pb, c.begin[j]);
+      const std::uint32_t pb = c.begin[i], cnt = c.count[i];
+      // Narrow phase: for each neighbour j, the particles of j reaching into i's sphere (set
+      // Sj) against the particles of i reaching into j's sphere. emit(a, q) in a fixed order.
+      auto narrow = [&](auto&& emit) {
+        for (std::uint32_t u = 0; u < k; ++u) {
+          const std::uint32_t j = nb[u];
+          if (cnt == 1 && c.count[j] == 1) {
+            // Two centre-based cells: the cell-level test above was exactly the particle test
+            // (centre = particle, bounding radius = particle radius), so the pair is a
+            // candidate.
+            emit(pb, c.begin[j]);
+            continue;
+          }
+          const float cj[3] = {c.cx[j], c.cy[j], c.cz[j]};
+          const float rj = s.cell_radius[j];
+          std::uint32_t ns = 0;
+          for (std::uint32_t q = c.begin[j]; q < c.begin[j] + c.count[j]; ++q) {
+            const float ex = p.x[q] - cx, ey = p.y[q] - cy, ez = p.z[q] - cz;
+            const float rr = ri + p.radius_um[q] + margin;
+            if (ex * ex + ey * ey + ez * ez < rr * rr) sj[ns++] = q;
+          }
+          if (ns == 0) continue;
+          for (std::uint32_t a = pb; a < pb + cnt; ++a) {
+            const float xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius_um[a];
+            const float ex = xa - cj[0], ey = ya - cj[1], ez = za - cj[2];
+            const float rr = rj + ra + margin;
+            if (ex * ex + ey * ey + ez * ez >= rr * rr) continue;
+            for (std::uint32_t t = 0; t < ns; ++t) {
+              const std::uint32_t q = sj[t];
+              const float fx = xa - p.x[q], fy = ya - p.y[q], fz = za - p.z[q];
+              const float r2 = ra + p.radius_um[q] + margin;
+              if (fx * fx + fy * fy + fz * fz < r2 * r2) emit(a, q);
+            }
+          }
+        }
+      };
+      if (cnt == 1) {  // one list: emitted in order
+        const std::size_t before = out.size();
+        narrow([&](std::uint32_t, std::uint32_t q) { out.push_back(q); });
+        start[pb + 1] = static_cast<std::uint32_t>(out.size() - before);
         continue;
       }
-      const float cj[3] = {c.cx[j], c.cy[j], c.cz[j]};
-      const float rj = s.cell_radius[j];
-      std::uint32_t ns = 0;
-      for (std::uint32_t q = c.begin[j]; q < c.begin[j] + c.count[j]; ++q) {
-        const float ex = p.x[q] - ci[0], ey = p.y[q] - ci[1], ez = p.z[q] - ci[2];
-        const float rr = ri + p.radius_um[q] + margin;
-        if (ex * ex + ey * ey + ez * ez < rr * rr) sj[ns++] = q;
+      // A shell: count per particle, then place each particle's list (same order as emitted).
+      std::fill_n(count, cnt, 0u);
+      narrow([&](std::uint32_t a, std::uint32_t) { ++count[a - pb]; });
+      std::uint32_t total = 0;
+      for (std::uint32_t a = 0; a < cnt; ++a) {
+        start[pb + a + 1] = count[a];
+        const std::uint32_t m = count[a];
+        count[a] = total;
+        total += m;
       }
-      if (ns == 0) continue;
-      for (std::uint32_t a = pb; a < pb + cnt; ++a) {
-        const float xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius_um[a];
-        const float ex = xa - cj[0], ey = ya - cj[1], ez = za - cj[2];
-        const float rr = rj + ra + margin;
-        if (ex * ex + ey * ey + ez * ez >= rr * rr) continue;
-        for (std::uint32_t t = 0; t < ns; ++t) {
-          const std::uint32_t q = sj[t];
-          const float fx = xa - p.x[q], fy = ya - p.y[q], fz = za - p.z[q];
-          const float r2 = ra + p.radius_um[q] + margin;
-          if (fx * fx + fy * fy + fz * fz < r2 * r2) emit(a, q);
-        }
-      }
+      const std::size_t base = out.size();
+      out.resize(base + total);
+      narrow([&](std::uint32_t a, std::uint32_t q) { out[base + count[a - pb]++] = q; });
     }
-  };
-  std::uint32_t* start = s.nbr_start.data();
-  parallel(pool, nc, kCellGrain, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i)
-      narrow(i, [&](std::uint32_t a, std::uint32_t) { ++start[a + 1]; });
+    // Headroom, so that small changes in the contact count do not reallocate every step.
+    if (out.capacity() < out.size() + out.size() / 4) out.reserve(out.size() + out.size() / 2);
   });
+  s.contact_overflow = overflow.load();
   // Averaging counts for the first substep: last step's when the particles are the same ones,
   // else the candidate counts (an upper bound).
   if (s.active_prev.size() != n) {
@@ -282,11 +330,9 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
   for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   s.nbr.resize(start[n]);
   std::uint32_t* nbr = s.nbr.data();
-  s.fill.assign(start, start + n);
-  std::uint32_t* fill = s.fill.data();
-  parallel(pool, nc, kCellGrain, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i)
-      narrow(i, [&](std::uint32_t a, std::uint32_t q) { nbr[fill[a]++] = q; });
+  parallel(pool, nc, grain, [&](std::size_t b, std::size_t) {
+    const std::vector<std::uint32_t>& in = s.chunk_nbr[b / grain];
+    std::copy(in.begin(), in.end(), nbr + start[c.begin[b]]);
   });
   return start[n];
 }
@@ -335,7 +381,8 @@ std::uint32_t form_bonds(const Model& model, World& world) {
     if (c.bond_count[i] >= ti.max_clusters) continue;
     s.candidates.clear();
     for_neighbours(grid, c.cx[i], c.cy[i], c.cz[i], s.cell_key.data(), s.cell_bucket_start.data(),
-                   s.cell_sorted.data(), [&](std::uint32_t j) {
+                   s.cell_sorted.data(), [&](std::uint32_t t) {
+                     const std::uint32_t j = s.cell_sorted[t];
                      if (j <= i) return;
                      const CellType& tj = model.types[c.type[j]];
                      if (c.bond_count[j] >= tj.max_clusters) return;

@@ -113,10 +113,9 @@ void reserve_world(const Model& model, World& world) {
   reserve_all(parts, s.active_prev, s.active_next);
   s.candidates.reserve(256);
   reserve_all(cells, s.cell_key);
-  reserve_all(parts, s.fill);
   s.cell_radius.reserve(cells);
-  reserve_all(cells * kMaxCellNeighbours, s.cell_nbr);
-  s.cell_nbr_count.reserve(cells);
+  s.cell_sorted_sphere.reserve(4 * cells);
+  s.chunk_nbr.reserve(cells / detail::kCellGrain + 1);  // chunks hold >= kCellGrain cells
   reserve_all(parts * 4, s.nbr);
   reserve_all(cells, s.cell_sorted);
   s.cell_bucket_start.reserve(4 * cells + 4097);  // dense grid <= max(4n, 4096) buckets

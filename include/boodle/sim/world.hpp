@@ -51,7 +51,7 @@ struct Cells {
   /// m |dx_collider| / h^2 (pg um/s^2; a cell resting on a floor under gravity shows its weight).
   /// Refreshed at the end of every step; cells born in the step read 0.
   std::vector<float> collider_force;
-  std::vector<float> field_value;     ///< morphogen sampled at the centre
+  std::vector<float> field_value;  ///< morphogen sampled at the centre
   std::vector<float> last_division_s;
   std::vector<std::uint16_t> bond_count;
   /// Behaviour attributes, Model::attribute_stride per cell (row i: cell i), laid out by
@@ -89,10 +89,11 @@ struct FieldState {
 /// Reusable buffers of the step. Sized at make_world and grown only while warming up.
 struct StepScratch {
   // contact candidates (CSR per particle), built by the two-level broadphase
-  std::vector<std::uint32_t> nbr_start, nbr, fill;
-  std::vector<float> cell_radius;                       ///< bounding sphere of each cell
-  std::vector<std::uint32_t> cell_nbr, cell_nbr_count;  ///< cells x kMaxCellNeighbours
-  std::uint32_t contact_overflow = 0;                   ///< neighbour cells dropped (should be 0)
+  std::vector<std::uint32_t> nbr_start, nbr;
+  std::vector<std::vector<std::uint32_t>> chunk_nbr;  ///< per cell chunk: its particles' lists
+  std::vector<float> cell_radius;                     ///< bounding sphere of each cell
+  std::vector<float> cell_sorted_sphere;              ///< (x, y, z, r) per cell in bucket order
+  std::uint32_t contact_overflow = 0;                 ///< neighbour cells dropped (should be 0)
   std::vector<float> dx, dy, dz;
   std::vector<std::uint16_t> active_prev, active_next;  ///< contact averaging counts
   // colliders: per-particle contact force (last substep, summed per cell into
