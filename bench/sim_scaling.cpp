@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -59,7 +60,8 @@ int main(int argc, char** argv) {
   std::vector<long long> sizes = {10000, 31623, 100000}, threads = {1, 2};
   int rounds = 9, steps = 10, warm_up = 50, particles = 1;
   double spacing = 10.0;
-  bool confine = false;
+  bool confine = false, shuffle = false;
+  long long sort_every = -1;
   for (int a = 1; a < argc; ++a) {
     const bool has_value = a + 1 < argc;
     auto is = [&](const char* flag) { return std::strcmp(argv[a], flag) == 0 && has_value; };
@@ -75,17 +77,21 @@ int main(int argc, char** argv) {
       warm_up = std::max(0, std::stoi(argv[++a]));
     } else if (is("--spacing")) {
       spacing = std::stod(argv[++a]);
+    } else if (std::strcmp(argv[a], "--shuffle") == 0) {
+      shuffle = true;
+    } else if (is("--sort-every")) {
+      sort_every = std::stoll(argv[++a]);
     } else if (std::strcmp(argv[a], "--confine") == 0) {
       confine = true;
     } else if (is("--particles")) {
       particles = std::stoi(argv[++a]);
     } else {
-      std::fprintf(
-          stderr,
-          "usage: %s [--cells N,N,...] [--threads T,T] [--rounds R] [--steps S] "
-          "[--warm-up W] [--spacing UM] [--confine] [--particles 1|64]\n(unknown or incomplete "
-          "argument: %s)\n",
-          argv[0], argv[a]);
+      std::fprintf(stderr,
+                   "usage: %s [--cells N,N,...] [--threads T,T] [--rounds R] [--steps S] "
+                   "[--warm-up W] [--spacing UM] [--confine] [--shuffle] [--sort-every K] "
+                   "[--particles 1|64]\n(unknown or incomplete "
+                   "argument: %s)\n",
+                   argv[0], argv[a]);
       return 2;
     }
   }
@@ -109,6 +115,11 @@ int main(int argc, char** argv) {
     for (const long long n : sizes) {
       sim::Model model =
           bench::block_scene(particles, n, particles == 1 ? 2 : 8, 0, 0, 0, spacing, confine);
+      if (shuffle) {  // cells in random memory order, as after many divisions
+        std::mt19937 rng(1);
+        std::shuffle(model.cells.begin(), model.cells.end(), rng);
+      }
+      if (sort_every >= 0) model.sort_every_steps = static_cast<std::uint32_t>(sort_every);
       sim::World world = sim::make_world(model, 1);
       runs.push_back(Run{std::move(model), std::move(world), sim::StepContext{&pool}, {}});
     }

@@ -191,71 +191,32 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
   return true;
 }
 
-/// Removes flagged cells, keeping the others' order, particle contiguity and handles.
+/// Removes flagged cells, keeping the others' order, particle contiguity and handles (bonds to
+/// removed cells go too).
 void compact(World& world, std::size_t stride) {
-  Cells& c = world.cells;
-  Particles& p = world.particles;
   StepScratch& s = world.scratch;
-  const std::size_t n = c.size();
-  s.remap.assign(n, kNoIndex);
-  std::uint32_t out = 0, pout = 0;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    if (s.remove_flag[i]) {
-      const std::uint32_t slot = c.slot[i];
-      world.slot_generation[slot] += 1;
-      world.slot_dense[slot] = kNoIndex;
-      world.free_slots.push_back(slot);
+  s.order.clear();
+  for (std::uint32_t i = 0; i < world.cells.size(); ++i) {
+    if (!s.remove_flag[i]) {
+      s.order.push_back(i);
       continue;
     }
-    s.remap[i] = out;
-    const std::uint32_t b = c.begin[i], cnt = c.count[i];
-    for (std::uint32_t k = 0; k < cnt; ++k) {
-      const std::uint32_t from = b + k, to = pout + k;
-      p.x[to] = p.x[from], p.y[to] = p.y[from], p.z[to] = p.z[from];
-      p.px[to] = p.px[from], p.py[to] = p.py[from], p.pz[to] = p.pz[from];
-      p.vx[to] = p.vx[from], p.vy[to] = p.vy[from], p.vz[to] = p.vz[from];
-      p.inv_mass[to] = p.inv_mass[from], p.radius_um[to] = p.radius_um[from];
-      p.cell[to] = out;
-    }
-    c.begin[out] = pout, c.count[out] = cnt, c.type[out] = c.type[i], c.slot[out] = c.slot[i];
-    c.scale_um[out] = c.scale_um[i], c.rest_volume_um3[out] = c.rest_volume_um3[i];
-    c.volume_um3[out] = c.volume_um3[i];
-    c.cx[out] = c.cx[i], c.cy[out] = c.cy[i], c.cz[out] = c.cz[i];
-    c.stress[out] = c.stress[i], c.tensile_stress[out] = c.tensile_stress[i];
-    c.pressure[out] = c.pressure[i], c.field_value[out] = c.field_value[i];
-    c.collider_force[out] = c.collider_force[i];
-    c.last_division_s[out] = c.last_division_s[i], c.bond_count[out] = c.bond_count[i];
-    world.slot_dense[c.slot[out]] = out;
-    std::copy_n(c.attributes.begin() + static_cast<std::ptrdiff_t>(i * stride), stride,
-                c.attributes.begin() + static_cast<std::ptrdiff_t>(out * stride));
-    pout += cnt;
-    ++out;
+    const std::uint32_t slot = world.cells.slot[i];
+    world.slot_generation[slot] += 1;
+    world.slot_dense[slot] = kNoIndex;
+    world.free_slots.push_back(slot);
   }
-  auto shrink = [](auto& v, std::size_t m) { v.resize(m); };
-  for (auto* v :
-       {&p.x, &p.y, &p.z, &p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz, &p.inv_mass, &p.radius_um})
-    shrink(*v, pout);
-  shrink(p.cell, pout);
-  for (auto* v : {&c.begin, &c.count, &c.type, &c.slot}) shrink(*v, out);
-  for (auto* v : {&c.scale_um, &c.rest_volume_um3, &c.volume_um3, &c.cx, &c.cy, &c.cz, &c.stress,
-                  &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s,
-                  &c.collider_force})
-    shrink(*v, out);
-  shrink(c.bond_count, out);
-  shrink(c.attributes, out * stride);
+  reorder_cells(world, stride, s.order.data(), s.order.size());
 }
 
-/// Drops the bonds for which drop(cell) holds for either end; remaps the rest through `remap`
-/// (dense old -> new) when given.
+/// Drops the bonds for which drop(cell) holds for either end, keeping the others' order.
 template <class Drop>
-void filter_bonds(World& world, Drop drop, const std::vector<std::uint32_t>* remap) {
+void filter_bonds(World& world, Drop drop) {
   Bonds& b = world.bonds;
   std::size_t out = 0;
   for (std::size_t k = 0; k < b.size(); ++k) {
-    std::uint32_t ca = b.cell_a[k], cb = b.cell_b[k];
-    if (drop(ca) || drop(cb)) continue;
-    if (remap) ca = (*remap)[ca], cb = (*remap)[cb];
-    b.cell_a[out] = ca, b.cell_b[out] = cb;  // compaction keeps order, so ca < cb still
+    if (drop(b.cell_a[k]) || drop(b.cell_b[k])) continue;
+    b.cell_a[out] = b.cell_a[k], b.cell_b[out] = b.cell_b[k];
     b.local_a[out] = b.local_a[k], b.local_b[out] = b.local_b[k];
     b.tension[out] = b.tension[k];
     ++out;
@@ -280,8 +241,8 @@ void run_phase(const Model& model, World& world, Phase phase) {
       const BehaviourInstance& inst =
           model.types[c.type[i]].behaviours[static_cast<std::size_t>(slot)];
       ctx.params = std::span<const float>(inst.params.data(), beh.params.size());
-      ctx.attributes = std::span<float>(
-          c.attributes.data() + i * stride + inst.attribute_offset, beh.attributes.size());
+      ctx.attributes = std::span<float>(c.attributes.data() + i * stride + inst.attribute_offset,
+                                        beh.attributes.size());
       beh.run(ctx, i);
     }
   }
@@ -321,15 +282,12 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
   }
   // Divided mothers lose their bonds (they re-form next step within the cohesion distance).
   if (any_division) {
-    filter_bonds(
-        world, [&](std::uint32_t cell) { return cell < n && s.divide[cell] != 0; }, nullptr);
+    filter_bonds(world, [&](std::uint32_t cell) { return cell < n && s.divide[cell] != 0; });
   }
   if (any_death) {
     s.remove_flag.resize(c.size(), 0);
     for (std::uint32_t f : s.remove_flag) ctx.deaths += f ? 1 : 0;
     compact(world, model.attribute_stride);
-    filter_bonds(
-        world, [&](std::uint32_t cell) { return s.remove_flag[cell] != 0; }, &s.remap);
   }
 
   // Forces and emission on the new population; requests made now are ignored.

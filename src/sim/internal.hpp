@@ -29,6 +29,17 @@ void push_attributes(const Model& model, World& world, std::uint32_t type);
 void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
                    float inv_mass, float radius_um, std::uint32_t cell);
 
+/// Moves cells order[0..m) (old dense indices) to dense 0..m-1 with their particles (kept
+/// contiguous, in the new order), attributes (`stride` per cell), handles, bonds (renumbered,
+/// cell_a < cell_b, bond order kept; bonds to cells left out are dropped) and contact averaging
+/// counts. Cells left out are dropped; their slots are the caller's to free. Fills
+/// scratch.remap (old -> new, kNoIndex for dropped).
+void reorder_cells(World& world, std::size_t stride, const std::uint32_t* order, std::size_t m);
+/// Reorders the cells by the grid cell of their centre (grid of about a cell diameter, row-major
+/// z, y, x), so that cells near in space are near in memory; ties keep their order. Returns false (and moves
+/// nothing) when the order is already sorted.
+bool sort_cells_spatially(const Model& model, World& world);
+
 /// Contact candidates: spatial hash (counting sort into buckets) and per-particle CSR lists of
 /// particles of other cells within ri + rj + margin. Returns the candidate count.
 std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor& pool);

@@ -187,7 +187,7 @@ class Reader {
 constexpr const char* kTopKeys =
     "boodle_scene, name, description, scene_unit_um, dt_s, substeps, seed, gravity_um_per_s2, "
     "damping_per_s, max_edge_stiffness_pg_per_s2, volume_compliance, cohesion_compliance, "
-    "contact_margin_um, max_cells, cell_types, cells, populate, colliders, fields, reactions";
+    "contact_margin_um, max_cells, sort_every_steps, cell_types, cells, populate, colliders, fields, reactions";
 constexpr const char* kTypeKeys =
     "name, particles, radius_um, density_pg_per_um3, cohesion_distance, cohesion_threshold, "
     "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
@@ -514,6 +514,7 @@ Expected<Model> compile_scene(const json& scene, std::string_view where,
   m.cohesion_compliance = static_cast<float>(top.number("cohesion_compliance", 1e-7, 0, 1e6));
   m.contact_margin_um = static_cast<float>(top.number("contact_margin_um", 0.5, 0, 1e3));
   m.max_cells = static_cast<std::uint32_t>(top.integer("max_cells", 20000, 1, 10000000));
+  m.sort_every_steps = static_cast<std::uint32_t>(top.integer("sort_every_steps", 16, 0, 1000000));
 
   if (const json* fields = top.array("fields")) {
     for (std::size_t i = 0; i < fields->size(); ++i) {

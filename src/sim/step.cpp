@@ -382,6 +382,10 @@ void step(const Model& model, World& world, StepContext& ctx) {
   const float h = static_cast<float>(model.dt_s / substeps);
   const float damp = std::exp(-model.damping_per_s * h);
 
+  // Every sort_every_steps steps, large worlds are re-sorted in space (memory locality).
+  if (model.sort_every_steps > 0 && world.step_index % model.sort_every_steps == 0 &&
+      world.particles.size() >= kSortMinParticles)
+    detail::sort_cells_spatially(model, world);
   // Once per step: neighbour candidates (with a margin) and new cohesion bonds.
   ctx.contact_candidates = detail::build_contacts(model, world, pool);
   ctx.bonds_formed = detail::form_bonds(model, world);

@@ -120,7 +120,10 @@ void reserve_world(const Model& model, World& world) {
   reserve_all(cells, s.cell_sorted);
   s.cell_bucket_start.reserve(4 * cells + 4097);  // dense grid <= max(4n, 4096) buckets
   s.partner.reserve(cells * kMaxBondsPerCell);
-  reserve_all(cells, s.divide, s.remove_flag, s.remap);
+  reserve_all(cells, s.divide, s.remove_flag, s.remap, s.order, s.old_begin, s.new_begin);
+  s.sort_keys.reserve(cells);
+  s.tmp_f.reserve(std::max(parts, cells * model.attribute_stride));
+  reserve_all(std::max(parts, cells), s.tmp_u, s.tmp_h);
   s.collider_force.reserve(parts);
   s.mesh_skip.reserve(parts);
   const bool dynamic = std::any_of(model.colliders.begin(), model.colliders.end(),

@@ -3,9 +3,11 @@
 // test enables it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <random>
 #include <string>
 
 #include "boodle/sim/scene.hpp"
@@ -98,6 +100,33 @@ TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
   }
 }
 
+// A world past the spatial sort's threshold, its cells shuffled in memory (as after many
+// divisions) and re-sorted every 4 steps: cells in contact, bonds, migration attributes; the
+// reordering runs in reserved scratch.
+TEST(SimAlloc, SpatialSortAllocatesNothing) {
+  auto model = parse_scene(R"({
+    "boodle_scene": 1, "substeps": 2, "damping_per_s": 5, "sort_every_steps": 4,
+    "max_cells": 8400,
+    "cell_types": [{"name": "a", "particles": 1, "radius_um": 5, "max_clusters": 2,
+                    "behaviours": [{"name": "migration", "speed_um_per_s": 1}]}],
+    "populate": [{"type": "a", "shape": "grid", "origin_um": [0, 0, 0], "spacing_um": 10,
+                  "counts": [21, 20, 20], "jitter_um": 0.3}]
+  })",
+                           "alloc");
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  ASSERT_GE(model->cells.size(), kSortMinParticles);
+  std::mt19937 rng(5);
+  std::shuffle(model->cells.begin(), model->cells.end(), rng);
+  for (int threads : {1, 2}) {
+    World world = make_world(*model, 1);
+    ParallelFor pool(threads);
+    StepContext ctx{&pool};
+    EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 10, 20), 0u) << threads << " thread(s)";
+    EXPECT_GT(world.bonds.size(), 0u);
+    EXPECT_GT(ctx.contact_candidates, 0u);
+  }
+}
+
 // Fields with production, decay and two reactions on one grid: diffusion substeps and the
 // per-voxel reactions run in place, so stepping allocates nothing either.
 TEST(SimAlloc, FieldReactionsAllocateNothing) {
@@ -150,10 +179,9 @@ TEST(SimAlloc, MeshAndRigidBodyStepAllocatesNothingAfterWarmUp) {
     ParallelFor pool(threads);
     StepContext ctx{&pool};
     std::uint32_t contacts = 0;
-    EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 30, 30,
-                                        [&](const World& w) {
-                                          contacts = std::max(contacts, w.bodies.contacts[0]);
-                                        }),
+    EXPECT_EQ(allocations_after_warm_up(
+                  *model, world, ctx, 30, 30,
+                  [&](const World& w) { contacts = std::max(contacts, w.bodies.contacts[0]); }),
               0u)
         << threads << " thread(s)";
     EXPECT_GT(contacts, 0u);

@@ -111,8 +111,17 @@ struct StepScratch {
     std::uint32_t other;
   };
   std::vector<Candidate> candidates;
-  // biology
+  // biology; cell reordering (deaths, spatial sort)
   std::vector<std::uint32_t> divide, remove_flag, remap;
+  std::vector<std::uint32_t> order, old_begin, new_begin;
+  struct SortKey {
+    std::uint64_t key;
+    std::uint32_t cell;
+  };
+  std::vector<SortKey> sort_keys;
+  std::vector<float> tmp_f;  ///< one array's old values while it is reordered
+  std::vector<std::uint32_t> tmp_u;
+  std::vector<std::uint16_t> tmp_h;
   std::vector<double> chunk_sum;
 };
 

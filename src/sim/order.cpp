@@ -1,0 +1,138 @@
+/// Cell order: moving cells to a new dense order (deaths drop cells; the spatial sort puts
+/// neighbours next to each other in memory). Handles, bonds and the contact averaging counts
+/// follow the cells; nothing allocates once the scratch has its reserved size.
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include "internal.hpp"
+
+namespace boodle::sim::detail {
+
+namespace {
+
+/// v[k] = old v[order[k]] for k < m, through `tmp`.
+template <class T>
+void gather_rows(std::vector<T>& v, std::vector<T>& tmp, const std::uint32_t* order, std::size_t m,
+                 std::size_t stride = 1) {
+  tmp.assign(v.begin(), v.end());
+  v.resize(m * stride);
+  for (std::size_t k = 0; k < m; ++k)
+    std::copy_n(tmp.begin() + static_cast<std::ptrdiff_t>(order[k] * stride), stride,
+                v.begin() + static_cast<std::ptrdiff_t>(k * stride));
+}
+
+/// The particle ranges of cells order[0..m) placed one after another (new_begin[k] = start of
+/// new cell k), through `tmp`.
+template <class T>
+void gather_particles(std::vector<T>& v, std::vector<T>& tmp,
+                      const std::vector<std::uint32_t>& old_begin,
+                      const std::vector<std::uint32_t>& new_begin,
+                      const std::vector<std::uint32_t>& new_count, const std::uint32_t* order,
+                      std::size_t m, std::size_t parts) {
+  tmp.assign(v.begin(), v.end());
+  v.resize(parts);
+  for (std::size_t k = 0; k < m; ++k)
+    std::copy_n(tmp.begin() + old_begin[order[k]], new_count[k], v.begin() + new_begin[k]);
+}
+
+}  // namespace
+
+void reorder_cells(World& world, std::size_t stride, const std::uint32_t* order, std::size_t m) {
+  Cells& c = world.cells;
+  Particles& p = world.particles;
+  StepScratch& s = world.scratch;
+  const std::size_t n = c.size(), old_parts = p.size();
+  // old -> new dense index (kNoIndex: dropped)
+  s.remap.assign(n, kNoIndex);
+  for (std::size_t k = 0; k < m; ++k) s.remap[order[k]] = static_cast<std::uint32_t>(k);
+  // Cell records; count first, so that count[k] is the new cell k's.
+  s.old_begin.assign(c.begin.begin(), c.begin.end());
+  gather_rows(c.count, s.tmp_u, order, m);
+  s.new_begin.resize(m);
+  std::uint32_t parts = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    s.new_begin[k] = parts;
+    parts += c.count[k];
+  }
+  for (auto* v : {&c.type, &c.slot}) gather_rows(*v, s.tmp_u, order, m);
+  for (auto* v :
+       {&c.scale_um, &c.rest_volume_um3, &c.volume_um3, &c.cx, &c.cy, &c.cz, &c.stress,
+        &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s, &c.collider_force})
+    gather_rows(*v, s.tmp_f, order, m);
+  gather_rows(c.bond_count, s.tmp_h, order, m);
+  gather_rows(c.attributes, s.tmp_f, order, m, stride);
+  c.begin.assign(s.new_begin.begin(), s.new_begin.end());
+  // Particles, cell by cell.
+  for (auto* v :
+       {&p.x, &p.y, &p.z, &p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz, &p.inv_mass, &p.radius_um})
+    gather_particles(*v, s.tmp_f, s.old_begin, s.new_begin, c.count, order, m, parts);
+  p.cell.resize(parts);
+  for (std::size_t k = 0; k < m; ++k)
+    std::fill_n(p.cell.begin() + s.new_begin[k], c.count[k], static_cast<std::uint32_t>(k));
+  // Last substep's contact counts (constraint averaging) stay with their particles.
+  if (s.active_prev.size() == old_parts)
+    gather_particles(s.active_prev, s.tmp_h, s.old_begin, s.new_begin, c.count, order, m, parts);
+  // Handles.
+  for (std::size_t k = 0; k < m; ++k) world.slot_dense[c.slot[k]] = static_cast<std::uint32_t>(k);
+  // Bonds: drop those with a dropped end, renumber the rest (keeping cell_a < cell_b), in order.
+  Bonds& b = world.bonds;
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    std::uint32_t ca = s.remap[b.cell_a[k]], cb = s.remap[b.cell_b[k]];
+    if (ca == kNoIndex || cb == kNoIndex) continue;
+    std::uint16_t la = b.local_a[k], lb = b.local_b[k];
+    if (ca > cb) std::swap(ca, cb), std::swap(la, lb);
+    b.cell_a[out] = ca, b.cell_b[out] = cb, b.local_a[out] = la, b.local_b[out] = lb;
+    b.tension[out] = b.tension[k];
+    ++out;
+  }
+  b.cell_a.resize(out), b.cell_b.resize(out), b.local_a.resize(out), b.local_b.resize(out);
+  b.tension.resize(out);
+}
+
+bool sort_cells_spatially(const Model& model, World& world) {
+  Cells& c = world.cells;
+  const std::size_t n = c.size();
+  if (n < 2) return false;
+  // The centre's cell on a grid of one cell diameter (plus the contact margin), in row-major
+  // order (z, then y, then x): the order in which the contact grid scans its buckets, so the
+  // neighbour search and the contact gather then walk memory in step with space.
+  float lo[3] = {c.cx[0], c.cy[0], c.cz[0]}, hi[3] = {lo[0], lo[1], lo[2]}, max_scale = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    lo[0] = std::min(lo[0], c.cx[i]);
+    lo[1] = std::min(lo[1], c.cy[i]);
+    lo[2] = std::min(lo[2], c.cz[i]);
+    hi[0] = std::max(hi[0], c.cx[i]);
+    hi[1] = std::max(hi[1], c.cy[i]);
+    hi[2] = std::max(hi[2], c.cz[i]);
+    max_scale = std::max(max_scale, c.scale_um[i]);
+  }
+  const float inv = 1.0f / std::max(2.0f * max_scale + model.contact_margin_um, 1e-3f);
+  auto cell_of = [inv](float v, float l) {
+    const float g = (v - l) * inv;  // >= 0; NaN and far-away centres go to the last cell
+    return static_cast<std::uint64_t>(g >= 0 && g < 2097151.0f ? g : 2097151.0f);
+  };
+  const std::uint64_t nx = cell_of(hi[0], lo[0]) + 1, ny = cell_of(hi[1], lo[1]) + 1;
+  StepScratch& s = world.scratch;
+  s.sort_keys.resize(n);
+  bool sorted = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t key =
+        (cell_of(c.cz[i], lo[2]) * ny + cell_of(c.cy[i], lo[1])) * nx + cell_of(c.cx[i], lo[0]);
+    s.sort_keys[i] = {key, static_cast<std::uint32_t>(i)};
+    sorted = sorted && (i == 0 || s.sort_keys[i - 1].key <= key);
+  }
+  if (sorted) return false;
+  // Ties keep their current order: deterministic, and stable between sorts.
+  std::sort(s.sort_keys.begin(), s.sort_keys.end(), [](const auto& a, const auto& b) {
+    return a.key < b.key || (a.key == b.key && a.cell < b.cell);
+  });
+  s.order.resize(n);
+  for (std::size_t k = 0; k < n; ++k) s.order[k] = s.sort_keys[k].cell;
+  reorder_cells(world, model.attribute_stride, s.order.data(), n);
+  return true;
+}
+
+}  // namespace boodle::sim::detail
