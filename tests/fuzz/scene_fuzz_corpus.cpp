@@ -52,7 +52,8 @@ const char* const kKeys[] = {
     "cell_types", "cells", "populate", "colliders", "fields", "reactions", "particles",
     "radius_um", "type", "position_um", "shape", "counts", "count", "dims", "spacing_um",
     "origin_um", "diffusion_um2_per_s", "decay_per_s", "production_per_s", "a", "b", "product",
-    "rate", "field", "emission_rate", "normal", "min_um", "max_um", "stiffness", "inside"};
+    "rate", "field", "emission_rate", "normal", "min_um", "max_um", "stiffness", "inside",
+    "sort_every_steps"};
 const char* const kPunct[] = {"{", "}", "[", "]", ",", ":", "\"", "\\", "\\u", "\\ud800", "-",
                               ".", "e", "E", "+", "\x00", "\xff", "\xc3", "/*", "\n"};
 
