@@ -35,8 +35,9 @@ void push_particle(World& world, float x, float y, float z, float vx, float vy, 
 /// counts. Cells left out are dropped; their slots are the caller's to free. Fills
 /// scratch.remap (old -> new, kNoIndex for dropped).
 void reorder_cells(World& world, std::size_t stride, const std::uint32_t* order, std::size_t m);
-/// Reorders the cells by the grid cell of their centre (grid of about a cell diameter, row-major
-/// z, y, x), so that cells near in space are near in memory; ties keep their order. Returns false (and moves
+/// Reorders the cells by type, then by the grid cell of their centre (grid of about a cell
+/// diameter, row-major z, y, x), so that cells near in space are near in memory and same-type
+/// cells stay in runs (the shell solver's lanes); ties keep their order. Returns false (and moves
 /// nothing) when the order is already sorted.
 bool sort_cells_spatially(const Model& model, World& world);
 

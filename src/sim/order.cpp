@@ -122,11 +122,15 @@ bool sort_cells_spatially(const Model& model, World& world) {
     const std::uint64_t key =
         (cell_of(c.cz[i], lo[2]) * ny + cell_of(c.cy[i], lo[1])) * nx + cell_of(c.cx[i], lo[0]);
     s.sort_keys[i] = {key, static_cast<std::uint32_t>(i)};
-    sorted = sorted && (i == 0 || s.sort_keys[i - 1].key <= key);
+    sorted = sorted && (i == 0 || c.type[i - 1] < c.type[i] ||
+                        (c.type[i - 1] == c.type[i] && s.sort_keys[i - 1].key <= key));
   }
   if (sorted) return false;
-  // Ties keep their current order: deterministic, and stable between sorts.
-  std::sort(s.sort_keys.begin(), s.sort_keys.end(), [](const auto& a, const auto& b) {
+  // By type first: the shell solver batches runs of same-type cells into its 8 lanes. Ties keep
+  // their current order: deterministic, and stable between sorts.
+  const std::uint32_t* type = c.type.data();
+  std::sort(s.sort_keys.begin(), s.sort_keys.end(), [type](const auto& a, const auto& b) {
+    if (type[a.cell] != type[b.cell]) return type[a.cell] < type[b.cell];
     return a.key < b.key || (a.key == b.key && a.cell < b.cell);
   });
   s.order.resize(n);

@@ -233,7 +233,6 @@ TEST(SimMeshCollider, CellsStayInsideAClosedMesh) {
   EXPECT_GT(std::hypot(world.cells.cx[1], world.cells.cy[1], world.cells.cz[1]), 12.0f);
 }
 
-// A mesh written as PLY by boodle::io loads through the scene's "path", relative to the scene
 // Cells far from a mesh skip its per-particle queries for the step (a cull that changes no
 // result); a cell near the surface is tested and held inside.
 TEST(SimMeshCollider, FarCellsSkipTheMeshQueries) {
@@ -261,6 +260,7 @@ TEST(SimMeshCollider, FarCellsSkipTheMeshQueries) {
   EXPECT_LE(max_x, 50.0f + 1e-3f);
 }
 
+// A mesh written as PLY by boodle::io loads through the scene's "path", relative to the scene
 // file's folder; a missing file is an error at the path's pointer.
 TEST(SimMeshCollider, LoadsAPlyMeshRelativeToTheSceneFile) {
   const auto dir =

@@ -102,6 +102,36 @@ TEST(SimOrder, SpatialSortOnlyRelabelsCells) {
   EXPECT_EQ(state_hash(run(sorted, 1, steps)), state_hash(b));
 }
 
+// Two types mixed in space: the sort groups each type's cells together (the shell solver batches
+// runs of same-type cells into its lanes), each run in spatial order.
+TEST(SimOrder, SortGroupsTypesThenSpace) {
+  json j = json::parse(R"({
+    "boodle_scene": 1, "substeps": 1, "sort_every_steps": 1, "max_cells": 8200,
+    "cell_types": [{"name": "a", "particles": 1, "radius_um": 2, "max_clusters": 0},
+                   {"name": "b", "particles": 1, "radius_um": 2, "max_clusters": 0}]
+  })");
+  json cells = json::array();
+  for (int k = 0; k < 16; ++k)
+    for (int jy = 0; jy < 16; ++jy)
+      for (int i = 0; i < 32; ++i)
+        cells.push_back({{"type", (i + jy + k) % 2 ? "b" : "a"},
+                         {"position_um", {5.0 * i, 5.0 * jy, 5.0 * (15 - k)}}});
+  j["cells"] = cells;
+  const Model model = test_util::compile(j);
+  const World w = run(model, 2, 1);
+  const Cells& c = w.cells;
+  std::size_t changes = 0;
+  for (std::size_t i = 1; i < c.size(); ++i) {
+    ASSERT_LE(c.type[i - 1], c.type[i]) << i;
+    if (c.type[i - 1] != c.type[i]) {
+      ++changes;
+      continue;
+    }
+    ASSERT_GE(c.cz[i], c.cz[i - 1] - 0.5f) << i;  // z-major within a type (listed z-descending)
+  }
+  EXPECT_EQ(changes, 1u);
+}
+
 // Below the threshold, nothing moves: small scenes keep their cell order.
 TEST(SimOrder, SmallWorldsKeepTheirOrder) {
   const Model model = test_util::scene(R"({

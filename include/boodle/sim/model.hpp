@@ -179,10 +179,10 @@ struct Model {
   float cohesion_compliance = 1e-7f;  ///< XPBD alpha of a bond, um / (pg um s^-2)
   float contact_margin_um = 0.5f;     ///< contact candidates are gathered once per step with it
   std::uint32_t max_cells = 100000;   ///< capacity reserved up front (no allocation while stepping)
-  /// Every this many steps (0: never) the cells are re-sorted in space (row-major order of their
-  /// centres on a grid of a cell diameter) so that neighbours stay near in memory as cells move
-  /// and divide; only worlds of at least kSortMinParticles particles, which no longer fit in a
-  /// core's cache. Dense cell indices change then; handles do not.
+  /// Every this many steps (0: never) the cells are re-sorted by type, then in space (row-major
+  /// order of their centres on a grid of a cell diameter), so that neighbours stay near in
+  /// memory as cells move and divide; only worlds of at least kSortMinParticles particles, which
+  /// no longer fit in a core's cache. Dense cell indices change then; handles do not.
   std::uint32_t sort_every_steps = 16;
   std::uint64_t seed = 1;
   std::vector<ShellTemplate> shells;
