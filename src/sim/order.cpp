@@ -3,8 +3,6 @@
 /// follow the cells; nothing allocates once the scratch has its reserved size.
 
 #include <algorithm>
-#include <cassert>
-#include <cmath>
 
 #include "internal.hpp"
 
