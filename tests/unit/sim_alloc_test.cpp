@@ -67,6 +67,17 @@ std::uint64_t allocations_after_warm_up(const Model& model, World& world, StepCo
   return allocations_after_warm_up(model, world, ctx, warm, counted, [](const World&) {});
 }
 
+/// check(world, ctx, threads) on a fresh world (seed 1), with 1 and then 2 threads.
+template <class Check>
+void with_1_and_2_threads(const Model& model, Check check) {
+  for (int threads : {1, 2}) {
+    World world = make_world(model, 1);
+    ParallelFor pool(threads);
+    StepContext ctx{&pool};
+    check(world, ctx, threads);
+  }
+}
+
 // Warm up, then count: contacts, bonds forming, a kinematic sphere, a field with emission,
 // with 1 and 2 threads.
 TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
@@ -91,13 +102,10 @@ TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
     delete probe;
     ASSERT_GE(g_allocations.load(), 1u);
   }
-  for (int threads : {1, 2}) {
-    World world = make_world(*model, 1);
-    ParallelFor pool(threads);
-    StepContext ctx{&pool};
+  with_1_and_2_threads(*model, [&](World& world, StepContext& ctx, int threads) {
     EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 30, 30), 0u) << threads << " thread(s)";
     EXPECT_GT(world.bonds.size(), 0u);
-  }
+  });
 }
 
 // A world past the spatial sort's threshold, its cells shuffled in memory (as after many
@@ -117,14 +125,11 @@ TEST(SimAlloc, SpatialSortAllocatesNothing) {
   ASSERT_GE(model->cells.size(), kSortMinParticles);
   std::mt19937 rng(5);
   std::shuffle(model->cells.begin(), model->cells.end(), rng);
-  for (int threads : {1, 2}) {
-    World world = make_world(*model, 1);
-    ParallelFor pool(threads);
-    StepContext ctx{&pool};
+  with_1_and_2_threads(*model, [&](World& world, StepContext& ctx, int threads) {
     EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 10, 20), 0u) << threads << " thread(s)";
     EXPECT_GT(world.bonds.size(), 0u);
     EXPECT_GT(ctx.contact_candidates, 0u);
-  }
+  });
 }
 
 // Fields with production, decay and two reactions on one grid: diffusion substeps and the
@@ -145,15 +150,12 @@ TEST(SimAlloc, FieldReactionsAllocateNothing) {
                            "alloc");
   ASSERT_TRUE(model.has_value()) << model.error().message();
   ASSERT_EQ(model->reactions.size(), 2u);
-  for (int threads : {1, 2}) {
-    World world = make_world(*model, 1);
-    ParallelFor pool(threads);
-    StepContext ctx{&pool};
+  with_1_and_2_threads(*model, [&](World& world, StepContext& ctx, int threads) {
     EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 10, 20), 0u) << threads << " thread(s)";
     double c = 0;
     for (double v : world.fields[2].value) c += v;
     EXPECT_GT(c, 0);
-  }
+  });
 }
 
 // The same with a triangle-mesh container (a closed box of 12 triangles) and a dynamic rigid
@@ -174,10 +176,7 @@ TEST(SimAlloc, MeshAndRigidBodyStepAllocatesNothingAfterWarmUp) {
   })",
                            "alloc");
   ASSERT_TRUE(model.has_value()) << model.error().message();
-  for (int threads : {1, 2}) {
-    World world = make_world(*model, 1);
-    ParallelFor pool(threads);
-    StepContext ctx{&pool};
+  with_1_and_2_threads(*model, [&](World& world, StepContext& ctx, int threads) {
     std::uint32_t contacts = 0;
     EXPECT_EQ(allocations_after_warm_up(
                   *model, world, ctx, 30, 30,
@@ -185,7 +184,7 @@ TEST(SimAlloc, MeshAndRigidBodyStepAllocatesNothingAfterWarmUp) {
               0u)
         << threads << " thread(s)";
     EXPECT_GT(contacts, 0u);
-  }
+  });
 }
 
 }  // namespace
