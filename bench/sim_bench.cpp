@@ -117,6 +117,19 @@ BENCHMARK(BM_CentreBased)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+/// Centre-based cells (N = 1) at 0.95 diameters (9.5 um, radius 5) held by an inside box: a
+/// uniformly compressed tissue with about 6 contacts per inner cell, the contact work per cell
+/// of PhysiCell's measured lattices (22 x 22 x 21 and 47 x 47 x 46 cells, docs/benchmarks.md).
+/// 2 substeps, 50 warm-up steps; args: (cells, threads).
+void BM_CentreBasedConfined(benchmark::State& state) {
+  const Model model = block_scene(1, state.range(0), 2, 0, 0, 0, 9.5, true);
+  run(state, model, static_cast<int>(state.range(1)), 50);
+}
+BENCHMARK(BM_CentreBasedConfined)
+    ->ArgsProduct({{10000, 100000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
