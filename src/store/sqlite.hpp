@@ -7,6 +7,9 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "boodle/core/error.hpp"
 
@@ -38,12 +41,34 @@ class Statement {
   Statement& bind_null(int i);
   /// Binds bytes as a BLOB (copied).
   Statement& bind_blob(int i, std::string_view bytes);
+  /// Binds `values` to ?1, ?2, ... in order.
+  template <class... Values>
+  Statement& bind_all(const Values&... values) {
+    [[maybe_unused]] int i = 0;  // unused with no values
+    (bind(++i, values), ...);
+    return *this;
+  }
 
   /// Advances: true with a row ready, false when done.
   [[nodiscard]] Expected<bool> step();
   /// Steps a statement that must finish without returning rows.
   [[nodiscard]] Expected<void> run();
   void reset();
+  /// Steps through the remaining rows, calling `on_row()` with each row ready. `on_row` returns
+  /// void or Expected<void>; the first error, SQLite's or on_row's, ends the walk and is returned.
+  template <class OnRow>
+  [[nodiscard]] Expected<void> for_each_row(OnRow&& on_row) {
+    for (;;) {
+      auto row = step();
+      if (!row) return row.error();
+      if (!*row) return ok();
+      if constexpr (std::is_void_v<std::invoke_result_t<OnRow&>>) {
+        on_row();
+      } else if (auto r = on_row(); !r) {
+        return r.error();
+      }
+    }
+  }
 
   [[nodiscard]] std::int64_t column_int64(int i) const;
   [[nodiscard]] double column_double(int i) const;
@@ -61,6 +86,47 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
   std::string where_;
 };
+
+/// Every row of `stmt` (a prepare() result, so a failed prepare passes straight through) read by
+/// `read_row(const Statement&)`, which returns a T or an Expected<T>.
+template <class T, class ReadRow>
+[[nodiscard]] Expected<std::vector<T>> collect(Expected<Statement> stmt, ReadRow&& read_row) {
+  if (!stmt) return stmt.error();
+  std::vector<T> out;
+  auto r = stmt->for_each_row([&]() -> Expected<void> {
+    Expected<T> value = read_row(std::as_const(*stmt));
+    if (!value) return value.error();
+    out.push_back(std::move(*value));
+    return ok();
+  });
+  if (!r) return r.error();
+  return out;
+}
+
+/// Prepares `sql`, binds `values` to ?1, ?2, ... and runs it (it must return no rows).
+template <class... Values>
+[[nodiscard]] Expected<void> run(sqlite3* db, std::string_view sql, const std::string& where,
+                                 const Values&... values) {
+  auto stmt = Statement::prepare(db, sql, where);
+  if (!stmt) return stmt.error();
+  stmt->bind_all(values...);
+  return stmt->run();
+}
+
+/// Prepares `sql`, binds `values` to ?1, ?2, ... and steps to its first row: the statement with
+/// that row ready to read, or nullopt when the query returns no rows.
+template <class... Values>
+[[nodiscard]] Expected<std::optional<Statement>> first_row(sqlite3* db, std::string_view sql,
+                                                           const std::string& where,
+                                                           const Values&... values) {
+  auto stmt = Statement::prepare(db, sql, where);
+  if (!stmt) return stmt.error();
+  stmt->bind_all(values...);
+  auto row = stmt->step();
+  if (!row) return row.error();
+  if (!*row) return std::optional<Statement>();
+  return std::optional<Statement>(std::move(*stmt));
+}
 
 /// A transaction that rolls back on destruction unless committed.
 class Transaction {
