@@ -1,12 +1,13 @@
 // What a user adds to a simulation state (schema v2): landmark sets with their undo log,
-// selections and virtual cells. Each public call is one SQLite transaction.
+// selections and virtual cells. Each public call is one SQLite transaction, opened by with_state().
 
 #include <sqlite3.h>
 
 #include <algorithm>
-#include <cstring>
+#include <cassert>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "access.hpp"
@@ -24,23 +25,82 @@ namespace {
 
 std::string in_quotes(std::string_view name) { return "'" + std::string(name) + "'"; }
 
+// `err` with `where` put in front of its own where (which is relative to the object it names).
+Error located(Error err, const std::string& where) {
+  err.where = where + (err.where.empty() ? "" : ": " + err.where);
+  return err;
+}
+
 // "series #index" of a state, or kNotFound.
 Expected<std::string> state_name(sqlite3* db, std::int64_t state_id, const std::string& where) {
-  auto stmt = Statement::prepare(db,
-                                 "SELECT se.name, st.idx FROM states st JOIN series se ON se.id = "
-                                 "st.series_id WHERE st.id = ?1",
-                                 where);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id);
-  auto row = stmt->step();
+  auto row = sql::first_row(db,
+                            "SELECT se.name, st.idx FROM states st JOIN series se ON se.id = "
+                            "st.series_id WHERE st.id = ?1",
+                            where, state_id);
   if (!row) return row.error();
   if (!*row) {
     return make_error(ErrorCode::kNotFound, where,
                       "no simulation state with id " + std::to_string(state_id),
                       "a state made by 'boodle import'");
   }
-  return stmt->column_text(0) + " #" + std::to_string(stmt->column_int64(1));
+  return (*row)->column_text(0) + " #" + std::to_string((*row)->column_int64(1));
 }
+
+// One state-data call: its transaction is open and its state exists. Every state-data table is
+// keyed by state_id, so prepare() and run() bind ?1 to it and the caller's values to ?2, ?3, ...
+struct StateScope {
+  sqlite3* db = nullptr;
+  std::int64_t id = 0;
+  std::string name;  // "series #index", which starts every message's where
+
+  // Where for an object of the state, e.g. "chick #3, landmark set 'anatomy'".
+  [[nodiscard]] std::string about(std::string_view kind, std::string_view object) const {
+    return name + ", " + std::string(kind) + " " + in_quotes(object);
+  }
+  template <class... Values>
+  [[nodiscard]] Expected<Statement> prepare(std::string_view sql, const std::string& where,
+                                            const Values&... values) const {
+    auto stmt = Statement::prepare(db, sql, where);
+    if (stmt) stmt->bind_all(id, values...);
+    return stmt;
+  }
+  template <class... Values>
+  [[nodiscard]] Expected<std::optional<Statement>> first_row(std::string_view sql,
+                                                             const std::string& where,
+                                                             const Values&... values) const {
+    return sql::first_row(db, sql, where, id, values...);
+  }
+  template <class... Values>
+  [[nodiscard]] Expected<void> run(std::string_view sql, const std::string& where,
+                                   const Values&... values) const {
+    return sql::run(db, sql, where, id, values...);
+  }
+  // Rows the last statement changed (DELETE of a named object: 0 means it was not there).
+  [[nodiscard]] int changes() const { return sqlite3_changes(db); }
+};
+
+// Runs `body(StateScope&)` in one transaction on state `state_id`: the transaction opens, the
+// state is looked up (kNotFound, the same from every method, when absent), the body runs, and a
+// write transaction commits only when the body succeeded. On any error the destructor of the
+// transaction rolls back, so a body may return at its first error without undoing anything.
+template <class Body>
+auto with_state(const Project& project, std::int64_t state_id, Transaction::Kind kind, Body&& body)
+    -> std::invoke_result_t<Body&, StateScope&> {
+  sqlite3* db = ProjectAccess::db(project);
+  const std::string base = project.catalogue_path().string();
+  auto tx = Transaction::begin(db, kind, base);
+  if (!tx) return tx.error();
+  auto state = state_name(db, state_id, base);
+  if (!state) return state.error();
+  StateScope scope{db, state_id, std::move(*state)};
+  auto result = body(scope);
+  if (!result || kind == Transaction::Kind::kRead) return result;  // a read has nothing to commit
+  if (auto r = tx->commit(); !r) return r.error();
+  return result;
+}
+
+constexpr auto kRead = Transaction::Kind::kRead;
+constexpr auto kWrite = Transaction::Kind::kWrite;
 
 // Packs uint32 indices little-endian (the store's blob format for voxel lists).
 std::string pack_u32(const std::vector<std::uint32_t>& values) {
@@ -73,66 +133,65 @@ Expected<json> parse_json(const std::string& text, const std::string& where) {
   return j;
 }
 
+Expected<std::vector<std::string>> names_in(const StateScope& state, std::string_view table,
+                                            const std::string& where) {
+  return sql::collect<std::string>(
+      state.prepare("SELECT name FROM " + std::string(table) + " WHERE state_id = ?1 ORDER BY name",
+                    where),
+      [](const Statement& row) { return row.column_text(0); });
+}
+
+// kNotFound for object `name` of `kind` stored in `table`, listing the names the state has.
+Error missing_name(const StateScope& state, std::string_view table, std::string_view kind,
+                   std::string_view name) {
+  auto names = names_in(state, table, state.name);
+  std::string list;
+  if (names) {
+    for (const auto& n : *names) list += (list.empty() ? "" : ", ") + n;
+  }
+  return make_error(
+      ErrorCode::kNotFound, state.name, "no " + std::string(kind) + " " + in_quotes(name),
+      list.empty() ? std::string("none stored in this state yet") : "one of: " + list);
+}
+
+Error missing_set(const StateScope& state, std::string_view name) {
+  return missing_name(state, "landmark_sets", "landmark set", name);
+}
+
 struct SetRow {
   std::int64_t id = 0;
   landmarks::LandmarkSet set;
 };
 
 // The stored set `name` of a state (nullopt when absent).
-Expected<std::optional<SetRow>> read_set(sqlite3* db, std::int64_t state_id, std::string_view name,
+Expected<std::optional<SetRow>> find_set(const StateScope& state, std::string_view name,
                                          const std::string& where) {
-  auto stmt = Statement::prepare(
-      db, "SELECT id, body FROM landmark_sets WHERE state_id = ?1 AND name = ?2", where);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id).bind(2, name);
-  auto row = stmt->step();
+  auto row = state.first_row("SELECT id, body FROM landmark_sets WHERE state_id = ?1 AND name = ?2",
+                             where, name);
   if (!row) return row.error();
   if (!*row) return std::optional<SetRow>();
-  auto j = parse_json(stmt->column_text(1), where);
+  auto j = parse_json((*row)->column_text(1), where);
   if (!j) return j.error();
   auto set = landmarks::landmark_set_from_json(*j, where);
   if (!set) return set.error();
-  return std::optional<SetRow>(SetRow{stmt->column_int64(0), std::move(*set)});
+  return std::optional<SetRow>(SetRow{(*row)->column_int64(0), std::move(*set)});
 }
 
-Expected<std::vector<std::string>> names_in(sqlite3* db, std::string_view table,
-                                            std::int64_t state_id, const std::string& where) {
-  auto stmt = Statement::prepare(
-      db, "SELECT name FROM " + std::string(table) + " WHERE state_id = ?1 ORDER BY name", where);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id);
-  std::vector<std::string> names;
-  for (;;) {
-    auto row = stmt->step();
-    if (!row) return row.error();
-    if (!*row) break;
-    names.push_back(stmt->column_text(0));
-  }
-  return names;
-}
-
-Error missing_name(sqlite3* db, std::string_view table, std::string_view kind,
-                   std::int64_t state_id, std::string_view name, const std::string& where) {
-  auto names = names_in(db, table, state_id, where);
-  std::string list;
-  if (names) {
-    for (const auto& n : *names) list += (list.empty() ? "" : ", ") + n;
-  }
-  return make_error(ErrorCode::kNotFound, where,
-                    "no " + std::string(kind) + " " + in_quotes(name),
-                    list.empty() ? std::string("none stored in this state yet") : "one of: " + list);
+// The stored set `name`; kNotFound naming the state's sets when absent.
+Expected<SetRow> read_set(const StateScope& state, std::string_view name,
+                          const std::string& where) {
+  auto row = find_set(state, name, where);
+  if (!row) return row.error();
+  if (!*row) return missing_set(state, name);
+  return std::move(**row);
 }
 
 Expected<void> write_set_body(sqlite3* db, std::int64_t set_id, const landmarks::LandmarkSet& set,
                               const std::string& where) {
-  auto stmt = Statement::prepare(db,
-                                 "UPDATE landmark_sets SET body = ?1, updated_utc = "
-                                 "strftime('%Y-%m-%dT%H:%M:%SZ', 'now') WHERE id = ?2",
-                                 where);
-  if (!stmt) return stmt.error();
-  const std::string body = landmarks::to_json(set).dump();
-  stmt->bind(1, std::string_view(body)).bind(2, set_id);
-  return stmt->run();
+  return sql::run(db,
+                  "UPDATE landmark_sets SET body = ?1, updated_utc = "
+                  "strftime('%Y-%m-%dT%H:%M:%SZ', 'now') WHERE id = ?2",
+                  where, landmarks::to_json(set).dump(), set_id);
 }
 
 struct Depths {
@@ -140,25 +199,56 @@ struct Depths {
 };
 
 Expected<Depths> depths(sqlite3* db, std::int64_t set_id, const std::string& where) {
-  auto stmt = Statement::prepare(
+  // An aggregate: always one row.
+  auto row = sql::first_row(
       db,
       "SELECT COALESCE(SUM(undone = 0), 0), COALESCE(SUM(undone = 1), 0) FROM landmark_edits "
       "WHERE set_id = ?1",
-      where);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, set_id);
-  auto row = stmt->step();
+      where, set_id);
   if (!row) return row.error();
-  return Depths{static_cast<std::size_t>(stmt->column_int64(0)),
-                static_cast<std::size_t>(stmt->column_int64(1))};
+  assert(*row);
+  return Depths{static_cast<std::size_t>((*row)->column_int64(0)),
+                static_cast<std::size_t>((*row)->column_int64(1))};
+}
+
+// Writes the set after an edit, undo or redo and reports it with the undo and redo depths.
+Expected<LandmarkEditOutcome> store_outcome(sqlite3* db, std::int64_t set_id,
+                                            landmarks::LandmarkSet set,
+                                            std::vector<landmarks::AppliedEdit> applied,
+                                            const std::string& where) {
+  if (auto r = write_set_body(db, set_id, set, where); !r) return r.error();
+  auto d = depths(db, set_id, where);
+  if (!d) return d.error();
+  return LandmarkEditOutcome{std::move(set), std::move(applied), d->undo, d->redo};
 }
 
 json step_json(const std::vector<landmarks::AppliedEdit>& applied) {
   json edits = json::array();
   for (const auto& a : applied)
-    edits.push_back({{"forward", landmarks::to_json(a.forward)},
-                     {"inverse", landmarks::to_json(a.inverse)}});
+    edits.push_back(
+        {{"forward", landmarks::to_json(a.forward)}, {"inverse", landmarks::to_json(a.inverse)}});
   return edits;
+}
+
+// Logs `applied` as the set's newest undo step: drops the redo steps, takes the next step number
+// and keeps at most kMaxUndoSteps steps.
+Expected<void> log_edit_step(sqlite3* db, std::int64_t set_id,
+                             const std::vector<landmarks::AppliedEdit>& applied,
+                             const std::string& where) {
+  if (auto r = sql::run(db, "DELETE FROM landmark_edits WHERE set_id = ?1 AND undone = 1", where,
+                        set_id);
+      !r)
+    return r;
+  if (auto r = sql::run(db,
+                        "INSERT INTO landmark_edits (set_id, step, edits) VALUES (?1, (SELECT "
+                        "COALESCE(MAX(step), 0) + 1 FROM landmark_edits WHERE set_id = ?1), ?2)",
+                        where, set_id, step_json(applied).dump());
+      !r)
+    return r;
+  return sql::run(db,
+                  "DELETE FROM landmark_edits WHERE set_id = ?1 AND step <= (SELECT MAX(step) FROM "
+                  "landmark_edits WHERE set_id = ?1) - ?2",
+                  where, set_id, static_cast<std::int64_t>(Project::kMaxUndoSteps));
 }
 
 Expected<std::vector<landmarks::AppliedEdit>> step_from_json(const json& j,
@@ -204,6 +294,81 @@ landmarks::SelectionStats stats_from_json(const json& j) {
   return s;
 }
 
+// A selection's listing from a row whose columns from `first` are name, landmark_set, spec and
+// stats (JSON text) and updated_utc.
+Expected<SelectionInfo> selection_info(const StateScope& state, const Statement& row, int first) {
+  SelectionInfo info;
+  info.name = row.column_text(first);
+  const std::string where = state.about("selection", info.name);
+  info.landmark_set = row.column_text(first + 1);
+  auto spec_j = parse_json(row.column_text(first + 2), where);
+  if (!spec_j) return spec_j.error();
+  auto spec = landmarks::selection_spec_from_json(*spec_j, where + ": spec");
+  if (!spec) return spec.error();
+  info.spec = std::move(*spec);
+  auto stats_j = parse_json(row.column_text(first + 3), where);
+  if (!stats_j) return stats_j.error();
+  info.stats = stats_from_json(*stats_j);
+  info.updated_utc = row.column_text(first + 4);
+  return info;
+}
+
+// A selection's voxels from a row whose columns from `first` are voxel_count, voxels (packed),
+// sources (JSON text) and source_voxels (packed).
+Expected<landmarks::Selection> selection_voxels(const Statement& row, int first,
+                                                const std::string& where) {
+  landmarks::Selection result;
+  const auto count = static_cast<std::size_t>(row.column_int64(first));
+  const std::string voxels = row.column_blob(first + 1);
+  if (voxels.size() != count * 4)
+    return make_error(ErrorCode::kFormat, where, "stored voxel list has the wrong size");
+  result.voxels = unpack_u32(voxels, 0, count);
+  auto sources = parse_json(row.column_text(first + 2), where);
+  if (!sources) return sources.error();
+  const std::string source_voxels = row.column_blob(first + 3);
+  std::size_t offset = 0;
+  for (const auto& src : *sources) {
+    landmarks::SelectionSource source;
+    source.landmark_id = src.value("landmark_id", std::uint64_t{0});
+    source.label = src.value("label", std::string());
+    const auto n = src.value("count", std::size_t{0});
+    if ((offset + n) * 4 > source_voxels.size())
+      return make_error(ErrorCode::kFormat, where, "stored source voxels are truncated");
+    source.voxels = unpack_u32(source_voxels, offset * 4, n);
+    offset += n;
+    result.sources.push_back(std::move(source));
+  }
+  return result;
+}
+
+Expected<void> check_new_cell(const StoredCell& c, const std::vector<std::string>& known_types,
+                              const std::string& where) {
+  if (std::find(known_types.begin(), known_types.end(), c.cell.type) == known_types.end())
+    return make_error(ErrorCode::kNotFound, where, "unknown cell type " + in_quotes(c.cell.type),
+                      "a type given with the cells or stored before");
+  if (!c.cell.position_um.allFinite() || !(c.radius_um > 0.0) || c.particle_count == 0)
+    return make_error(ErrorCode::kInvalidArgument, where,
+                      "a cell has a non-finite position, a radius <= 0 or no particles",
+                      "finite positions, radius > 0, particle_count > 0");
+  return ok();
+}
+
+Expected<void> upsert_cell_types(const StateScope& state,
+                                 const std::vector<population::CellType>& types,
+                                 const std::string& where) {
+  for (const auto& t : types) {
+    if (t.name.empty() || t.name == population::kSkip || !(t.radius_um > 0.0))
+      return make_error(ErrorCode::kInvalidArgument, where + ", cell type " + in_quotes(t.name),
+                        "invalid cell type", "a non-empty name other than 'skip' and a radius > 0");
+    if (auto r = state.run("INSERT INTO cell_types (state_id, name, body) VALUES (?1, ?2, ?3) "
+                           "ON CONFLICT (state_id, name) DO UPDATE SET body = excluded.body",
+                           where, t.name, cell_type_json(t).dump());
+        !r)
+      return r;
+  }
+  return ok();
+}
+
 }  // namespace
 
 json to_json(const landmarks::SelectionStats& stats) {
@@ -236,197 +401,119 @@ json to_json(const StoredCell& c) {
 }
 
 Expected<std::string> Project::describe_state(std::int64_t state_id) const {
-  return state_name(ProjectAccess::db(*this), state_id, catalogue_path().string());
+  return with_state(*this, state_id, kRead,
+                    [](StateScope& state) -> Expected<std::string> { return state.name; });
 }
 
 // ---- landmark sets ----------------------------------------------------------------------------
 
 Expected<void> Project::save_landmark_set(std::int64_t state_id, const landmarks::LandmarkSet& set,
                                           bool replace) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  const std::string where = *state + ", landmark set " + in_quotes(set.name);
-  if (set.name.empty())
-    return make_error(ErrorCode::kInvalidArgument, *state + ", landmark set", "the name is empty",
-                      "a set name such as 'anatomy'");
-  if (auto v = landmarks::validate(set); !v) {
-    auto err = v.error();
-    err.where = where + (err.where.empty() ? "" : ": " + err.where);
-    return err;
-  }
-  auto existing = read_set(db, state_id, set.name, where);
-  if (!existing) return existing.error();
-  if (*existing && !replace) {
-    return make_error(ErrorCode::kConflict, where, "a set of this name is already stored",
-                      "another --set name, or --replace");
-  }
-  const std::string body = landmarks::to_json(set).dump();
-  if (*existing) {
-    if (auto r = write_set_body(db, (*existing)->id, set, where); !r) return r;
-    auto clear = Statement::prepare(db, "DELETE FROM landmark_edits WHERE set_id = ?1", where);
-    if (!clear) return clear.error();
-    clear->bind(1, (*existing)->id);
-    if (auto r = clear->run(); !r) return r;
-  } else {
-    auto insert = Statement::prepare(
-        db, "INSERT INTO landmark_sets (state_id, name, body) VALUES (?1, ?2, ?3)", where);
-    if (!insert) return insert.error();
-    insert->bind(1, state_id).bind(2, std::string_view(set.name)).bind(3, std::string_view(body));
-    if (auto r = insert->run(); !r) return r;
-  }
-  return tx->commit();
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<void> {
+    if (set.name.empty())
+      return make_error(ErrorCode::kInvalidArgument, state.name + ", landmark set",
+                        "the name is empty", "a set name such as 'anatomy'");
+    const std::string where = state.about("landmark set", set.name);
+    if (auto v = landmarks::validate(set); !v) return located(v.error(), where);
+    auto existing = find_set(state, set.name, where);
+    if (!existing) return existing.error();
+    if (*existing && !replace) {
+      return make_error(ErrorCode::kConflict, where, "a set of this name is already stored",
+                        "another --set name, or --replace");
+    }
+    if (!*existing) {
+      return state.run("INSERT INTO landmark_sets (state_id, name, body) VALUES (?1, ?2, ?3)",
+                       where, set.name, landmarks::to_json(set).dump());
+    }
+    // Replaced: the old set's undo steps do not apply to the new one.
+    const std::int64_t set_id = (*existing)->id;
+    if (auto r = write_set_body(state.db, set_id, set, where); !r) return r;
+    return sql::run(state.db, "DELETE FROM landmark_edits WHERE set_id = ?1", where, set_id);
+  });
 }
 
 Expected<std::optional<landmarks::LandmarkSet>> Project::find_landmark_set(
     std::int64_t state_id, std::string_view name) const {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto row = read_set(db, state_id, name, *state + ", landmark set " + in_quotes(name));
-  if (!row) return row.error();
-  if (!*row) return std::optional<landmarks::LandmarkSet>();
-  return std::optional<landmarks::LandmarkSet>(std::move((*row)->set));
+  using Found = std::optional<landmarks::LandmarkSet>;
+  return with_state(*this, state_id, kRead, [&](StateScope& state) -> Expected<Found> {
+    auto row = find_set(state, name, state.about("landmark set", name));
+    if (!row) return row.error();
+    if (!*row) return Found();
+    return Found(std::move((*row)->set));
+  });
 }
 
 Expected<landmarks::LandmarkSet> Project::load_landmark_set(std::int64_t state_id,
                                                             std::string_view name) const {
-  auto set = find_landmark_set(state_id, name);
-  if (!set) return set.error();
-  if (!*set) {
-    auto state = describe_state(state_id);
-    return missing_name(ProjectAccess::db(*this), "landmark_sets", "landmark set", state_id, name,
-                        state ? *state : catalogue_path().string());
-  }
-  return std::move(**set);
+  return with_state(*this, state_id, kRead,
+                    [&](StateScope& state) -> Expected<landmarks::LandmarkSet> {
+                      auto row = read_set(state, name, state.about("landmark set", name));
+                      if (!row) return row.error();
+                      return std::move(row->set);
+                    });
 }
 
 Expected<std::vector<LandmarkSetInfo>> Project::list_landmark_sets(std::int64_t state_id) const {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kRead, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto stmt = Statement::prepare(
-      db,
-      "SELECT s.name, json_array_length(s.body, '$.landmarks'), s.updated_utc, "
-      "(SELECT COUNT(*) FROM landmark_edits e WHERE e.set_id = s.id AND e.undone = 0), "
-      "(SELECT COUNT(*) FROM landmark_edits e WHERE e.set_id = s.id AND e.undone = 1) "
-      "FROM landmark_sets s WHERE s.state_id = ?1 ORDER BY s.name",
-      *state);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id);
-  std::vector<LandmarkSetInfo> out;
-  for (;;) {
-    auto row = stmt->step();
-    if (!row) return row.error();
-    if (!*row) break;
-    out.push_back({stmt->column_text(0), static_cast<std::size_t>(stmt->column_int64(1)),
-                   static_cast<std::size_t>(stmt->column_int64(3)),
-                   static_cast<std::size_t>(stmt->column_int64(4)), stmt->column_text(2)});
-  }
-  return out;
+  return with_state(*this, state_id, kRead, [&](StateScope& state) {
+    return sql::collect<LandmarkSetInfo>(
+        state.prepare(
+            "SELECT s.name, json_array_length(s.body, '$.landmarks'), s.updated_utc, "
+            "(SELECT COUNT(*) FROM landmark_edits e WHERE e.set_id = s.id AND e.undone = 0), "
+            "(SELECT COUNT(*) FROM landmark_edits e WHERE e.set_id = s.id AND e.undone = 1) "
+            "FROM landmark_sets s WHERE s.state_id = ?1 ORDER BY s.name",
+            state.name),
+        [](const Statement& row) {
+          return LandmarkSetInfo{row.column_text(0), static_cast<std::size_t>(row.column_int64(1)),
+                                 static_cast<std::size_t>(row.column_int64(3)),
+                                 static_cast<std::size_t>(row.column_int64(4)), row.column_text(2)};
+        });
+  });
 }
 
 Expected<void> Project::delete_landmark_set(std::int64_t state_id, std::string_view name) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto stmt =
-      Statement::prepare(db, "DELETE FROM landmark_sets WHERE state_id = ?1 AND name = ?2", *state);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id).bind(2, name);
-  if (auto r = stmt->run(); !r) return r;
-  if (sqlite3_changes(db) == 0)
-    return missing_name(db, "landmark_sets", "landmark set", state_id, name, *state);
-  return tx->commit();
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<void> {
+    if (auto r = state.run("DELETE FROM landmark_sets WHERE state_id = ?1 AND name = ?2",
+                           state.name, name);
+        !r)
+      return r;
+    if (state.changes() == 0) return missing_set(state, name);
+    return ok();
+  });
 }
 
 Expected<LandmarkEditOutcome> Project::edit_landmark_set(
     std::int64_t state_id, std::string_view name,
     const std::vector<landmarks::LandmarkEdit>& edits) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  const std::string where = *state + ", landmark set " + in_quotes(name);
-  auto row = read_set(db, state_id, name, where);
-  if (!row) return row.error();
-  if (!*row) return missing_name(db, "landmark_sets", "landmark set", state_id, name, *state);
-  landmarks::LandmarkSession session((*row)->set);
-  auto applied = session.apply(edits);
-  if (!applied) {
-    auto err = applied.error();
-    err.where = where + (err.where.empty() ? "" : ": " + err.where);
-    return err;
-  }
-  const std::int64_t set_id = (*row)->id;
-  if (auto r = write_set_body(db, set_id, session.set(), where); !r) return r.error();
-  // A new step drops the redo steps, then takes the next step number.
-  {
-    auto drop =
-        Statement::prepare(db, "DELETE FROM landmark_edits WHERE set_id = ?1 AND undone = 1", where);
-    if (!drop) return drop.error();
-    drop->bind(1, set_id);
-    if (auto r = drop->run(); !r) return r.error();
-    auto insert = Statement::prepare(
-        db,
-        "INSERT INTO landmark_edits (set_id, step, edits) VALUES (?1, (SELECT COALESCE(MAX(step), "
-        "0) + 1 FROM landmark_edits WHERE set_id = ?1), ?2)",
-        where);
-    if (!insert) return insert.error();
-    const std::string text = step_json(*applied).dump();
-    insert->bind(1, set_id).bind(2, std::string_view(text));
-    if (auto r = insert->run(); !r) return r.error();
-    auto trim = Statement::prepare(
-        db,
-        "DELETE FROM landmark_edits WHERE set_id = ?1 AND step <= (SELECT MAX(step) FROM "
-        "landmark_edits WHERE set_id = ?1) - ?2",
-        where);
-    if (!trim) return trim.error();
-    trim->bind(1, set_id).bind(2, static_cast<std::int64_t>(kMaxUndoSteps));
-    if (auto r = trim->run(); !r) return r.error();
-  }
-  auto d = depths(db, set_id, where);
-  if (!d) return d.error();
-  if (auto r = tx->commit(); !r) return r.error();
-  return LandmarkEditOutcome{session.set(), std::move(*applied), d->undo, d->redo};
+  return with_state(
+      *this, state_id, kWrite, [&](StateScope& state) -> Expected<LandmarkEditOutcome> {
+        const std::string where = state.about("landmark set", name);
+        auto row = read_set(state, name, where);
+        if (!row) return row.error();
+        landmarks::LandmarkSession session(row->set);
+        auto applied = session.apply(edits);
+        if (!applied) return located(applied.error(), where);
+        if (auto r = log_edit_step(state.db, row->id, *applied, where); !r) return r.error();
+        return store_outcome(state.db, row->id, session.set(), std::move(*applied), where);
+      });
 }
 
 namespace {
 
-// Undo (newest step with undone = 0, inverses in reverse) or redo (oldest step with undone = 1).
-Expected<LandmarkEditOutcome> replay(sqlite3* db, std::int64_t state_id, std::string_view name,
-                                     bool undo, const std::string& base) {
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  const std::string where = *state + ", landmark set " + in_quotes(name);
-  auto row = read_set(db, state_id, name, where);
-  if (!row) return row.error();
-  if (!*row) return missing_name(db, "landmark_sets", "landmark set", state_id, name, *state);
-  const std::int64_t set_id = (*row)->id;
-  auto stmt = Statement::prepare(
+struct LoggedStep {
+  std::int64_t edit_id = 0;
+  std::vector<landmarks::AppliedEdit> edits;
+};
+
+// The step undo reverts (the newest not undone) or redo re-applies (the oldest undone).
+Expected<LoggedStep> step_to_replay(sqlite3* db, std::int64_t set_id, bool undo,
+                                    const std::string& where) {
+  auto found = sql::first_row(
       db,
       undo ? "SELECT id, edits FROM landmark_edits WHERE set_id = ?1 AND undone = 0 ORDER BY step "
              "DESC LIMIT 1"
            : "SELECT id, edits FROM landmark_edits WHERE set_id = ?1 AND undone = 1 ORDER BY step "
              "ASC LIMIT 1",
-      where);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, set_id);
-  auto found = stmt->step();
+      where, set_id);
   if (!found) return found.error();
   if (!*found) {
     return make_error(ErrorCode::kInvalidArgument, where,
@@ -434,219 +521,151 @@ Expected<LandmarkEditOutcome> replay(sqlite3* db, std::int64_t state_id, std::st
                       undo ? "an edit made before (add, move, rename, remove, show, hide)"
                            : "an undo before redo");
   }
-  const std::int64_t edit_id = stmt->column_int64(0);
-  auto j = parse_json(stmt->column_text(1), where);
+  const Statement& row = **found;
+  auto j = parse_json(row.column_text(1), where);
   if (!j) return j.error();
-  auto step = step_from_json(*j, where + ": landmark_edits");
+  auto edits = step_from_json(*j, where + ": landmark_edits");
+  if (!edits) return edits.error();
+  return LoggedStep{row.column_int64(0), std::move(*edits)};
+}
+
+// Undo (the step's inverses in reverse) or redo (its forward edits in order).
+Expected<LandmarkEditOutcome> replay(const StateScope& state, std::string_view name, bool undo) {
+  const std::string where = state.about("landmark set", name);
+  auto row = read_set(state, name, where);
+  if (!row) return row.error();
+  auto step = step_to_replay(state.db, row->id, undo, where);
   if (!step) return step.error();
-  landmarks::LandmarkSet set = std::move((*row)->set);
+  landmarks::LandmarkSet set = std::move(row->set);
   std::vector<landmarks::AppliedEdit> applied;
   auto apply_one = [&](const landmarks::LandmarkEdit& e) -> Expected<void> {
     auto a = landmarks::apply_edit(set, e);
-    if (!a) {
-      auto err = a.error();
-      err.where = where + (err.where.empty() ? "" : ": " + err.where);
-      return err;
-    }
+    if (!a) return located(a.error(), where);
     applied.push_back(std::move(*a));
     return ok();
   };
   if (undo) {
-    for (auto it = step->rbegin(); it != step->rend(); ++it)
+    for (auto it = step->edits.rbegin(); it != step->edits.rend(); ++it)
       if (auto r = apply_one(it->inverse); !r) return r.error();
   } else {
-    for (const auto& e : *step)
+    for (const auto& e : step->edits)
       if (auto r = apply_one(e.forward); !r) return r.error();
   }
-  if (auto r = write_set_body(db, set_id, set, where); !r) return r.error();
-  auto mark = Statement::prepare(db, "UPDATE landmark_edits SET undone = ?1 WHERE id = ?2", where);
-  if (!mark) return mark.error();
-  mark->bind(1, std::int64_t{undo ? 1 : 0}).bind(2, edit_id);
-  if (auto r = mark->run(); !r) return r.error();
-  auto d = depths(db, set_id, where);
-  if (!d) return d.error();
-  if (auto r = tx->commit(); !r) return r.error();
-  return LandmarkEditOutcome{std::move(set), std::move(applied), d->undo, d->redo};
+  if (auto r = sql::run(state.db, "UPDATE landmark_edits SET undone = ?1 WHERE id = ?2", where,
+                        std::int64_t{undo ? 1 : 0}, step->edit_id);
+      !r)
+    return r.error();
+  return store_outcome(state.db, row->id, std::move(set), std::move(applied), where);
 }
 
 }  // namespace
 
 Expected<LandmarkEditOutcome> Project::undo_landmark_edit(std::int64_t state_id,
                                                           std::string_view name) {
-  return replay(ProjectAccess::db(*this), state_id, name, true, catalogue_path().string());
+  return with_state(*this, state_id, kWrite,
+                    [&](StateScope& state) { return replay(state, name, true); });
 }
 
 Expected<LandmarkEditOutcome> Project::redo_landmark_edit(std::int64_t state_id,
                                                           std::string_view name) {
-  return replay(ProjectAccess::db(*this), state_id, name, false, catalogue_path().string());
+  return with_state(*this, state_id, kWrite,
+                    [&](StateScope& state) { return replay(state, name, false); });
 }
 
 // ---- selections -------------------------------------------------------------------------------
 
-Expected<void> Project::save_selection(std::int64_t state_id, const StoredSelection& selection,
-                                       bool replace) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  const std::string where = *state + ", selection " + in_quotes(selection.name);
+namespace {
+
+Expected<void> check_new_selection(const StateScope& state, const StoredSelection& selection,
+                                   bool replace, const std::string& where) {
   if (selection.name.empty())
-    return make_error(ErrorCode::kInvalidArgument, *state + ", selection", "the name is empty",
+    return make_error(ErrorCode::kInvalidArgument, state.name + ", selection", "the name is empty",
                       "a selection name such as 'bud'");
-  const auto& result = selection.result;
-  if (!std::is_sorted(result.voxels.begin(), result.voxels.end()) ||
-      std::adjacent_find(result.voxels.begin(), result.voxels.end()) != result.voxels.end())
+  const auto& voxels = selection.result.voxels;
+  if (!std::is_sorted(voxels.begin(), voxels.end()) ||
+      std::adjacent_find(voxels.begin(), voxels.end()) != voxels.end())
     return make_error(ErrorCode::kInvalidArgument, where, "voxels are not sorted and unique",
                       "a Selection from select_* or evaluate");
-  if (!replace) {
-    auto names = names_in(db, "selections", state_id, where);
-    if (!names) return names.error();
-    if (std::find(names->begin(), names->end(), selection.name) != names->end())
-      return make_error(ErrorCode::kConflict, where, "a selection of this name is already stored",
-                        "another --name, or --replace");
-  }
-  json sources = json::array();
-  std::vector<std::uint32_t> source_voxels;
-  for (const auto& s : result.sources) {
-    sources.push_back(
-        {{"landmark_id", s.landmark_id}, {"label", s.label}, {"count", s.voxels.size()}});
-    source_voxels.insert(source_voxels.end(), s.voxels.begin(), s.voxels.end());
-  }
-  auto stmt = Statement::prepare(
-      db,
-      "INSERT INTO selections (state_id, name, landmark_set, spec, stats, voxel_count, voxels, "
-      "sources, source_voxels) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) "
-      "ON CONFLICT (state_id, name) DO UPDATE SET landmark_set = excluded.landmark_set, "
-      "spec = excluded.spec, stats = excluded.stats, voxel_count = excluded.voxel_count, "
-      "voxels = excluded.voxels, sources = excluded.sources, source_voxels = "
-      "excluded.source_voxels, updated_utc = strftime('%Y-%m-%dT%H:%M:%SZ', 'now')",
-      where);
-  if (!stmt) return stmt.error();
-  const std::string spec = landmarks::to_json(selection.spec).dump();
-  const std::string stats = to_json(selection.stats).dump();
-  const std::string voxels = pack_u32(result.voxels);
-  const std::string src = sources.dump();
-  const std::string src_voxels = pack_u32(source_voxels);
-  stmt->bind(1, state_id)
-      .bind(2, std::string_view(selection.name))
-      .bind(3, std::string_view(selection.landmark_set))
-      .bind(4, std::string_view(spec))
-      .bind(5, std::string_view(stats))
-      .bind(6, static_cast<std::int64_t>(result.voxels.size()))
-      .bind_blob(7, voxels)
-      .bind(8, std::string_view(src))
-      .bind_blob(9, src_voxels);
-  if (auto r = stmt->run(); !r) return r;
-  return tx->commit();
+  if (replace) return ok();
+  auto names = names_in(state, "selections", where);
+  if (!names) return names.error();
+  if (std::find(names->begin(), names->end(), selection.name) != names->end())
+    return make_error(ErrorCode::kConflict, where, "a selection of this name is already stored",
+                      "another --name, or --replace");
+  return ok();
+}
+
+}  // namespace
+
+Expected<void> Project::save_selection(std::int64_t state_id, const StoredSelection& selection,
+                                       bool replace) {
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<void> {
+    const std::string where = state.about("selection", selection.name);
+    if (auto r = check_new_selection(state, selection, replace, where); !r) return r;
+    const auto& result = selection.result;
+    json sources = json::array();
+    std::vector<std::uint32_t> source_voxels;
+    for (const auto& s : result.sources) {
+      sources.push_back(
+          {{"landmark_id", s.landmark_id}, {"label", s.label}, {"count", s.voxels.size()}});
+      source_voxels.insert(source_voxels.end(), s.voxels.begin(), s.voxels.end());
+    }
+    auto stmt = state.prepare(
+        "INSERT INTO selections (state_id, name, landmark_set, spec, stats, voxel_count, voxels, "
+        "sources, source_voxels) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) "
+        "ON CONFLICT (state_id, name) DO UPDATE SET landmark_set = excluded.landmark_set, "
+        "spec = excluded.spec, stats = excluded.stats, voxel_count = excluded.voxel_count, "
+        "voxels = excluded.voxels, sources = excluded.sources, source_voxels = "
+        "excluded.source_voxels, updated_utc = strftime('%Y-%m-%dT%H:%M:%SZ', 'now')",
+        where, selection.name, selection.landmark_set, landmarks::to_json(selection.spec).dump(),
+        to_json(selection.stats).dump(), static_cast<std::int64_t>(result.voxels.size()));
+    if (!stmt) return stmt.error();
+    stmt->bind_blob(7, pack_u32(result.voxels))
+        .bind(8, std::string_view(sources.dump()))
+        .bind_blob(9, pack_u32(source_voxels));
+    return stmt->run();
+  });
 }
 
 Expected<StoredSelection> Project::load_selection(std::int64_t state_id,
                                                   std::string_view name) const {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kRead, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  const std::string where = *state + ", selection " + in_quotes(name);
-  auto stmt = Statement::prepare(db,
-                                 "SELECT landmark_set, spec, stats, voxel_count, voxels, sources, "
-                                 "source_voxels, updated_utc FROM selections WHERE state_id = ?1 "
-                                 "AND name = ?2",
-                                 where);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id).bind(2, name);
-  auto row = stmt->step();
-  if (!row) return row.error();
-  if (!*row) return missing_name(db, "selections", "selection", state_id, name, *state);
-  StoredSelection s;
-  s.name = std::string(name);
-  s.landmark_set = stmt->column_text(0);
-  auto spec_j = parse_json(stmt->column_text(1), where);
-  if (!spec_j) return spec_j.error();
-  auto spec = landmarks::selection_spec_from_json(*spec_j, where + ": spec");
-  if (!spec) return spec.error();
-  s.spec = std::move(*spec);
-  auto stats_j = parse_json(stmt->column_text(2), where);
-  if (!stats_j) return stats_j.error();
-  s.stats = stats_from_json(*stats_j);
-  const auto count = static_cast<std::size_t>(stmt->column_int64(3));
-  const std::string voxels = stmt->column_blob(4);
-  if (voxels.size() != count * 4)
-    return make_error(ErrorCode::kFormat, where, "stored voxel list has the wrong size");
-  s.result.voxels = unpack_u32(voxels, 0, count);
-  auto sources = parse_json(stmt->column_text(5), where);
-  if (!sources) return sources.error();
-  const std::string source_voxels = stmt->column_blob(6);
-  std::size_t offset = 0;
-  for (const auto& src : *sources) {
-    landmarks::SelectionSource source;
-    source.landmark_id = src.value("landmark_id", std::uint64_t{0});
-    source.label = src.value("label", std::string());
-    const auto n = src.value("count", std::size_t{0});
-    if ((offset + n) * 4 > source_voxels.size())
-      return make_error(ErrorCode::kFormat, where, "stored source voxels are truncated");
-    source.voxels = unpack_u32(source_voxels, offset * 4, n);
-    offset += n;
-    s.result.sources.push_back(std::move(source));
-  }
-  s.updated_utc = stmt->column_text(7);
-  return s;
+  return with_state(*this, state_id, kRead, [&](StateScope& state) -> Expected<StoredSelection> {
+    const std::string where = state.about("selection", name);
+    auto row = state.first_row(
+        "SELECT name, landmark_set, spec, stats, updated_utc, voxel_count, voxels, sources, "
+        "source_voxels FROM selections WHERE state_id = ?1 AND name = ?2",
+        where, name);
+    if (!row) return row.error();
+    if (!*row) return missing_name(state, "selections", "selection", name);
+    auto info = selection_info(state, **row, 0);
+    if (!info) return info.error();
+    auto voxels = selection_voxels(**row, 5, where);
+    if (!voxels) return voxels.error();
+    return StoredSelection{std::move(info->name),  std::move(info->landmark_set),
+                           std::move(info->spec),  std::move(*voxels),
+                           std::move(info->stats), std::move(info->updated_utc)};
+  });
 }
 
 Expected<std::vector<SelectionInfo>> Project::list_selections(std::int64_t state_id) const {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kRead, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto stmt = Statement::prepare(db,
-                                 "SELECT name, landmark_set, spec, stats, updated_utc FROM "
-                                 "selections WHERE state_id = ?1 ORDER BY name",
-                                 *state);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id);
-  std::vector<SelectionInfo> out;
-  for (;;) {
-    auto row = stmt->step();
-    if (!row) return row.error();
-    if (!*row) break;
-    SelectionInfo info;
-    info.name = stmt->column_text(0);
-    const std::string where = *state + ", selection " + in_quotes(info.name);
-    info.landmark_set = stmt->column_text(1);
-    auto spec_j = parse_json(stmt->column_text(2), where);
-    if (!spec_j) return spec_j.error();
-    auto spec = landmarks::selection_spec_from_json(*spec_j, where + ": spec");
-    if (!spec) return spec.error();
-    info.spec = std::move(*spec);
-    auto stats_j = parse_json(stmt->column_text(3), where);
-    if (!stats_j) return stats_j.error();
-    info.stats = stats_from_json(*stats_j);
-    info.updated_utc = stmt->column_text(4);
-    out.push_back(std::move(info));
-  }
-  return out;
+  return with_state(*this, state_id, kRead, [&](StateScope& state) {
+    return sql::collect<SelectionInfo>(
+        state.prepare("SELECT name, landmark_set, spec, stats, updated_utc FROM selections WHERE "
+                      "state_id = ?1 ORDER BY name",
+                      state.name),
+        [&](const Statement& row) { return selection_info(state, row, 0); });
+  });
 }
 
 Expected<void> Project::delete_selection(std::int64_t state_id, std::string_view name) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto stmt =
-      Statement::prepare(db, "DELETE FROM selections WHERE state_id = ?1 AND name = ?2", *state);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id).bind(2, name);
-  if (auto r = stmt->run(); !r) return r;
-  if (sqlite3_changes(db) == 0)
-    return missing_name(db, "selections", "selection", state_id, name, *state);
-  return tx->commit();
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<void> {
+    if (auto r =
+            state.run("DELETE FROM selections WHERE state_id = ?1 AND name = ?2", state.name, name);
+        !r)
+      return r;
+    if (state.changes() == 0) return missing_name(state, "selections", "selection", name);
+    return ok();
+  });
 }
 
 // ---- cells ------------------------------------------------------------------------------------
@@ -654,175 +673,115 @@ Expected<void> Project::delete_selection(std::int64_t state_id, std::string_view
 Expected<std::vector<std::int64_t>> Project::add_cells(
     std::int64_t state_id, const std::vector<population::CellType>& types,
     const std::vector<StoredCell>& cells, const std::optional<std::string>& replace_selection) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  const std::string where = *state + ", cells";
-  for (const auto& t : types) {
-    if (t.name.empty() || t.name == population::kSkip || !(t.radius_um > 0.0))
-      return make_error(ErrorCode::kInvalidArgument, where + ", cell type " + in_quotes(t.name),
-                        "invalid cell type", "a non-empty name other than 'skip' and a radius > 0");
-    auto up = Statement::prepare(db,
-                                 "INSERT INTO cell_types (state_id, name, body) VALUES (?1, ?2, ?3) "
-                                 "ON CONFLICT (state_id, name) DO UPDATE SET body = excluded.body",
-                                 where);
-    if (!up) return up.error();
-    const std::string body = cell_type_json(t).dump();
-    up->bind(1, state_id).bind(2, std::string_view(t.name)).bind(3, std::string_view(body));
-    if (auto r = up->run(); !r) return r.error();
-  }
-  if (replace_selection) {
-    auto del = Statement::prepare(
-        db, "DELETE FROM cells WHERE state_id = ?1 AND selection = ?2 AND manual = 0", where);
-    if (!del) return del.error();
-    del->bind(1, state_id).bind(2, std::string_view(*replace_selection));
-    if (auto r = del->run(); !r) return r.error();
-  }
-  auto known = names_in(db, "cell_types", state_id, where);
-  if (!known) return known.error();
-  auto insert = Statement::prepare(
-      db,
-      "INSERT INTO cells (state_id, type, x_um, y_um, z_um, radius_um, particle_count, "
-      "mean_grey, voxel_count, seed_voxel, manual, selection) VALUES (?1, ?2, ?3, ?4, ?5, ?6, "
-      "?7, ?8, ?9, ?10, ?11, ?12)",
-      where);
-  if (!insert) return insert.error();
-  std::vector<std::int64_t> ids;
-  ids.reserve(cells.size());
-  for (const auto& c : cells) {
-    if (std::find(known->begin(), known->end(), c.cell.type) == known->end())
-      return make_error(ErrorCode::kNotFound, where, "unknown cell type " + in_quotes(c.cell.type),
-                        "a type given with the cells or stored before");
-    if (!c.cell.position_um.allFinite() || !(c.radius_um > 0.0) || c.particle_count == 0)
-      return make_error(ErrorCode::kInvalidArgument, where,
-                        "a cell has a non-finite position, a radius <= 0 or no particles",
-                        "finite positions, radius > 0, particle_count > 0");
-    insert->reset();
-    insert->bind(1, state_id)
-        .bind(2, std::string_view(c.cell.type))
-        .bind(3, c.cell.position_um.x())
-        .bind(4, c.cell.position_um.y())
-        .bind(5, c.cell.position_um.z())
-        .bind(6, c.radius_um)
-        .bind(7, static_cast<std::int64_t>(c.particle_count))
-        .bind(8, c.cell.mean_grey)
-        .bind(9, static_cast<std::int64_t>(c.cell.voxel_count));
-    if (c.cell.seed_voxel) insert->bind(10, static_cast<std::int64_t>(*c.cell.seed_voxel));
-    else insert->bind_null(10);
-    insert->bind(11, std::int64_t{c.cell.manual ? 1 : 0}).bind(12, std::string_view(c.selection));
-    if (auto r = insert->run(); !r) return r.error();
-    ids.push_back(sqlite3_last_insert_rowid(db));
-  }
-  if (auto r = tx->commit(); !r) return r.error();
-  return ids;
+  using Ids = std::vector<std::int64_t>;
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<Ids> {
+    const std::string where = state.name + ", cells";
+    if (auto r = upsert_cell_types(state, types, where); !r) return r.error();
+    if (replace_selection) {
+      if (auto r = state.run("DELETE FROM cells WHERE state_id = ?1 AND selection = ?2 AND "
+                             "manual = 0",
+                             where, *replace_selection);
+          !r)
+        return r.error();
+    }
+    auto known = names_in(state, "cell_types", where);
+    if (!known) return known.error();
+    auto insert = Statement::prepare(
+        state.db,
+        "INSERT INTO cells (state_id, type, x_um, y_um, z_um, radius_um, particle_count, "
+        "mean_grey, voxel_count, seed_voxel, manual, selection) VALUES (?1, ?2, ?3, ?4, ?5, ?6, "
+        "?7, ?8, ?9, ?10, ?11, ?12)",
+        where);
+    if (!insert) return insert.error();
+    Ids ids;
+    ids.reserve(cells.size());
+    for (const auto& c : cells) {
+      if (auto r = check_new_cell(c, *known, where); !r) return r.error();
+      insert->reset();
+      insert->bind_all(state.id, c.cell.type, c.cell.position_um.x(), c.cell.position_um.y(),
+                       c.cell.position_um.z(), c.radius_um,
+                       static_cast<std::int64_t>(c.particle_count), c.cell.mean_grey,
+                       static_cast<std::int64_t>(c.cell.voxel_count));
+      if (c.cell.seed_voxel)
+        insert->bind(10, static_cast<std::int64_t>(*c.cell.seed_voxel));
+      else
+        insert->bind_null(10);
+      insert->bind(11, std::int64_t{c.cell.manual ? 1 : 0}).bind(12, std::string_view(c.selection));
+      if (auto r = insert->run(); !r) return r.error();
+      ids.push_back(sqlite3_last_insert_rowid(state.db));
+    }
+    return ids;
+  });
 }
 
 Expected<std::vector<StoredCell>> Project::load_cells(std::int64_t state_id) const {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kRead, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto stmt = Statement::prepare(db,
-                                 "SELECT id, type, x_um, y_um, z_um, radius_um, particle_count, "
-                                 "mean_grey, voxel_count, seed_voxel, manual, selection FROM cells "
-                                 "WHERE state_id = ?1 ORDER BY id",
-                                 *state + ", cells");
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id);
-  std::vector<StoredCell> out;
-  for (;;) {
-    auto row = stmt->step();
-    if (!row) return row.error();
-    if (!*row) break;
-    StoredCell c;
-    c.id = stmt->column_int64(0);
-    c.cell.type = stmt->column_text(1);
-    c.cell.position_um = {stmt->column_double(2), stmt->column_double(3), stmt->column_double(4)};
-    c.radius_um = stmt->column_double(5);
-    c.particle_count = static_cast<std::uint32_t>(stmt->column_int64(6));
-    c.cell.mean_grey = stmt->column_double(7);
-    c.cell.voxel_count = static_cast<std::uint32_t>(stmt->column_int64(8));
-    if (!stmt->column_is_null(9))
-      c.cell.seed_voxel = static_cast<std::uint32_t>(stmt->column_int64(9));
-    c.cell.manual = stmt->column_int64(10) != 0;
-    c.selection = stmt->column_text(11);
-    out.push_back(std::move(c));
-  }
-  return out;
+  return with_state(*this, state_id, kRead, [&](StateScope& state) {
+    return sql::collect<StoredCell>(
+        state.prepare("SELECT id, type, x_um, y_um, z_um, radius_um, particle_count, mean_grey, "
+                      "voxel_count, seed_voxel, manual, selection FROM cells WHERE state_id = ?1 "
+                      "ORDER BY id",
+                      state.name + ", cells"),
+        [](const Statement& row) {
+          StoredCell c;
+          c.id = row.column_int64(0);
+          c.cell.type = row.column_text(1);
+          c.cell.position_um = {row.column_double(2), row.column_double(3), row.column_double(4)};
+          c.radius_um = row.column_double(5);
+          c.particle_count = static_cast<std::uint32_t>(row.column_int64(6));
+          c.cell.mean_grey = row.column_double(7);
+          c.cell.voxel_count = static_cast<std::uint32_t>(row.column_int64(8));
+          if (!row.column_is_null(9))
+            c.cell.seed_voxel = static_cast<std::uint32_t>(row.column_int64(9));
+          c.cell.manual = row.column_int64(10) != 0;
+          c.selection = row.column_text(11);
+          return c;
+        });
+  });
 }
 
 Expected<std::vector<population::CellType>> Project::cell_types(std::int64_t state_id) const {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto stmt = Statement::prepare(
-      db, "SELECT name, body FROM cell_types WHERE state_id = ?1 ORDER BY name", *state);
-  if (!stmt) return stmt.error();
-  stmt->bind(1, state_id);
-  std::vector<population::CellType> out;
-  for (;;) {
-    auto row = stmt->step();
-    if (!row) return row.error();
-    if (!*row) break;
-    const std::string where = *state + ", cell type " + in_quotes(stmt->column_text(0));
-    auto j = parse_json(stmt->column_text(1), where);
-    if (!j) return j.error();
-    auto t = cell_type_from_json(*j, where);
-    if (!t) return t.error();
-    out.push_back(std::move(*t));
-  }
-  return out;
+  return with_state(*this, state_id, kRead, [&](StateScope& state) {
+    return sql::collect<population::CellType>(
+        state.prepare("SELECT name, body FROM cell_types WHERE state_id = ?1 ORDER BY name",
+                      state.name),
+        [&](const Statement& row) -> Expected<population::CellType> {
+          const std::string where = state.about("cell type", row.column_text(0));
+          auto j = parse_json(row.column_text(1), where);
+          if (!j) return j.error();
+          return cell_type_from_json(*j, where);
+        });
+  });
 }
 
 Expected<std::size_t> Project::remove_cells(std::int64_t state_id,
                                             const std::vector<std::int64_t>& ids) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto del =
-      Statement::prepare(db, "DELETE FROM cells WHERE state_id = ?1 AND id = ?2", *state + ", cells");
-  if (!del) return del.error();
-  for (const auto id : ids) {
-    del->reset();
-    del->bind(1, state_id).bind(2, id);
-    if (auto r = del->run(); !r) return r.error();
-    if (sqlite3_changes(db) == 0)
-      return make_error(ErrorCode::kNotFound, *state + ", cells",
-                        "no cell with id " + std::to_string(id),
-                        "an id from 'boodle cells list'");
-  }
-  if (auto r = tx->commit(); !r) return r.error();
-  return ids.size();
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<std::size_t> {
+    const std::string where = state.name + ", cells";
+    auto del =
+        Statement::prepare(state.db, "DELETE FROM cells WHERE state_id = ?1 AND id = ?2", where);
+    if (!del) return del.error();
+    for (const auto id : ids) {
+      del->reset();
+      del->bind_all(state.id, id);
+      if (auto r = del->run(); !r) return r.error();
+      if (state.changes() == 0)
+        return make_error(ErrorCode::kNotFound, where, "no cell with id " + std::to_string(id),
+                          "an id from 'boodle cells list'");
+    }
+    return ids.size();
+  });
 }
 
 Expected<std::size_t> Project::clear_cells(std::int64_t state_id,
                                            const std::optional<std::string>& selection) {
-  sqlite3* db = ProjectAccess::db(*this);
-  const std::string base = catalogue_path().string();
-  auto tx = Transaction::begin(db, Transaction::Kind::kWrite, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  auto del = Statement::prepare(db,
-                                selection ? "DELETE FROM cells WHERE state_id = ?1 AND selection = ?2"
-                                          : "DELETE FROM cells WHERE state_id = ?1",
-                                *state + ", cells");
-  if (!del) return del.error();
-  del->bind(1, state_id);
-  if (selection) del->bind(2, std::string_view(*selection));
-  if (auto r = del->run(); !r) return r.error();
-  const auto n = static_cast<std::size_t>(sqlite3_changes(db));
-  if (auto r = tx->commit(); !r) return r.error();
-  return n;
+  return with_state(*this, state_id, kWrite, [&](StateScope& state) -> Expected<std::size_t> {
+    const std::string where = state.name + ", cells";
+    auto r = selection ? state.run("DELETE FROM cells WHERE state_id = ?1 AND selection = ?2",
+                                   where, *selection)
+                       : state.run("DELETE FROM cells WHERE state_id = ?1", where);
+    if (!r) return r.error();
+    return static_cast<std::size_t>(state.changes());
+  });
 }
 
 }  // namespace boodle::store

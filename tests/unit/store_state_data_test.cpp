@@ -5,8 +5,12 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "boodle/store/detail/migrations.hpp"
 #include "boodle/store/project.hpp"
@@ -248,6 +252,82 @@ TEST_F(StateDataTest, CellsAddListRemoveAndReplaceBySelection) {
   ASSERT_TRUE(cleared);
   EXPECT_EQ(*cleared, 1u);
   EXPECT_TRUE(project_->check_integrity());
+}
+
+// Every state-data call goes through one helper that opens the transaction and finds the state:
+// an unknown state id is the same kNotFound from each of them, and none of them writes anything.
+TEST_F(StateDataTest, UnknownStateIsTheSameNotFoundFromEveryCall) {
+  constexpr std::int64_t kMissing = 424242;
+  const std::string before = dump();
+  const lm::LandmarkSet set = sample_set();
+  StoredSelection selection;
+  selection.name = "bud";
+  const population::CellType epi{"epithelium", 18.0, 64, nlohmann::json::object()};
+  population::PlacedCell placed;
+  placed.type = "epithelium";
+  placed.manual = true;
+  const std::vector<StoredCell> cells = {{0, placed, 18, 64, ""}};
+  auto error_of = [](const auto& result) -> std::optional<Error> {
+    if (result) return std::nullopt;
+    return result.error();
+  };
+  const std::vector<std::pair<std::string, std::optional<Error>>> calls = {
+      {"describe_state", error_of(project_->describe_state(kMissing))},
+      {"save_landmark_set", error_of(project_->save_landmark_set(kMissing, set))},
+      {"find_landmark_set", error_of(project_->find_landmark_set(kMissing, "anatomy"))},
+      {"load_landmark_set", error_of(project_->load_landmark_set(kMissing, "anatomy"))},
+      {"list_landmark_sets", error_of(project_->list_landmark_sets(kMissing))},
+      {"delete_landmark_set", error_of(project_->delete_landmark_set(kMissing, "anatomy"))},
+      {"edit_landmark_set",
+       error_of(project_->edit_landmark_set(kMissing, "anatomy", {lm::RemoveLandmark{1}}))},
+      {"undo_landmark_edit", error_of(project_->undo_landmark_edit(kMissing, "anatomy"))},
+      {"redo_landmark_edit", error_of(project_->redo_landmark_edit(kMissing, "anatomy"))},
+      {"save_selection", error_of(project_->save_selection(kMissing, selection))},
+      {"load_selection", error_of(project_->load_selection(kMissing, "bud"))},
+      {"list_selections", error_of(project_->list_selections(kMissing))},
+      {"delete_selection", error_of(project_->delete_selection(kMissing, "bud"))},
+      {"add_cells", error_of(project_->add_cells(kMissing, {epi}, cells))},
+      {"load_cells", error_of(project_->load_cells(kMissing))},
+      {"cell_types", error_of(project_->cell_types(kMissing))},
+      {"remove_cells", error_of(project_->remove_cells(kMissing, {1}))},
+      {"clear_cells", error_of(project_->clear_cells(kMissing))},
+  };
+  for (const auto& [name, error] : calls) {
+    ASSERT_TRUE(error) << name << " succeeded on an unknown state";
+    EXPECT_EQ(error->code, ErrorCode::kNotFound) << name;
+    EXPECT_EQ(error->where, project_->catalogue_path().string()) << name;
+    EXPECT_EQ(error->what, "no simulation state with id 424242") << name;
+    EXPECT_EQ(error->expected, "a state made by 'boodle import'") << name;
+  }
+  EXPECT_EQ(dump(), before);
+}
+
+// A call that fails part-way rolls back what it wrote before the failure: add_cells upserts the
+// types, removes the selection's old cells and inserts cells one by one, and a bad last cell
+// undoes all of it.
+TEST_F(StateDataTest, FailureInsideACallRollsBackItsEarlierWrites) {
+  const population::CellType epi{"epithelium", 18.0, 64, nlohmann::json::object()};
+  population::PlacedCell placed;
+  placed.type = "epithelium";
+  placed.position_um = {1, 2, 3};
+  ASSERT_TRUE(project_->add_cells(state_[0], {epi}, {{0, placed, 18, 64, "tissue"}}));
+  const std::string before = dump();
+
+  const population::CellType wider{"epithelium", 25.0, 64, nlohmann::json::object()};
+  const population::CellType neuron{"neuron", 9.0, 32, nlohmann::json::object()};
+  population::PlacedCell bad = placed;
+  bad.position_um.x() = std::numeric_limits<double>::quiet_NaN();
+  auto added = project_->add_cells(state_[0], {wider, neuron},
+                                   {{0, placed, 25, 64, "tissue"}, {0, bad, 25, 64, "tissue"}},
+                                   std::string("tissue"));
+  ASSERT_FALSE(added);
+  EXPECT_EQ(added.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(added.error().where, "chick #0, cells");
+  EXPECT_EQ(dump(), before);
+  auto types = project_->cell_types(state_[0]);
+  ASSERT_TRUE(types);
+  ASSERT_EQ(types->size(), 1u);
+  EXPECT_EQ(types->front().radius_um, 18.0);
 }
 
 }  // namespace
