@@ -128,12 +128,8 @@ Expected<GcResult> Project::collect_garbage(const GcOptions& options) {
   {
     auto stmt = Statement::prepare(db, "SELECT relative_path FROM blobs", where);
     if (!stmt) return stmt.error();
-    for (;;) {
-      auto row = stmt->step();
-      if (!row) return row.error();
-      if (!*row) break;
-      referenced.insert(stmt->column_text(0));
-    }
+    auto r = stmt->for_each_row([&] { referenced.insert(stmt->column_text(0)); });
+    if (!r) return r.error();
   }
 
   GcResult result;
