@@ -1,6 +1,7 @@
 #include "boodle/landmarks/io.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 
 #include "boodle/core/fs.hpp"
@@ -25,6 +26,16 @@ std::vector<Line> split_lines(std::string_view text) {
   }
   if (!current.empty()) lines.push_back({number, std::move(current)});
   return lines;
+}
+
+const Line* LineCursor::next() {
+  while (next_ < lines_.size()) {
+    const Line& line = lines_[next_++];
+    const std::string_view t = trim(line.text);
+    if (t.empty() || (comment_ && t.front() == *comment_)) continue;
+    return &line;
+  }
+  return nullptr;
 }
 
 std::string_view trim(std::string_view s) {
@@ -78,6 +89,22 @@ std::optional<long long> parse_int(std::string_view s) {
   return v;
 }
 
+Expected<Eigen::Vector3d> parse_xyz(std::span<const std::string_view> tokens,
+                                    std::string_view source, std::size_t line,
+                                    std::string_view expected) {
+  assert(tokens.size() == 3);
+  Eigen::Vector3d p;
+  for (int a = 0; a < 3; ++a) {
+    const std::string_view token = tokens[static_cast<std::size_t>(a)];
+    const auto v = parse_double(token);
+    if (!v)
+      return syntax_error(source, line, fmt::format("'{}' is not a number", std::string(token)),
+                          std::string(expected));
+    p[a] = *v;
+  }
+  return p;
+}
+
 std::string format_double(double v) {
   char buf[64];
   const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
@@ -108,6 +135,26 @@ Expected<void> require_points_only(std::span<const LandmarkSet> sets, LandmarkFo
 }  // namespace io_detail
 
 namespace id = io_detail;
+
+namespace {
+/// The format that the options name, else the one the file name implies (`Options` is
+/// ReadOptions or WriteOptions).
+template <class Options>
+Expected<LandmarkFormat> format_for(const std::filesystem::path& path, const Options& options) {
+  if (options.format) return *options.format;
+  return format_from_path(path);
+}
+
+/// Specimen `index` of the sets a file holds; kNotFound at `where` past the last one.
+Expected<LandmarkSet> take_specimen(std::vector<LandmarkSet>& sets, std::size_t index,
+                                    const std::string& where) {
+  if (index >= sets.size())
+    return make_error(ErrorCode::kNotFound, where,
+                      fmt::format("no specimen {} (the file holds {})", index, sets.size()),
+                      fmt::format("a specimen index below {}", sets.size()));
+  return std::move(sets[index]);
+}
+}  // namespace
 
 const char* to_string(LandmarkFormat format) {
   switch (format) {
@@ -203,12 +250,7 @@ Expected<LandmarkSet> parse_landmarks(std::string_view text, LandmarkFormat form
                                       std::string_view source, const ReadOptions& options) {
   auto sets = parse_landmark_specimens(text, format, source, options);
   if (!sets) return sets.error();
-  if (options.specimen >= sets->size())
-    return make_error(
-        ErrorCode::kNotFound, std::string(source),
-        fmt::format("no specimen {} (the file holds {})", options.specimen, sets->size()),
-        fmt::format("a specimen index below {}", sets->size()));
-  return std::move((*sets)[options.specimen]);
+  return take_specimen(*sets, options.specimen, std::string(source));
 }
 
 namespace {
@@ -226,18 +268,12 @@ std::string stem_of(const std::filesystem::path& path) {
 
 Expected<std::vector<LandmarkSet>> read_landmark_specimens(const std::filesystem::path& path,
                                                            const ReadOptions& options) {
-  LandmarkFormat format{};
-  if (options.format) {
-    format = *options.format;
-  } else {
-    auto f = format_from_path(path);
-    if (!f) return f.error();
-    format = *f;
-  }
+  auto format = format_for(path, options);
+  if (!format) return format.error();
   auto text = read_file(path);
   if (!text) return text.error();
   // The stem names sets whose file gives no name; parsers get it through `source` otherwise.
-  auto sets = parse_landmark_specimens(*text, format, path.string(), options);
+  auto sets = parse_landmark_specimens(*text, *format, path.string(), options);
   if (!sets) return sets.error();
   const std::string stem = stem_of(path);
   for (auto& s : *sets)
@@ -249,12 +285,7 @@ Expected<LandmarkSet> read_landmarks(const std::filesystem::path& path,
                                      const ReadOptions& options) {
   auto sets = read_landmark_specimens(path, options);
   if (!sets) return sets.error();
-  if (options.specimen >= sets->size())
-    return make_error(
-        ErrorCode::kNotFound, path.string(),
-        fmt::format("no specimen {} (the file holds {})", options.specimen, sets->size()),
-        fmt::format("a specimen index below {}", sets->size()));
-  return std::move((*sets)[options.specimen]);
+  return take_specimen(*sets, options.specimen, path.string());
 }
 
 Expected<std::string> format_landmark_specimens(std::span<const LandmarkSet> sets,
@@ -294,15 +325,9 @@ Expected<std::string> format_landmarks(const LandmarkSet& set, LandmarkFormat fo
 
 Expected<void> write_landmarks(const LandmarkSet& set, const std::filesystem::path& path,
                                const WriteOptions& options) {
-  LandmarkFormat format{};
-  if (options.format) {
-    format = *options.format;
-  } else {
-    auto f = format_from_path(path);
-    if (!f) return f.error();
-    format = *f;
-  }
-  auto text = format_landmarks(set, format, options);
+  auto format = format_for(path, options);
+  if (!format) return format.error();
+  auto text = format_landmarks(set, *format, options);
   if (!text) return text.error();
   return write_file_atomic(path, *text);
 }

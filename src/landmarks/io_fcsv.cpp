@@ -65,97 +65,117 @@ std::string csv_field(const std::string& s) {
   return out + "\"";
 }
 
+/// The file's column layout: the names in order, and each name's index.
+struct Columns {
+  std::vector<std::string> names;
+  std::map<std::string, std::size_t> index;
+
+  void set(std::vector<std::string> columns) {
+    names = std::move(columns);
+    index.clear();
+    for (std::size_t i = 0; i < names.size(); ++i) index.emplace(std::string(trim(names[i])), i);
+  }
+};
+
+/// What the header comments set: the columns and the file's frame.
+struct Header {
+  Columns columns;
+  CoordinateSystem cs = CoordinateSystem::kRas;  // files before Slicer 4.11 were RAS
+};
+
+/// A "# key = value" line; free comments, the version and other keys change nothing.
+Expected<void> read_header_line(std::string_view body, const Line& line, std::string_view source,
+                                Header& header) {
+  const auto eq = body.find('=');
+  if (eq == std::string_view::npos) return ok();  // a free comment
+  const std::string_view key = trim(body.substr(0, eq));
+  const std::string_view value = trim(body.substr(eq + 1));
+  if (iequals(key, "CoordinateSystem")) {
+    if (value == "0" || iequals(value, "RAS"))
+      header.cs = CoordinateSystem::kRas;
+    else if (value == "1" || iequals(value, "LPS"))
+      header.cs = CoordinateSystem::kLps;
+    else
+      return syntax_error(source, line.number,
+                          "unknown coordinate system '" + std::string(value) + "'",
+                          "# CoordinateSystem = 0, 1, RAS or LPS");
+  } else if (iequals(key, "columns")) {
+    auto c = split_csv(value);
+    if (!c)
+      return syntax_error(source, line.number, "unterminated quote in columns",
+                          "# columns = id,x,y,z,...");
+    header.columns.set(std::move(*c));
+    for (const char* need : {"x", "y", "z"})
+      if (!header.columns.index.count(need))
+        return syntax_error(source, line.number,
+                            std::string("the columns line has no '") + need + "' column",
+                            "# columns = id,x,y,z,...");
+  }
+  return ok();
+}
+
+/// One control point row, its fields found through the columns.
+Expected<Landmark> read_point_row(const Line& line, std::string_view source, Columns& columns,
+                                  const FileFrame& frame) {
+  auto fields = split_csv(line.text);
+  if (!fields)
+    return syntax_error(source, line.number, "unterminated double quote",
+                        "comma-separated fields, quoted as \"a, b\"");
+  auto& col = columns.index;
+  const std::size_t needed = std::max({col["x"], col["y"], col["z"]}) + 1;
+  if (fields->size() < needed)
+    return syntax_error(source, line.number,
+                        fmt::format("{} fields, too few for x, y, z", fields->size()),
+                        fmt::format("{} comma-separated fields: {}", columns.names.size(),
+                                    fmt::join(columns.names, ",")));
+  Eigen::Vector3d file;
+  const char* axis[3] = {"x", "y", "z"};
+  for (int a = 0; a < 3; ++a) {
+    auto v = parse_double((*fields)[col[axis[a]]]);
+    if (!v)
+      return syntax_error(source, line.number,
+                          fmt::format("{} '{}' is not a number", axis[a], (*fields)[col[axis[a]]]),
+                          "a decimal number in mm");
+    file[a] = *v;
+  }
+  Landmark l;
+  l.points_um = {to_world(file, frame)};
+  auto field = [&](const char* name) -> std::optional<std::string> {
+    auto it = col.find(name);
+    if (it == col.end() || it->second >= fields->size()) return std::nullopt;
+    return (*fields)[it->second];
+  };
+  l.label = field("label").value_or("");
+  if (auto d = field("desc"); d && !d->empty()) l.description = *d;
+  if (auto v = field("vis"); v && !trim(*v).empty()) {
+    const auto n = parse_int(*v);
+    if (!n || (*n != 0 && *n != 1))
+      return syntax_error(source, line.number, "vis '" + *v + "' is not 0 or 1", "vis = 0 or 1");
+    l.visible = *n == 1;
+  }
+  return l;
+}
+
 }  // namespace
 
 Expected<std::vector<LandmarkSet>> parse_fcsv(std::string_view text, std::string_view source,
                                               const ReadOptions& options) {
-  CoordinateSystem cs = CoordinateSystem::kRas;  // files before Slicer 4.11 were RAS
-  std::vector<std::string> columns;
-  {
-    auto c = split_csv(kDefaultColumns);
-    columns = *c;
-  }
+  Header header;
+  header.columns.set(*split_csv(kDefaultColumns));
   const double unit_um = options.unit_um.value_or(kUmPerMm);
-
   LandmarkSet set;
   set.name = std::string(source);
-  std::map<std::string, std::size_t> col;
-  auto index_columns = [&] {
-    col.clear();
-    for (std::size_t i = 0; i < columns.size(); ++i) col.emplace(std::string(trim(columns[i])), i);
-  };
-  index_columns();
-
   for (const auto& line : split_lines(text)) {
     const std::string_view t = trim(line.text);
     if (t.empty()) continue;
     if (t.front() == '#') {
-      std::string_view body = trim(t.substr(1));
-      const auto eq = body.find('=');
-      if (eq == std::string_view::npos) continue;  // a free comment
-      const std::string_view key = trim(body.substr(0, eq));
-      const std::string_view value = trim(body.substr(eq + 1));
-      if (iequals(key, "CoordinateSystem")) {
-        if (value == "0" || iequals(value, "RAS"))
-          cs = CoordinateSystem::kRas;
-        else if (value == "1" || iequals(value, "LPS"))
-          cs = CoordinateSystem::kLps;
-        else
-          return syntax_error(source, line.number,
-                              "unknown coordinate system '" + std::string(value) + "'",
-                              "# CoordinateSystem = 0, 1, RAS or LPS");
-      } else if (iequals(key, "columns")) {
-        auto c = split_csv(value);
-        if (!c)
-          return syntax_error(source, line.number, "unterminated quote in columns",
-                              "# columns = id,x,y,z,...");
-        columns = *c;
-        index_columns();
-        for (const char* need : {"x", "y", "z"})
-          if (!col.count(need))
-            return syntax_error(source, line.number,
-                                std::string("the columns line has no '") + need + "' column",
-                                "# columns = id,x,y,z,...");
-      }
-      continue;  // version and other header lines
+      if (auto r = read_header_line(trim(t.substr(1)), line, source, header); !r) return r.error();
+      continue;
     }
-    auto fields = split_csv(line.text);
-    if (!fields)
-      return syntax_error(source, line.number, "unterminated double quote",
-                          "comma-separated fields, quoted as \"a, b\"");
-    const std::size_t needed = std::max({col["x"], col["y"], col["z"]}) + 1;
-    if (fields->size() < needed)
-      return syntax_error(
-          source, line.number, fmt::format("{} fields, too few for x, y, z", fields->size()),
-          fmt::format("{} comma-separated fields: {}", columns.size(), fmt::join(columns, ",")));
-    Eigen::Vector3d file;
-    const char* axis[3] = {"x", "y", "z"};
-    for (int a = 0; a < 3; ++a) {
-      auto v = parse_double((*fields)[col[axis[a]]]);
-      if (!v)
-        return syntax_error(
-            source, line.number,
-            fmt::format("{} '{}' is not a number", axis[a], (*fields)[col[axis[a]]]),
-            "a decimal number in mm");
-      file[a] = *v;
-    }
-    const CoordinateSystem frame = options.coordinate_system.value_or(cs);
-    Landmark l;
-    l.points_um = {to_world(file, unit_um, frame)};
-    auto field = [&](const char* name) -> std::optional<std::string> {
-      auto it = col.find(name);
-      if (it == col.end() || it->second >= fields->size()) return std::nullopt;
-      return (*fields)[it->second];
-    };
-    l.label = field("label").value_or("");
-    if (auto d = field("desc"); d && !d->empty()) l.description = *d;
-    if (auto v = field("vis"); v && !trim(*v).empty()) {
-      const auto n = parse_int(*v);
-      if (!n || (*n != 0 && *n != 1))
-        return syntax_error(source, line.number, "vis '" + *v + "' is not 0 or 1", "vis = 0 or 1");
-      l.visible = *n == 1;
-    }
-    set.append(std::move(l));
+    const FileFrame frame{unit_um, options.coordinate_system.value_or(header.cs)};
+    auto l = read_point_row(line, source, header.columns, frame);
+    if (!l) return l.error();
+    set.append(std::move(*l));
   }
   return std::vector<LandmarkSet>{std::move(set)};
 }

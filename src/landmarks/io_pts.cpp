@@ -14,30 +14,17 @@ namespace boodle::landmarks::io_detail {
 
 namespace {
 constexpr const char* kPointSyntax = "NAME x y z (a name without spaces, then three numbers)";
-}
 
-Expected<std::vector<LandmarkSet>> parse_pts(std::string_view text, std::string_view source,
-                                             const ReadOptions& options) {
-  const double unit_um = options.unit_um.value_or(default_unit_um(LandmarkFormat::kPts));
-  const CoordinateSystem cs =
-      options.coordinate_system.value_or(default_coordinate_system(LandmarkFormat::kPts));
-  const auto lines = split_lines(text);
-  std::size_t i = 0;
-  auto next_nonblank = [&]() -> const Line* {
-    while (i < lines.size() && trim(lines[i].text).empty()) ++i;
-    return i < lines.size() ? &lines[i++] : nullptr;
-  };
-  const Line* version = next_nonblank();
+/// "Version 1.0", then the point count on the next line.
+Expected<long long> read_header(LineCursor& lines, std::string_view source) {
+  const Line* version = lines.next();
   if (!version) return syntax_error(source, 1, "empty file", "Version 1.0");
-  {
-    const auto tok = split_ws(version->text);
-    if (tok.size() != 2 || !iequals(tok[0], "Version") || !parse_double(tok[1]))
-      return syntax_error(
-          source, version->number,
-          fmt::format("'{}' is not a version line", std::string(trim(version->text))),
-          "Version 1.0");
-  }
-  const Line* count_line = next_nonblank();
+  const auto tok = split_ws(version->text);
+  if (tok.size() != 2 || !iequals(tok[0], "Version") || !parse_double(tok[1]))
+    return syntax_error(source, version->number,
+                        fmt::format("'{}' is not a version line", std::string(trim(version->text))),
+                        "Version 1.0");
+  const Line* count_line = lines.next();
   if (!count_line)
     return syntax_error(source, version->number + 1, "missing point count",
                         "the number of points on the line after Version");
@@ -47,31 +34,39 @@ Expected<std::vector<LandmarkSet>> parse_pts(std::string_view text, std::string_
         source, count_line->number,
         fmt::format("'{}' is not a point count", std::string(trim(count_line->text))),
         "a non-negative integer");
+  return *count;
+}
 
+/// One `NAME x y z` line.
+Expected<Landmark> read_point(const Line& line, std::string_view source, const FileFrame& frame) {
+  const auto tok = split_ws(line.text);
+  if (tok.size() != 4)
+    return syntax_error(source, line.number, fmt::format("{} fields", tok.size()), kPointSyntax);
+  auto file = parse_xyz(std::span(tok).subspan(1), source, line.number, kPointSyntax);
+  if (!file) return file.error();
+  return make_point(std::string(tok[0]), to_world(*file, frame));
+}
+}  // namespace
+
+Expected<std::vector<LandmarkSet>> parse_pts(std::string_view text, std::string_view source,
+                                             const ReadOptions& options) {
+  const FileFrame frame = file_frame(LandmarkFormat::kPts, options);
+  LineCursor lines(text);
+  const auto count = read_header(lines, source);
+  if (!count) return count.error();
   LandmarkSet set;
   set.name = std::string(source);
   for (long long n = 0; n < *count; ++n) {
-    const Line* line = next_nonblank();
+    const Line* line = lines.next();
     if (!line)
-      return syntax_error(source, lines.empty() ? 1 : lines.back().number,
+      return syntax_error(source, lines.last_number(),
                           fmt::format("the file ends after {} of {} points", n, *count),
                           kPointSyntax);
-    const auto tok = split_ws(line->text);
-    if (tok.size() != 4)
-      return syntax_error(source, line->number, fmt::format("{} fields", tok.size()), kPointSyntax);
-    Eigen::Vector3d file;
-    for (int a = 0; a < 3; ++a) {
-      auto v = parse_double(tok[static_cast<std::size_t>(a) + 1]);
-      if (!v)
-        return syntax_error(
-            source, line->number,
-            fmt::format("'{}' is not a number", std::string(tok[static_cast<std::size_t>(a) + 1])),
-            kPointSyntax);
-      file[a] = *v;
-    }
-    set.append(make_point(std::string(tok[0]), to_world(file, unit_um, cs)));
+    auto point = read_point(*line, source, frame);
+    if (!point) return point.error();
+    set.append(std::move(*point));
   }
-  if (const Line* extra = next_nonblank())
+  if (const Line* extra = lines.next())
     return syntax_error(source, extra->number,
                         fmt::format("more than the {} points the header counts", *count),
                         "exactly the counted number of point lines");
@@ -81,9 +76,7 @@ Expected<std::vector<LandmarkSet>> parse_pts(std::string_view text, std::string_
 Expected<std::string> write_pts(const LandmarkSet& set, const WriteOptions& options) {
   if (auto p = require_points_only(std::span<const LandmarkSet>(&set, 1), LandmarkFormat::kPts); !p)
     return p.error();
-  const double unit_um = options.unit_um.value_or(default_unit_um(LandmarkFormat::kPts));
-  const CoordinateSystem cs =
-      options.coordinate_system.value_or(default_coordinate_system(LandmarkFormat::kPts));
+  const FileFrame frame = file_frame(LandmarkFormat::kPts, options);
   std::string out = fmt::format("Version 1.0\n{}\n", set.landmarks.size());
   std::size_t n = 0;
   for (const auto& l : set.landmarks) {
@@ -91,7 +84,7 @@ Expected<std::string> write_pts(const LandmarkSet& set, const WriteOptions& opti
     std::string name = l.label.empty() ? fmt::format("S{:03}", n) : l.label;
     for (char& c : name)
       if (std::isspace(static_cast<unsigned char>(c))) c = '_';
-    const Eigen::Vector3d f = from_world(l.points_um[0], unit_um, cs);
+    const Eigen::Vector3d f = from_world(l.points_um[0], frame);
     out += fmt::format("{:<19} {} {} {}\n", name, format_double(f.x()), format_double(f.y()),
                        format_double(f.z()));
     ++n;

@@ -51,6 +51,138 @@ Expected<double> units_um(const json& markup, std::string_view source, const std
                     "\"mm\" or \"um\"");
 }
 
+Expected<LandmarkKind> markup_kind(const json& markup, std::string_view source,
+                                   const std::string& ptr) {
+  auto type_it = markup.find("type");
+  if (type_it == markup.end() || !type_it->is_string())
+    return at_pointer(source, ptr + "/type", "missing type",
+                      "\"type\": \"Fiducial\", \"Curve\", \"ClosedCurve\" or \"Line\"");
+  const std::string type = type_it->get<std::string>();
+  if (type == "Fiducial") return LandmarkKind::kPoint;
+  if (type == "Curve" || type == "Line") return LandmarkKind::kCurve;
+  if (type == "ClosedCurve") return LandmarkKind::kClosedCurve;
+  return make_error(ErrorCode::kUnsupported, std::string(source) + "#" + ptr + "/type",
+                    "markup type '" + type + "' is not a landmark",
+                    "Fiducial, Curve, ClosedCurve or Line");
+}
+
+/// The markup's frame and unit, unless the options override them.
+Expected<FileFrame> markup_frame(const json& markup, std::string_view source,
+                                 const std::string& ptr, const ReadOptions& options) {
+  CoordinateSystem cs = CoordinateSystem::kLps;  // Slicer's default when absent
+  if (auto c = markup.find("coordinateSystem"); c != markup.end()) {
+    const std::string v = c->is_string() ? c->get<std::string>() : std::string();
+    if (v == "LPS")
+      cs = CoordinateSystem::kLps;
+    else if (v == "RAS")
+      cs = CoordinateSystem::kRas;
+    else
+      return at_pointer(source, ptr + "/coordinateSystem", "unknown coordinate system",
+                        "\"LPS\" or \"RAS\"");
+  }
+  if (options.coordinate_system) cs = *options.coordinate_system;
+  auto unit = units_um(markup, source, ptr);
+  if (!unit) return unit.error();
+  return FileFrame{options.unit_um.value_or(*unit), cs};
+}
+
+/// A placed control point: its position in LPS µm and whether it is shown.
+struct PlacedPoint {
+  Eigen::Vector3d world_um;
+  bool visible = true;
+};
+
+/// The control point at `cptr`; nullopt for a placeholder of a point not yet placed.
+Expected<std::optional<PlacedPoint>> control_point(const json& cp, std::string_view source,
+                                                   const std::string& cptr,
+                                                   const FileFrame& frame) {
+  if (!cp.is_object()) return at_pointer(source, cptr, "not an object", "a control point");
+  std::string status = "defined";
+  if (auto s = cp.find("positionStatus"); s != cp.end()) {
+    if (!s->is_string())
+      return at_pointer(source, cptr + "/positionStatus", "not a string",
+                        "\"defined\", \"preview\", \"undefined\" or \"missing\"");
+    status = *s;
+  }
+  auto pos = cp.find("position");
+  if (status == "missing" || status == "undefined" || (pos == cp.end() && status != "defined"))
+    return std::optional<PlacedPoint>();
+  if (pos == cp.end())
+    return at_pointer(source, cptr + "/position", "missing position", "[x, y, z]");
+  if (!pos->is_array() || pos->size() != 3 ||
+      !std::all_of(pos->begin(), pos->end(), [](const json& v) { return v.is_number(); }))
+    return at_pointer(source, cptr + "/position", "not a 3-element numeric array", "[x, y, z]");
+  const Eigen::Vector3d file{(*pos)[0].get<double>(), (*pos)[1].get<double>(),
+                             (*pos)[2].get<double>()};
+  if (!file.allFinite())
+    return at_pointer(source, cptr + "/position", "non-finite coordinate", "finite numbers");
+  PlacedPoint placed{to_world(file, frame), true};
+  if (auto v = cp.find("visibility"); v != cp.end() && v->is_boolean()) placed.visible = *v;
+  return std::optional<PlacedPoint>(placed);
+}
+
+/// A string member that is present and not empty.
+std::optional<std::string> nonempty_string(const json& j, const char* key) {
+  if (auto v = j.find(key); v != j.end() && v->is_string() && !v->get<std::string>().empty())
+    return v->get<std::string>();
+  return std::nullopt;
+}
+
+/// One markup: a Fiducial adds a point landmark per control point, a curve adds one landmark.
+Expected<void> read_markup(const json& markup, std::string_view source, const std::string& ptr,
+                           const ReadOptions& options, LandmarkSet& set) {
+  if (!markup.is_object()) return at_pointer(source, ptr, "not an object", "a markup object");
+  auto kind = markup_kind(markup, source, ptr);
+  if (!kind) return kind.error();
+  auto frame = markup_frame(markup, source, ptr, options);
+  if (!frame) return frame.error();
+  auto cps = markup.find("controlPoints");
+  if (cps == markup.end()) return ok();  // an empty markup
+  if (!cps->is_array())
+    return at_pointer(source, ptr + "/controlPoints", "not an array", "\"controlPoints\": [...]");
+
+  Landmark curve;
+  curve.kind = *kind;
+  if (auto n = markup.find("name"); n != markup.end() && n->is_string()) {
+    if (*kind == LandmarkKind::kPoint && set.name == source)
+      set.name = *n;
+    else
+      curve.label = *n;
+  }
+  bool curve_visible = true;
+  for (std::size_t i = 0; i < cps->size(); ++i) {
+    const json& cp = (*cps)[i];
+    auto placed = control_point(cp, source, ptr + "/controlPoints/" + std::to_string(i), *frame);
+    if (!placed) return placed.error();
+    if (!*placed) continue;
+    if (*kind == LandmarkKind::kPoint) {
+      Landmark l;
+      l.kind = LandmarkKind::kPoint;
+      if (auto v = cp.find("label"); v != cp.end() && v->is_string()) l.label = *v;
+      l.description = nonempty_string(cp, "description");
+      l.visible = (*placed)->visible;
+      l.points_um = {(*placed)->world_um};
+      set.append(std::move(l));
+    } else {
+      curve.points_um.push_back((*placed)->world_um);
+      curve_visible = curve_visible && (*placed)->visible;
+      if (i == 0 && curve.label.empty())
+        if (auto v = cp.find("label"); v != cp.end() && v->is_string()) curve.label = *v;
+    }
+  }
+  if (*kind == LandmarkKind::kPoint) return ok();
+  curve.description = nonempty_string(markup, "description");
+  const std::size_t need = *kind == LandmarkKind::kClosedCurve ? 3 : 2;
+  if (curve.points_um.size() < need)
+    return at_pointer(source, ptr + "/controlPoints",
+                      fmt::format("a {} with {} defined control points",
+                                  markup["type"].get<std::string>(), curve.points_um.size()),
+                      fmt::format("at least {}", need));
+  curve.visible = curve_visible;
+  set.append(std::move(curve));
+  return ok();
+}
+
 }  // namespace
 
 Expected<std::vector<LandmarkSet>> parse_slicer_json(std::string_view text, std::string_view source,
@@ -76,114 +208,10 @@ Expected<std::vector<LandmarkSet>> parse_slicer_json(std::string_view text, std:
 
   LandmarkSet set;
   set.name = std::string(source);
-  for (std::size_t m = 0; m < markups->size(); ++m) {
-    const json& markup = (*markups)[m];
-    const std::string ptr = "/markups/" + std::to_string(m);
-    if (!markup.is_object()) return at_pointer(source, ptr, "not an object", "a markup object");
-    auto type_it = markup.find("type");
-    if (type_it == markup.end() || !type_it->is_string())
-      return at_pointer(source, ptr + "/type", "missing type",
-                        "\"type\": \"Fiducial\", \"Curve\", \"ClosedCurve\" or \"Line\"");
-    const std::string type = type_it->get<std::string>();
-    LandmarkKind kind{};
-    if (type == "Fiducial")
-      kind = LandmarkKind::kPoint;
-    else if (type == "Curve" || type == "Line")
-      kind = LandmarkKind::kCurve;
-    else if (type == "ClosedCurve")
-      kind = LandmarkKind::kClosedCurve;
-    else
-      return make_error(ErrorCode::kUnsupported, std::string(source) + "#" + ptr + "/type",
-                        "markup type '" + type + "' is not a landmark",
-                        "Fiducial, Curve, ClosedCurve or Line");
-
-    CoordinateSystem cs = CoordinateSystem::kLps;  // Slicer's default when absent
-    if (auto c = markup.find("coordinateSystem"); c != markup.end()) {
-      const std::string v = c->is_string() ? c->get<std::string>() : std::string();
-      if (v == "LPS")
-        cs = CoordinateSystem::kLps;
-      else if (v == "RAS")
-        cs = CoordinateSystem::kRas;
-      else
-        return at_pointer(source, ptr + "/coordinateSystem", "unknown coordinate system",
-                          "\"LPS\" or \"RAS\"");
-    }
-    if (options.coordinate_system) cs = *options.coordinate_system;
-    auto unit = units_um(markup, source, ptr);
-    if (!unit) return unit.error();
-    const double unit_um = options.unit_um.value_or(*unit);
-
-    auto cps = markup.find("controlPoints");
-    if (cps == markup.end()) continue;  // an empty markup
-    if (!cps->is_array())
-      return at_pointer(source, ptr + "/controlPoints", "not an array", "\"controlPoints\": [...]");
-
-    Landmark curve;
-    curve.kind = kind;
-    if (auto n = markup.find("name"); n != markup.end() && n->is_string()) {
-      if (kind == LandmarkKind::kPoint && set.name == source)
-        set.name = *n;
-      else
-        curve.label = *n;
-    }
-    bool curve_visible = true;
-    for (std::size_t i = 0; i < cps->size(); ++i) {
-      const json& cp = (*cps)[i];
-      const std::string cptr = ptr + "/controlPoints/" + std::to_string(i);
-      if (!cp.is_object()) return at_pointer(source, cptr, "not an object", "a control point");
-      std::string status = "defined";
-      if (auto s = cp.find("positionStatus"); s != cp.end()) {
-        if (!s->is_string())
-          return at_pointer(source, cptr + "/positionStatus", "not a string",
-                            "\"defined\", \"preview\", \"undefined\" or \"missing\"");
-        status = *s;
-      }
-      auto pos = cp.find("position");
-      if (status == "missing" || status == "undefined" || (pos == cp.end() && status != "defined"))
-        continue;  // placeholders for points not yet placed
-      if (pos == cp.end())
-        return at_pointer(source, cptr + "/position", "missing position", "[x, y, z]");
-      if (!pos->is_array() || pos->size() != 3 ||
-          !std::all_of(pos->begin(), pos->end(), [](const json& v) { return v.is_number(); }))
-        return at_pointer(source, cptr + "/position", "not a 3-element numeric array", "[x, y, z]");
-      const Eigen::Vector3d file{(*pos)[0].get<double>(), (*pos)[1].get<double>(),
-                                 (*pos)[2].get<double>()};
-      if (!file.allFinite())
-        return at_pointer(source, cptr + "/position", "non-finite coordinate", "finite numbers");
-      const Eigen::Vector3d world = to_world(file, unit_um, cs);
-      bool visible = true;
-      if (auto v = cp.find("visibility"); v != cp.end() && v->is_boolean()) visible = *v;
-      if (kind == LandmarkKind::kPoint) {
-        Landmark l;
-        l.kind = LandmarkKind::kPoint;
-        if (auto v = cp.find("label"); v != cp.end() && v->is_string()) l.label = *v;
-        if (auto v = cp.find("description");
-            v != cp.end() && v->is_string() && !v->get<std::string>().empty())
-          l.description = v->get<std::string>();
-        l.visible = visible;
-        l.points_um = {world};
-        set.append(std::move(l));
-      } else {
-        curve.points_um.push_back(world);
-        curve_visible = curve_visible && visible;
-        if (i == 0 && curve.label.empty())
-          if (auto v = cp.find("label"); v != cp.end() && v->is_string()) curve.label = *v;
-      }
-    }
-    if (kind != LandmarkKind::kPoint) {
-      if (auto d = markup.find("description");
-          d != markup.end() && d->is_string() && !d->get<std::string>().empty())
-        curve.description = d->get<std::string>();
-      const std::size_t need = kind == LandmarkKind::kClosedCurve ? 3 : 2;
-      if (curve.points_um.size() < need)
-        return at_pointer(
-            source, ptr + "/controlPoints",
-            fmt::format("a {} with {} defined control points", type, curve.points_um.size()),
-            fmt::format("at least {}", need));
-      curve.visible = curve_visible;
-      set.append(std::move(curve));
-    }
-  }
+  for (std::size_t m = 0; m < markups->size(); ++m)
+    if (auto r = read_markup((*markups)[m], source, "/markups/" + std::to_string(m), options, set);
+        !r)
+      return r.error();
   return std::vector<LandmarkSet>{std::move(set)};
 }
 

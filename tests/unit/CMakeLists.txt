@@ -6,7 +6,9 @@ boodle_add_test(test_preprocess SOURCES preprocess_test.cpp preprocess_median_te
   LIBS boodle::preprocess boodle_itk)
 target_include_directories(test_preprocess PRIVATE ${PROJECT_SOURCE_DIR}/src)
 boodle_add_test(test_phantom SOURCES phantom_test.cpp LIBS boodle::phantom boodle::volume)
-boodle_add_test(test_landmarks SOURCES landmarks_io_test.cpp landmarks_set_test.cpp landmarks_selection_test.cpp LIBS boodle::landmarks)
+boodle_add_test(test_landmarks SOURCES landmarks_io_test.cpp landmarks_set_test.cpp landmarks_selection_test.cpp
+  landmarks_text_test.cpp LIBS boodle::landmarks)
+target_include_directories(test_landmarks PRIVATE ${PROJECT_SOURCE_DIR}/src/landmarks)
 boodle_add_test(test_population SOURCES population_test.cpp LIBS boodle::population)
 boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_scene_test.cpp sim_alloc_test.cpp
   sim_registry_test.cpp sim_field_test.cpp sim_scene_limits_test.cpp sim_collider_test.cpp sim_order_test.cpp
