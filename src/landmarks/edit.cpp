@@ -186,89 +186,90 @@ json to_json(const LandmarkEdit& edit) {
       edit);
 }
 
+namespace {
+
+constexpr const char* kEditOps = "add, remove, move, rename, set_visibility or set_description";
+
+Expected<std::uint64_t> edit_id(const json& j, std::string_view where) {
+  return dj::read_required(j, "id", where, "", dj::unsigned_integer, "a landmark id");
+}
+
+Expected<LandmarkEdit> add_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"op", "landmark", "index"}, where, ""); !k) return k.error();
+  const json* v = dj::member(j, "landmark");
+  if (!v) return dj::missing(where, "", "landmark", "a landmark object");
+  auto l = landmark_from_json(*v, std::string(where) + "#/landmark");
+  if (!l) return l.error();
+  AddLandmark e{std::move(*l), std::nullopt};
+  if (auto r = dj::read_optional(j, "index", where, "", dj::unsigned_integer, e.index); !r)
+    return r.error();
+  return LandmarkEdit{std::move(e)};
+}
+
+Expected<LandmarkEdit> remove_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"op", "id"}, where, ""); !k) return k.error();
+  auto id = edit_id(j, where);
+  if (!id) return id.error();
+  return LandmarkEdit{RemoveLandmark{*id}};
+}
+
+Expected<LandmarkEdit> move_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"op", "id", "to_um", "point"}, where, ""); !k) return k.error();
+  auto id = edit_id(j, where);
+  if (!id) return id.error();
+  auto p = dj::read_required(j, "to_um", where, "", dj::vec3, "[x, y, z] in LPS µm");
+  if (!p) return p.error();
+  MoveLandmark e{*id, *p, 0};
+  if (auto r = dj::read_optional(j, "point", where, "", dj::unsigned_integer, e.point); !r)
+    return r.error();
+  return LandmarkEdit{e};
+}
+
+Expected<LandmarkEdit> rename_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"op", "id", "label"}, where, ""); !k) return k.error();
+  auto id = edit_id(j, where);
+  if (!id) return id.error();
+  auto s = dj::read_required(j, "label", where, "", dj::string, "a string");
+  if (!s) return s.error();
+  return LandmarkEdit{RenameLandmark{*id, *s}};
+}
+
+Expected<LandmarkEdit> set_visibility_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"op", "id", "visible"}, where, ""); !k) return k.error();
+  auto id = edit_id(j, where);
+  if (!id) return id.error();
+  auto b = dj::read_required(j, "visible", where, "", dj::boolean, "true or false");
+  if (!b) return b.error();
+  return LandmarkEdit{SetVisibility{*id, *b}};
+}
+
+Expected<LandmarkEdit> set_description_from_json(const json& j, std::string_view where) {
+  if (auto k = dj::only_keys(j, {"op", "id", "description"}, where, ""); !k) return k.error();
+  auto id = edit_id(j, where);
+  if (!id) return id.error();
+  SetDescription e{*id, std::nullopt};
+  // null clears the description.
+  if (const json* v = dj::member(j, "description"); v && !v->is_null()) {
+    auto s = dj::string(*v, where, "/description");
+    if (!s) return s.error();
+    e.description = *s;
+  }
+  return LandmarkEdit{e};
+}
+
+}  // namespace
+
 Expected<LandmarkEdit> landmark_edit_from_json(const json& j, std::string_view where) {
   if (!j.is_object()) return dj::json_error(where, "", "not an object", "an edit object");
-  const json* op = dj::member(j, "op");
-  if (!op)
-    return dj::missing(where, "", "op",
-                       "add, remove, move, rename, set_visibility or set_description");
-  auto name = dj::string(*op, where, "/op");
+  auto name = dj::read_required(j, "op", where, "", dj::string, kEditOps);
   if (!name) return name.error();
-  auto id_of = [&]() -> Expected<std::uint64_t> {
-    const json* v = dj::member(j, "id");
-    if (!v) return dj::missing(where, "", "id", "a landmark id");
-    return dj::unsigned_integer(*v, where, "/id");
-  };
-  if (*name == "add") {
-    if (auto k = dj::only_keys(j, {"op", "landmark", "index"}, where, ""); !k) return k.error();
-    const json* v = dj::member(j, "landmark");
-    if (!v) return dj::missing(where, "", "landmark", "a landmark object");
-    auto l = landmark_from_json(*v, std::string(where) + "#/landmark");
-    if (!l) return l.error();
-    AddLandmark e{std::move(*l), std::nullopt};
-    if (const json* i = dj::member(j, "index")) {
-      auto n = dj::unsigned_integer(*i, where, "/index");
-      if (!n) return n.error();
-      e.index = static_cast<std::size_t>(*n);
-    }
-    return LandmarkEdit{std::move(e)};
-  }
-  if (*name == "remove") {
-    if (auto k = dj::only_keys(j, {"op", "id"}, where, ""); !k) return k.error();
-    auto id = id_of();
-    if (!id) return id.error();
-    return LandmarkEdit{RemoveLandmark{*id}};
-  }
-  if (*name == "move") {
-    if (auto k = dj::only_keys(j, {"op", "id", "to_um", "point"}, where, ""); !k) return k.error();
-    auto id = id_of();
-    if (!id) return id.error();
-    const json* to = dj::member(j, "to_um");
-    if (!to) return dj::missing(where, "", "to_um", "[x, y, z] in LPS µm");
-    auto p = dj::vec3(*to, where, "/to_um");
-    if (!p) return p.error();
-    MoveLandmark e{*id, *p, 0};
-    if (const json* i = dj::member(j, "point")) {
-      auto n = dj::unsigned_integer(*i, where, "/point");
-      if (!n) return n.error();
-      e.point = static_cast<std::size_t>(*n);
-    }
-    return LandmarkEdit{e};
-  }
-  if (*name == "rename") {
-    if (auto k = dj::only_keys(j, {"op", "id", "label"}, where, ""); !k) return k.error();
-    auto id = id_of();
-    if (!id) return id.error();
-    const json* v = dj::member(j, "label");
-    if (!v) return dj::missing(where, "", "label", "a string");
-    auto s = dj::string(*v, where, "/label");
-    if (!s) return s.error();
-    return LandmarkEdit{RenameLandmark{*id, *s}};
-  }
-  if (*name == "set_visibility") {
-    if (auto k = dj::only_keys(j, {"op", "id", "visible"}, where, ""); !k) return k.error();
-    auto id = id_of();
-    if (!id) return id.error();
-    const json* v = dj::member(j, "visible");
-    if (!v) return dj::missing(where, "", "visible", "true or false");
-    auto b = dj::boolean(*v, where, "/visible");
-    if (!b) return b.error();
-    return LandmarkEdit{SetVisibility{*id, *b}};
-  }
-  if (*name == "set_description") {
-    if (auto k = dj::only_keys(j, {"op", "id", "description"}, where, ""); !k) return k.error();
-    auto id = id_of();
-    if (!id) return id.error();
-    SetDescription e{*id, std::nullopt};
-    if (const json* v = dj::member(j, "description"); v && !v->is_null()) {
-      auto s = dj::string(*v, where, "/description");
-      if (!s) return s.error();
-      e.description = *s;
-    }
-    return LandmarkEdit{e};
-  }
-  return dj::json_error(where, "/op", "unknown edit '" + *name + "'",
-                        "add, remove, move, rename, set_visibility or set_description");
+  if (*name == "add") return add_from_json(j, where);
+  if (*name == "remove") return remove_from_json(j, where);
+  if (*name == "move") return move_from_json(j, where);
+  if (*name == "rename") return rename_from_json(j, where);
+  if (*name == "set_visibility") return set_visibility_from_json(j, where);
+  if (*name == "set_description") return set_description_from_json(j, where);
+  return dj::json_error(where, "/op", "unknown edit '" + *name + "'", kEditOps);
 }
 
 }  // namespace boodle::landmarks

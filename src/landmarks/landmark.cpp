@@ -169,16 +169,11 @@ Expected<Landmark> landmark_at(const json& j, std::string_view where, const std:
       !k)
     return k.error();
   Landmark l;
-  const json* id = dj::member(j, "id");
-  if (!id) return dj::missing(where, ptr, "id", "a landmark id (integer >= 1)");
-  auto idv = dj::unsigned_integer(*id, where, ptr + "/id");
-  if (!idv) return idv.error();
-  l.id = *idv;
-  if (const json* v = dj::member(j, "label")) {
-    auto s = dj::string(*v, where, ptr + "/label");
-    if (!s) return s.error();
-    l.label = *s;
-  }
+  auto id =
+      dj::read_required(j, "id", where, ptr, dj::unsigned_integer, "a landmark id (integer >= 1)");
+  if (!id) return id.error();
+  l.id = *id;
+  if (auto r = dj::read_optional(j, "label", where, ptr, dj::string, l.label); !r) return r.error();
   if (const json* v = dj::member(j, "kind")) {
     auto s = dj::string(*v, where, ptr + "/kind");
     if (!s) return s.error();
@@ -194,23 +189,13 @@ Expected<Landmark> landmark_at(const json& j, std::string_view where, const std:
   }
   const json* pts = dj::member(j, "points_um");
   if (!pts) return dj::missing(where, ptr, "points_um", "[[x, y, z], ...] in LPS µm");
-  if (!pts->is_array())
-    return dj::json_error(where, ptr + "/points_um", "not an array", "[[x, y, z], ...]");
-  for (std::size_t i = 0; i < pts->size(); ++i) {
-    auto p = dj::vec3((*pts)[i], where, ptr + "/points_um/" + std::to_string(i));
-    if (!p) return p.error();
-    l.points_um.push_back(*p);
-  }
-  if (const json* v = dj::member(j, "visible")) {
-    auto b = dj::boolean(*v, where, ptr + "/visible");
-    if (!b) return b.error();
-    l.visible = *b;
-  }
-  if (const json* v = dj::member(j, "description")) {
-    auto s = dj::string(*v, where, ptr + "/description");
-    if (!s) return s.error();
-    l.description = *s;
-  }
+  auto points = dj::vec3_list(*pts, where, ptr + "/points_um", "[[x, y, z], ...]");
+  if (!points) return points.error();
+  l.points_um = std::move(*points);
+  if (auto r = dj::read_optional(j, "visible", where, ptr, dj::boolean, l.visible); !r)
+    return r.error();
+  if (auto r = dj::read_optional(j, "description", where, ptr, dj::string, l.description); !r)
+    return r.error();
   const std::size_t need = min_points(l.kind);
   if (l.points_um.size() < need || (l.kind == LandmarkKind::kPoint && l.points_um.size() != 1))
     return dj::json_error(where, ptr + "/points_um",
@@ -228,11 +213,7 @@ Expected<Landmark> landmark_from_json(const json& j, std::string_view where) {
 Expected<LandmarkSet> landmark_set_from_json(const json& j, std::string_view where) {
   if (auto k = dj::only_keys(j, {"name", "next_id", "landmarks"}, where, ""); !k) return k.error();
   LandmarkSet set;
-  if (const json* v = dj::member(j, "name")) {
-    auto s = dj::string(*v, where, "/name");
-    if (!s) return s.error();
-    set.name = *s;
-  }
+  if (auto r = dj::read_optional(j, "name", where, "", dj::string, set.name); !r) return r.error();
   const json* list = dj::member(j, "landmarks");
   if (!list) return dj::missing(where, "", "landmarks", "an array of landmarks");
   if (!list->is_array())

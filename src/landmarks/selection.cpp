@@ -99,6 +99,26 @@ Error empty_landmarks(const char* mode) {
                     "at least one landmark");
 }
 
+/// One source per landmark, its voxels those that `gather(landmark, hits, voxels)` appends
+/// (`hits` is scratch space for the index's queries); the landmarks run in parallel on the pool.
+template <class Gather>
+Selection select_per_landmark(const VoxelIndex& index, std::span<const Landmark> landmarks,
+                              const ParallelFor* pool, const Gather& gather) {
+  Selection sel;
+  sel.sources.resize(landmarks.size());
+  for_each_index(landmarks.size(), pool, [&](std::size_t i) {
+    const Landmark& l = landmarks[i];
+    auto& src = sel.sources[i];
+    src.landmark_id = l.id;
+    src.label = l.label;
+    std::vector<std::uint32_t> hits;
+    gather(l, hits, src.voxels);
+    sort_unique(src.voxels);
+  });
+  sel.voxels = merge_sources(sel.sources, index.cloud().size());
+  return sel;
+}
+
 }  // namespace
 
 SelectionStats selection_stats(const Selection& selection, const preprocess::VoxelCloud& cloud) {
@@ -141,49 +161,34 @@ Expected<Selection> select_sphere(const VoxelIndex& index, std::span<const Landm
     return make_error(ErrorCode::kInvalidArgument, "sphere selection", "curve step <= 0",
                       "a step > 0");
   if (landmarks.empty()) return empty_landmarks("sphere");
-  Selection sel;
-  sel.sources.resize(landmarks.size());
-  for_each_index(landmarks.size(), pool, [&](std::size_t i) {
-    const Landmark& l = landmarks[i];
-    auto& src = sel.sources[i];
-    src.landmark_id = l.id;
-    src.label = l.label;
-    std::vector<std::uint32_t> hits;
-    for (const auto& c : sample_curve(l, step)) {
-      index.within_radius(c, options.radius_um, hits);
-      for (auto h : hits) src.voxels.push_back(index.cloud_index(h));
-    }
-    sort_unique(src.voxels);
-  });
-  sel.voxels = merge_sources(sel.sources, index.cloud().size());
-  return sel;
+  return select_per_landmark(
+      index, landmarks, pool,
+      [&](const Landmark& l, std::vector<std::uint32_t>& hits, std::vector<std::uint32_t>& voxels) {
+        for (const auto& c : sample_curve(l, step)) {
+          index.within_radius(c, options.radius_um, hits);
+          for (auto h : hits) voxels.push_back(index.cloud_index(h));
+        }
+      });
 }
 
 Expected<Selection> select_knn(const VoxelIndex& index, std::span<const Landmark> landmarks,
                                std::size_t k, const ParallelFor* pool) {
   if (k == 0) return make_error(ErrorCode::kInvalidArgument, "knn selection", "k = 0", "k >= 1");
   if (landmarks.empty()) return empty_landmarks("knn");
-  Selection sel;
-  sel.sources.resize(landmarks.size());
-  for_each_index(landmarks.size(), pool, [&](std::size_t i) {
-    const Landmark& l = landmarks[i];
-    auto& src = sel.sources[i];
-    src.landmark_id = l.id;
-    src.label = l.label;
-    std::vector<std::uint32_t> hits;
-    for (const auto& c : l.points_um) {
-      index.nearest(c, k, hits);
-      for (auto h : hits) src.voxels.push_back(index.cloud_index(h));
-    }
-    sort_unique(src.voxels);
-  });
-  sel.voxels = merge_sources(sel.sources, index.cloud().size());
-  return sel;
+  return select_per_landmark(
+      index, landmarks, pool,
+      [&](const Landmark& l, std::vector<std::uint32_t>& hits, std::vector<std::uint32_t>& voxels) {
+        for (const auto& c : l.points_um) {
+          index.nearest(c, k, hits);
+          for (auto h : hits) voxels.push_back(index.cloud_index(h));
+        }
+      });
 }
 
-Expected<Selection> select_polygon(const preprocess::VoxelCloud& cloud,
-                                   std::span<const Eigen::Vector3d> pins_in,
-                                   const PolygonOptions& options, const ParallelFor* pool) {
+namespace {
+
+/// The pins without the closing pick of the first one: at least 3, all finite.
+Expected<std::vector<Eigen::Vector3d>> distinct_pins(std::span<const Eigen::Vector3d> pins_in) {
   std::vector<Eigen::Vector3d> pins(pins_in.begin(), pins_in.end());
   for (const auto& p : pins)
     if (!p.allFinite())
@@ -194,30 +199,44 @@ Expected<Selection> select_polygon(const preprocess::VoxelCloud& cloud,
   if (pins.size() < 3)
     return make_error(ErrorCode::kInvalidArgument, "polygon selection",
                       fmt::format("{} distinct pins", pins.size()), "at least 3 pins");
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const auto& p : pins) c += p;
-  c /= static_cast<double>(pins.size());
+  return pins;
+}
 
-  Eigen::Vector3d d;
+/// The prism's frame: the pins' centroid c, the unit view direction d, and u, v spanning the
+/// plane across it.
+struct PrismFrame {
+  Eigen::Vector3d c, d, u, v;
+};
+
+Expected<PrismFrame> prism_frame(const std::vector<Eigen::Vector3d>& pins,
+                                 const PolygonOptions& options) {
+  PrismFrame f;
+  f.c = Eigen::Vector3d::Zero();
+  for (const auto& p : pins) f.c += p;
+  f.c /= static_cast<double>(pins.size());
   if (options.view_dir) {
-    d = *options.view_dir;
-    if (!d.allFinite() || d.norm() == 0.0)
+    f.d = *options.view_dir;
+    if (!f.d.allFinite() || f.d.norm() == 0.0)
       return make_error(ErrorCode::kInvalidArgument, "polygon selection", "zero view direction",
                         "a non-zero view direction");
   } else {
     // Newell's normal of the pin polygon: the slice normal for pins drawn on a slice.
-    d.setZero();
+    f.d.setZero();
     for (std::size_t i = 0; i < pins.size(); ++i)
-      d += (pins[i] - c).cross(pins[(i + 1) % pins.size()] - c);
-    if (d.norm() == 0.0)
+      f.d += (pins[i] - f.c).cross(pins[(i + 1) % pins.size()] - f.c);
+    if (f.d.norm() == 0.0)
       return make_error(ErrorCode::kInvalidArgument, "polygon selection",
                         "the pins are collinear, so they define no plane",
                         "pins enclosing an area, or a view direction");
   }
-  d.normalize();
-  const Eigen::Vector3d u = d.unitOrthogonal();
-  const Eigen::Vector3d v = d.cross(u);
+  f.d.normalize();
+  f.u = f.d.unitOrthogonal();
+  f.v = f.d.cross(f.u);
+  return f;
+}
 
+/// The depth range [lo, hi] along the view direction: a slice, explicit bounds, or unbounded.
+Expected<std::pair<double, double>> depth_range(const PolygonOptions& options) {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   if (options.slice_thickness_um) {
@@ -236,24 +255,56 @@ Expected<Selection> select_polygon(const preprocess::VoxelCloud& cloud,
   if (!(lo <= hi))
     return make_error(ErrorCode::kInvalidArgument, "polygon selection",
                       fmt::format("depth range [{}, {}]", lo, hi), "min <= max");
+  return std::pair{lo, hi};
+}
 
-  const std::size_t m = pins.size();
-  std::vector<double> px(m), py(m);
-  for (std::size_t i = 0; i < m; ++i) {
-    px[i] = (pins[i] - c).dot(u);
-    py[i] = (pins[i] - c).dot(v);
+/// The pin polygon projected onto (u, v), with its bounding box.
+struct PlanePolygon {
+  std::vector<double> px, py;
+  double min_x = 0, max_x = 0, min_y = 0, max_y = 0;
+
+  [[nodiscard]] bool contains(double x, double y) const {
+    if (x < min_x || x > max_x || y < min_y || y > max_y) return false;
+    // Even-odd crossing test (W. R. Franklin's pnpoly).
+    const std::size_t m = px.size();
+    bool inside = false;
+    for (std::size_t a = 0, b = m - 1; a < m; b = a++) {
+      if ((py[a] > y) != (py[b] > y) && x < (px[b] - px[a]) * (y - py[a]) / (py[b] - py[a]) + px[a])
+        inside = !inside;
+    }
+    return inside;
   }
+};
+
+Expected<PlanePolygon> project_pins(const std::vector<Eigen::Vector3d>& pins, const PrismFrame& f) {
+  const std::size_t m = pins.size();
+  PlanePolygon poly;
+  poly.px.resize(m);
+  poly.py.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    poly.px[i] = (pins[i] - f.c).dot(f.u);
+    poly.py[i] = (pins[i] - f.c).dot(f.v);
+  }
+  const auto& px = poly.px;
+  const auto& py = poly.py;
   double area2 = 0.0;
   for (std::size_t i = 0, j = m - 1; i < m; j = i++) area2 += px[j] * py[i] - px[i] * py[j];
-  if (std::abs(area2) <= 1e-12 * (1.0 + (pins[0] - c).squaredNorm()))
+  if (std::abs(area2) <= 1e-12 * (1.0 + (pins[0] - f.c).squaredNorm()))
     return make_error(ErrorCode::kInvalidArgument, "polygon selection",
                       "the polygon has no area as seen along the view direction",
                       "pins that enclose an area when projected along view_dir");
-  const double min_x = *std::min_element(px.begin(), px.end());
-  const double max_x = *std::max_element(px.begin(), px.end());
-  const double min_y = *std::min_element(py.begin(), py.end());
-  const double max_y = *std::max_element(py.begin(), py.end());
+  poly.min_x = *std::min_element(px.begin(), px.end());
+  poly.max_x = *std::max_element(px.begin(), px.end());
+  poly.min_y = *std::min_element(py.begin(), py.end());
+  poly.max_y = *std::max_element(py.begin(), py.end());
+  return poly;
+}
 
+/// The cloud voxels inside the prism, ascending: chunks of a fixed size, so the result does not
+/// depend on the thread count.
+std::vector<std::uint32_t> voxels_in_prism(const preprocess::VoxelCloud& cloud, const PrismFrame& f,
+                                           std::pair<double, double> depth,
+                                           const PlanePolygon& poly, const ParallelFor* pool) {
   const std::size_t n = cloud.x_um.size();
   constexpr std::size_t kGrain = 1 << 16;
   const std::size_t chunks = (n + kGrain - 1) / kGrain;
@@ -262,28 +313,36 @@ Expected<Selection> select_polygon(const preprocess::VoxelCloud& cloud,
     auto& out = found[begin / kGrain];
     for (std::size_t i = begin; i < end; ++i) {
       const Eigen::Vector3d p(cloud.x_um[i], cloud.y_um[i], cloud.z_um[i]);
-      const Eigen::Vector3d r = p - c;
-      const double depth = r.dot(d);
-      if (depth < lo || depth > hi) continue;
-      const double x = r.dot(u), y = r.dot(v);
-      if (x < min_x || x > max_x || y < min_y || y > max_y) continue;
-      // Even-odd crossing test (W. R. Franklin's pnpoly).
-      bool inside = false;
-      for (std::size_t a = 0, b = m - 1; a < m; b = a++) {
-        if ((py[a] > y) != (py[b] > y) &&
-            x < (px[b] - px[a]) * (y - py[a]) / (py[b] - py[a]) + px[a])
-          inside = !inside;
-      }
-      if (inside) out.push_back(static_cast<std::uint32_t>(i));
+      const Eigen::Vector3d r = p - f.c;
+      const double d = r.dot(f.d);
+      if (d < depth.first || d > depth.second) continue;
+      if (poly.contains(r.dot(f.u), r.dot(f.v))) out.push_back(static_cast<std::uint32_t>(i));
     }
   };
   if (pool)
     pool->run(n, kGrain, body);
   else if (n > 0)
     body(0, n);
+  std::vector<std::uint32_t> voxels;
+  for (auto& chunk : found) voxels.insert(voxels.end(), chunk.begin(), chunk.end());
+  return voxels;
+}
 
+}  // namespace
+
+Expected<Selection> select_polygon(const preprocess::VoxelCloud& cloud,
+                                   std::span<const Eigen::Vector3d> pins_in,
+                                   const PolygonOptions& options, const ParallelFor* pool) {
+  auto pins = distinct_pins(pins_in);
+  if (!pins) return pins.error();
+  auto frame = prism_frame(*pins, options);
+  if (!frame) return frame.error();
+  auto depth = depth_range(options);
+  if (!depth) return depth.error();
+  auto poly = project_pins(*pins, *frame);
+  if (!poly) return poly.error();
   Selection sel;
-  for (auto& f : found) sel.voxels.insert(sel.voxels.end(), f.begin(), f.end());
+  sel.voxels = voxels_in_prism(cloud, *frame, *depth, *poly, pool);
   sel.sources.push_back({options.source_id, options.source_label, sel.voxels});
   return sel;
 }
@@ -371,16 +430,12 @@ Expected<Selection> selection_from_json(const json& j, std::string_view where,
       if (auto k = dj::only_keys(src, {"landmark_id", "label", "voxels"}, where, ptr); !k)
         return k.error();
       SelectionSource out;
-      if (const json* id = dj::member(src, "landmark_id")) {
-        auto n = dj::unsigned_integer(*id, where, ptr + "/landmark_id");
-        if (!n) return n.error();
-        out.landmark_id = *n;
-      }
-      if (const json* l = dj::member(src, "label")) {
-        auto str = dj::string(*l, where, ptr + "/label");
-        if (!str) return str.error();
-        out.label = *str;
-      }
+      if (auto r = dj::read_optional(src, "landmark_id", where, ptr, dj::unsigned_integer,
+                                     out.landmark_id);
+          !r)
+        return r.error();
+      if (auto r = dj::read_optional(src, "label", where, ptr, dj::string, out.label); !r)
+        return r.error();
       const json* sv = dj::member(src, "voxels");
       if (!sv) return dj::missing(where, ptr, "voxels", "an array of voxel indices");
       auto list = index_list(*sv, where, ptr + "/voxels", cloud_size);

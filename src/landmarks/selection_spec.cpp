@@ -51,113 +51,129 @@ Expected<std::vector<std::uint64_t>> id_list(const json& j, std::string_view whe
   return ids;
 }
 
+Expected<SelectionSpec> spec_at(const json& j, std::string_view where, const std::string& ptr);
+
+/// The required member `key`, a number > 0.
+Expected<double> positive(const json& j, const char* key, std::string_view where,
+                          const std::string& ptr) {
+  auto x = dj::read_required(j, key, where, ptr, dj::number, "a number > 0");
+  if (!x) return x;
+  if (!(*x > 0.0)) return dj::json_error(where, ptr + "/" + key, "not positive", "a number > 0");
+  return x;
+}
+
+/// The optional member `key`, a number > 0 when present.
+Expected<void> optional_positive(const json& j, const char* key, std::string_view where,
+                                 const std::string& ptr, std::optional<double>& out) {
+  if (!dj::member(j, key)) return ok();
+  auto x = positive(j, key, where, ptr);
+  if (!x) return x.error();
+  out = *x;
+  return ok();
+}
+
+/// {"mode": "sphere", "radius_um": r, "landmarks": [ids], "curve_step_um": s}
+Expected<void> read_sphere(const json& j, std::string_view where, const std::string& ptr,
+                           SelectionSpec& s) {
+  s.mode = Mode::kSphere;
+  if (auto k = dj::only_keys(j, {"mode", "radius_um", "landmarks", "curve_step_um"}, where, ptr);
+      !k)
+    return k.error();
+  auto r = positive(j, "radius_um", where, ptr);
+  if (!r) return r.error();
+  s.radius_um = *r;
+  if (auto ids = dj::read_optional(j, "landmarks", where, ptr, id_list, s.landmark_ids); !ids)
+    return ids.error();
+  return optional_positive(j, "curve_step_um", where, ptr, s.curve_step_um);
+}
+
+/// {"mode": "knn", "k": n, "landmarks": [ids]}
+Expected<void> read_knn(const json& j, std::string_view where, const std::string& ptr,
+                        SelectionSpec& s) {
+  s.mode = Mode::kKnn;
+  if (auto k = dj::only_keys(j, {"mode", "k", "landmarks"}, where, ptr); !k) return k.error();
+  auto n = dj::read_required(j, "k", where, ptr, dj::unsigned_integer, "an integer >= 1");
+  if (!n) return n.error();
+  if (*n == 0) return dj::json_error(where, ptr + "/k", "k = 0", "an integer >= 1");
+  s.k = static_cast<std::size_t>(*n);
+  return dj::read_optional(j, "landmarks", where, ptr, id_list, s.landmark_ids);
+}
+
+/// {"mode": "polygon", "pins_um" or "landmark", "view_dir", "depth_um", "slice_thickness_um"}
+Expected<void> read_polygon(const json& j, std::string_view where, const std::string& ptr,
+                            SelectionSpec& s) {
+  s.mode = Mode::kPolygon;
+  if (auto k = dj::only_keys(
+          j, {"mode", "pins_um", "landmark", "view_dir", "depth_um", "slice_thickness_um"}, where,
+          ptr);
+      !k)
+    return k.error();
+  const json* pins = dj::member(j, "pins_um");
+  const json* lm = dj::member(j, "landmark");
+  if ((pins == nullptr) == (lm == nullptr))
+    return dj::json_error(where, ptr, "a polygon needs exactly one of pins_um and landmark",
+                          "\"pins_um\": [[x,y,z],...] or \"landmark\": <closed curve id>");
+  if (pins) {
+    auto p = dj::vec3_list(*pins, where, ptr + "/pins_um", "[[x,y,z],...]");
+    if (!p) return p.error();
+    s.pins_um = std::move(*p);
+  } else {
+    auto id = dj::unsigned_integer(*lm, where, ptr + "/landmark");
+    if (!id) return id.error();
+    s.polygon_landmark = *id;
+  }
+  if (auto d = dj::read_optional(j, "view_dir", where, ptr, dj::vec3, s.view_dir); !d)
+    return d.error();
+  if (const json* v = dj::member(j, "depth_um")) {
+    if (!v->is_array() || v->size() != 2)
+      return dj::json_error(where, ptr + "/depth_um", "not a pair", "[min or null, max or null]");
+    for (std::size_t i = 0; i < 2; ++i) {
+      if ((*v)[i].is_null()) continue;
+      auto x = dj::number((*v)[i], where, ptr + "/depth_um/" + std::to_string(i));
+      if (!x) return x.error();
+      (i == 0 ? s.depth_min_um : s.depth_max_um) = *x;
+    }
+  }
+  return optional_positive(j, "slice_thickness_um", where, ptr, s.slice_thickness_um);
+}
+
+/// {"mode": "union" | "intersection" | "difference", "of": [spec, spec]}
+Expected<void> read_combination(const json& j, std::string_view where, const std::string& ptr,
+                                Mode mode, SelectionSpec& s) {
+  s.mode = mode;
+  if (auto k = dj::only_keys(j, {"mode", "of"}, where, ptr); !k) return k.error();
+  const json* of = dj::member(j, "of");
+  if (!of || !of->is_array() || of->size() != 2)
+    return dj::json_error(where, ptr + "/of", "missing or not two specs", "\"of\": [spec, spec]");
+  for (std::size_t i = 0; i < 2; ++i) {
+    auto sub = spec_at((*of)[i], where, ptr + "/of/" + std::to_string(i));
+    if (!sub) return sub.error();
+    s.operands.push_back(std::move(*sub));
+  }
+  return ok();
+}
+
 Expected<SelectionSpec> spec_at(const json& j, std::string_view where, const std::string& ptr) {
   if (!j.is_object()) return dj::json_error(where, ptr, "not an object", "a selection spec");
-  const json* m = dj::member(j, "mode");
-  if (!m) return dj::missing(where, ptr, "mode", kModes);
-  auto mode = dj::string(*m, where, ptr + "/mode");
+  auto mode = dj::read_required(j, "mode", where, ptr, dj::string, kModes);
   if (!mode) return mode.error();
   SelectionSpec s;
-  auto positive = [&](const char* key, double& out) -> Expected<void> {
-    const json* v = dj::member(j, key);
-    if (!v) return dj::missing(where, ptr, key, "a number > 0");
-    auto x = dj::number(*v, where, ptr + "/" + key);
-    if (!x) return x.error();
-    if (!(*x > 0.0)) return dj::json_error(where, ptr + "/" + key, "not positive", "a number > 0");
-    out = *x;
-    return ok();
-  };
-  auto landmarks = [&]() -> Expected<void> {
-    if (const json* v = dj::member(j, "landmarks")) {
-      auto ids = id_list(*v, where, ptr + "/landmarks");
-      if (!ids) return ids.error();
-      s.landmark_ids = std::move(*ids);
-    }
-    return ok();
-  };
-  if (*mode == "sphere") {
-    s.mode = Mode::kSphere;
-    if (auto k = dj::only_keys(j, {"mode", "radius_um", "landmarks", "curve_step_um"}, where, ptr);
-        !k)
-      return k.error();
-    if (auto r = positive("radius_um", s.radius_um); !r) return r.error();
-    if (auto r = landmarks(); !r) return r.error();
-    if (dj::member(j, "curve_step_um")) {
-      double step = 0.0;
-      if (auto r = positive("curve_step_um", step); !r) return r.error();
-      s.curve_step_um = step;
-    }
-  } else if (*mode == "knn") {
-    s.mode = Mode::kKnn;
-    if (auto k = dj::only_keys(j, {"mode", "k", "landmarks"}, where, ptr); !k) return k.error();
-    const json* kv = dj::member(j, "k");
-    if (!kv) return dj::missing(where, ptr, "k", "an integer >= 1");
-    auto n = dj::unsigned_integer(*kv, where, ptr + "/k");
-    if (!n) return n.error();
-    if (*n == 0) return dj::json_error(where, ptr + "/k", "k = 0", "an integer >= 1");
-    s.k = static_cast<std::size_t>(*n);
-    if (auto r = landmarks(); !r) return r.error();
-  } else if (*mode == "polygon") {
-    s.mode = Mode::kPolygon;
-    if (auto k = dj::only_keys(
-            j, {"mode", "pins_um", "landmark", "view_dir", "depth_um", "slice_thickness_um"}, where,
-            ptr);
-        !k)
-      return k.error();
-    const json* pins = dj::member(j, "pins_um");
-    const json* lm = dj::member(j, "landmark");
-    if ((pins == nullptr) == (lm == nullptr))
-      return dj::json_error(where, ptr, "a polygon needs exactly one of pins_um and landmark",
-                            "\"pins_um\": [[x,y,z],...] or \"landmark\": <closed curve id>");
-    if (pins) {
-      if (!pins->is_array())
-        return dj::json_error(where, ptr + "/pins_um", "not an array", "[[x,y,z],...]");
-      for (std::size_t i = 0; i < pins->size(); ++i) {
-        auto p = dj::vec3((*pins)[i], where, ptr + "/pins_um/" + std::to_string(i));
-        if (!p) return p.error();
-        s.pins_um.push_back(*p);
-      }
-    } else {
-      auto id = dj::unsigned_integer(*lm, where, ptr + "/landmark");
-      if (!id) return id.error();
-      s.polygon_landmark = *id;
-    }
-    if (const json* v = dj::member(j, "view_dir")) {
-      auto d = dj::vec3(*v, where, ptr + "/view_dir");
-      if (!d) return d.error();
-      s.view_dir = *d;
-    }
-    if (const json* v = dj::member(j, "depth_um")) {
-      if (!v->is_array() || v->size() != 2)
-        return dj::json_error(where, ptr + "/depth_um", "not a pair", "[min or null, max or null]");
-      for (std::size_t i = 0; i < 2; ++i) {
-        if ((*v)[i].is_null()) continue;
-        auto x = dj::number((*v)[i], where, ptr + "/depth_um/" + std::to_string(i));
-        if (!x) return x.error();
-        (i == 0 ? s.depth_min_um : s.depth_max_um) = *x;
-      }
-    }
-    if (dj::member(j, "slice_thickness_um")) {
-      double t = 0.0;
-      if (auto r = positive("slice_thickness_um", t); !r) return r.error();
-      s.slice_thickness_um = t;
-    }
-  } else if (*mode == "union" || *mode == "intersection" || *mode == "difference") {
-    s.mode = *mode == "union"          ? Mode::kUnion
-             : *mode == "intersection" ? Mode::kIntersection
-                                       : Mode::kDifference;
-    if (auto k = dj::only_keys(j, {"mode", "of"}, where, ptr); !k) return k.error();
-    const json* of = dj::member(j, "of");
-    if (!of || !of->is_array() || of->size() != 2)
-      return dj::json_error(where, ptr + "/of", "missing or not two specs", "\"of\": [spec, spec]");
-    for (std::size_t i = 0; i < 2; ++i) {
-      auto sub = spec_at((*of)[i], where, ptr + "/of/" + std::to_string(i));
-      if (!sub) return sub.error();
-      s.operands.push_back(std::move(*sub));
-    }
-  } else {
+  Expected<void> read = ok();
+  if (*mode == "sphere")
+    read = read_sphere(j, where, ptr, s);
+  else if (*mode == "knn")
+    read = read_knn(j, where, ptr, s);
+  else if (*mode == "polygon")
+    read = read_polygon(j, where, ptr, s);
+  else if (*mode == "union")
+    read = read_combination(j, where, ptr, Mode::kUnion, s);
+  else if (*mode == "intersection")
+    read = read_combination(j, where, ptr, Mode::kIntersection, s);
+  else if (*mode == "difference")
+    read = read_combination(j, where, ptr, Mode::kDifference, s);
+  else
     return dj::json_error(where, ptr + "/mode", "unknown mode '" + *mode + "'", kModes);
-  }
+  if (!read) return read.error();
   return s;
 }
 

@@ -48,9 +48,11 @@ class UnassignedPool {
 };
 }  // namespace
 
-Expected<PopulateResult> populate(const preprocess::VoxelCloud& cloud,
-                                  const landmarks::Selection& selection,
-                                  const PopulationRules& rules, const PopulateOptions& options) {
+namespace {
+/// The selection is non-empty, sorted, unique and on the cloud; the rules are valid.
+Expected<void> check_inputs(const preprocess::VoxelCloud& cloud,
+                            const landmarks::Selection& selection, const PopulationRules& rules,
+                            const PopulateOptions& options) {
   if (selection.voxels.empty())
     return make_error(ErrorCode::kInvalidArgument, "populate",
                       "the selection is empty, so no cells were placed",
@@ -69,7 +71,14 @@ Expected<PopulateResult> populate(const preprocess::VoxelCloud& cloud,
   if (options.target_count && *options.target_count == 0)
     return make_error(ErrorCode::kInvalidArgument, "populate", "target count 0",
                       "a count >= 1, or none to cover the selection");
+  return ok();
+}
+}  // namespace
 
+Expected<PopulateResult> populate(const preprocess::VoxelCloud& cloud,
+                                  const landmarks::Selection& selection,
+                                  const PopulationRules& rules, const PopulateOptions& options) {
+  if (auto v = check_inputs(cloud, selection, rules, options); !v) return v.error();
   const std::size_t n = selection.voxels.size();
   const double gather_r = rules.gather_radius();
   // Selection voxels in double (the distance test is exact there), gathered through a grid.
@@ -210,36 +219,24 @@ Expected<Population> population_from_json(const json& j, std::string_view where)
         !k)
       return k.error();
     PlacedCell cell;
-    const json* type = dj::member(c, "type");
-    if (!type) return dj::missing(where, ptr, "type", "a cell type name");
-    auto t = dj::string(*type, where, ptr + "/type");
+    auto t = dj::read_required(c, "type", where, ptr, dj::string, "a cell type name");
     if (!t) return t.error();
     cell.type = *t;
-    const json* pos = dj::member(c, "position_um");
-    if (!pos) return dj::missing(where, ptr, "position_um", "[x, y, z] in LPS µm");
-    auto p = dj::vec3(*pos, where, ptr + "/position_um");
+    auto p = dj::read_required(c, "position_um", where, ptr, dj::vec3, "[x, y, z] in LPS µm");
     if (!p) return p.error();
     cell.position_um = *p;
-    if (const json* v = dj::member(c, "mean_grey")) {
-      auto x = dj::number(*v, where, ptr + "/mean_grey");
-      if (!x) return x.error();
-      cell.mean_grey = *x;
-    }
-    if (const json* v = dj::member(c, "voxel_count")) {
-      auto x = dj::unsigned_integer(*v, where, ptr + "/voxel_count");
-      if (!x) return x.error();
-      cell.voxel_count = static_cast<std::uint32_t>(*x);
-    }
-    if (const json* v = dj::member(c, "seed_voxel")) {
-      auto x = dj::unsigned_integer(*v, where, ptr + "/seed_voxel");
-      if (!x) return x.error();
-      cell.seed_voxel = static_cast<std::uint32_t>(*x);
-    }
-    if (const json* v = dj::member(c, "manual")) {
-      auto b = dj::boolean(*v, where, ptr + "/manual");
-      if (!b) return b.error();
-      cell.manual = *b;
-    }
+    if (auto r = dj::read_optional(c, "mean_grey", where, ptr, dj::number, cell.mean_grey); !r)
+      return r.error();
+    if (auto r =
+            dj::read_optional(c, "voxel_count", where, ptr, dj::unsigned_integer, cell.voxel_count);
+        !r)
+      return r.error();
+    if (auto r =
+            dj::read_optional(c, "seed_voxel", where, ptr, dj::unsigned_integer, cell.seed_voxel);
+        !r)
+      return r.error();
+    if (auto r = dj::read_optional(c, "manual", where, ptr, dj::boolean, cell.manual); !r)
+      return r.error();
     pop.cells.push_back(std::move(cell));
   }
   return pop;

@@ -122,6 +122,47 @@ json to_json(const PopulationRules& rules) {
   return j;
 }
 
+namespace {
+Expected<CellType> cell_type_at(const json& t, std::string_view where, const std::string& ptr) {
+  if (auto k = dj::only_keys(t, {"name", "radius_um", "particle_count", "parameters"}, where, ptr);
+      !k)
+    return k.error();
+  CellType type;
+  auto n = dj::read_required(t, "name", where, ptr, dj::string, "a type name");
+  if (!n) return n.error();
+  type.name = *n;
+  auto r = dj::read_required(t, "radius_um", where, ptr, dj::number, "a radius > 0 µm");
+  if (!r) return r.error();
+  type.radius_um = *r;
+  if (const json* pc = dj::member(t, "particle_count")) {
+    auto c = dj::unsigned_integer(*pc, where, ptr + "/particle_count");
+    if (!c) return c.error();
+    if (*c > 1000000)
+      return dj::json_error(where, ptr + "/particle_count", "too many particles",
+                            "an integer in 1..1000000");
+    type.particle_count = static_cast<std::uint32_t>(*c);
+  }
+  if (const json* p = dj::member(t, "parameters")) type.parameters = *p;
+  return type;
+}
+
+Expected<GreyRange> grey_range_at(const json& r, std::string_view where, const std::string& ptr) {
+  if (auto k = dj::only_keys(r, {"min_grey", "max_grey", "type"}, where, ptr); !k) return k.error();
+  GreyRange range;
+  for (const char* key : {"min_grey", "max_grey"}) {
+    const json* v = dj::member(r, key);
+    if (!v || v->is_null()) continue;  // null: unbounded
+    auto x = dj::number(*v, where, ptr + "/" + key);
+    if (!x) return x.error();
+    (std::string_view(key) == "min_grey" ? range.min_grey : range.max_grey) = *x;
+  }
+  auto t = dj::read_required(r, "type", where, ptr, dj::string, "a cell type name");
+  if (!t) return t.error();
+  range.type = *t;
+  return range;
+}
+}  // namespace
+
 Expected<PopulationRules> rules_from_json(const json& j, std::string_view where) {
   if (auto k = dj::only_keys(j, {"cell_types", "ranges", "default", "gather_radius_um"}, where, "");
       !k)
@@ -132,56 +173,17 @@ Expected<PopulationRules> rules_from_json(const json& j, std::string_view where)
   if (!types->is_array())
     return dj::json_error(where, "/cell_types", "not an array", "an array of cell types");
   for (std::size_t i = 0; i < types->size(); ++i) {
-    const json& t = (*types)[i];
-    const std::string ptr = "/cell_types/" + std::to_string(i);
-    if (auto k =
-            dj::only_keys(t, {"name", "radius_um", "particle_count", "parameters"}, where, ptr);
-        !k)
-      return k.error();
-    CellType type;
-    const json* name = dj::member(t, "name");
-    if (!name) return dj::missing(where, ptr, "name", "a type name");
-    auto n = dj::string(*name, where, ptr + "/name");
-    if (!n) return n.error();
-    type.name = *n;
-    const json* radius = dj::member(t, "radius_um");
-    if (!radius) return dj::missing(where, ptr, "radius_um", "a radius > 0 µm");
-    auto r = dj::number(*radius, where, ptr + "/radius_um");
-    if (!r) return r.error();
-    type.radius_um = *r;
-    if (const json* pc = dj::member(t, "particle_count")) {
-      auto c = dj::unsigned_integer(*pc, where, ptr + "/particle_count");
-      if (!c) return c.error();
-      if (*c > 1000000)
-        return dj::json_error(where, ptr + "/particle_count", "too many particles",
-                              "an integer in 1..1000000");
-      type.particle_count = static_cast<std::uint32_t>(*c);
-    }
-    if (const json* p = dj::member(t, "parameters")) type.parameters = *p;
-    rules.cell_types.push_back(std::move(type));
+    auto type = cell_type_at((*types)[i], where, "/cell_types/" + std::to_string(i));
+    if (!type) return type.error();
+    rules.cell_types.push_back(std::move(*type));
   }
   if (const json* ranges = dj::member(j, "ranges")) {
     if (!ranges->is_array())
       return dj::json_error(where, "/ranges", "not an array", "an array of grey ranges");
     for (std::size_t i = 0; i < ranges->size(); ++i) {
-      const json& r = (*ranges)[i];
-      const std::string ptr = "/ranges/" + std::to_string(i);
-      if (auto k = dj::only_keys(r, {"min_grey", "max_grey", "type"}, where, ptr); !k)
-        return k.error();
-      GreyRange range;
-      for (const char* key : {"min_grey", "max_grey"}) {
-        const json* v = dj::member(r, key);
-        if (!v || v->is_null()) continue;
-        auto x = dj::number(*v, where, ptr + "/" + key);
-        if (!x) return x.error();
-        (std::string_view(key) == "min_grey" ? range.min_grey : range.max_grey) = *x;
-      }
-      const json* type = dj::member(r, "type");
-      if (!type) return dj::missing(where, ptr, "type", "a cell type name");
-      auto t = dj::string(*type, where, ptr + "/type");
-      if (!t) return t.error();
-      range.type = *t;
-      rules.ranges.push_back(std::move(range));
+      auto range = grey_range_at((*ranges)[i], where, "/ranges/" + std::to_string(i));
+      if (!range) return range.error();
+      rules.ranges.push_back(std::move(*range));
     }
   }
   if (const json* d = dj::member(j, "default")) {
@@ -191,11 +193,10 @@ Expected<PopulationRules> rules_from_json(const json& j, std::string_view where)
   } else if (rules.ranges.empty() && rules.cell_types.size() == 1) {
     rules.default_type = rules.cell_types[0].name;  // one type and no ranges: every voxel
   }
-  if (const json* g = dj::member(j, "gather_radius_um")) {
-    auto x = dj::number(*g, where, "/gather_radius_um");
-    if (!x) return x.error();
-    rules.gather_radius_um = *x;
-  }
+  if (auto g =
+          dj::read_optional(j, "gather_radius_um", where, "", dj::number, rules.gather_radius_um);
+      !g)
+    return g.error();
   if (auto v = validate(rules, where); !v) return v.error();
   return rules;
 }

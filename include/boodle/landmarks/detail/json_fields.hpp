@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "boodle/core/error.hpp"
 
@@ -95,6 +96,45 @@ inline Error missing(std::string_view where, const std::string& pointer, std::st
                      std::string expected) {
   return json_error(where, pointer + "/" + std::string(key),
                     "missing required key '" + std::string(key) + "'", std::move(expected));
+}
+
+/// The required member `key` of object `j` (at `pointer`), read with `read` (one of the readers
+/// above); a missing key fails with `expected` as the form it should take.
+template <class Read>
+auto read_required(const nlohmann::json& j, std::string_view key, std::string_view where,
+                   const std::string& pointer, Read read, std::string expected)
+    -> decltype(read(j, where, pointer)) {
+  const nlohmann::json* v = member(j, key);
+  if (!v) return missing(where, pointer, key, std::move(expected));
+  return read(*v, where, pointer + "/" + std::string(key));
+}
+
+/// Reads the member `key` of object `j` (at `pointer`) with `read` into `out`, when present;
+/// `out` keeps its value when the key is absent.
+template <class Read, class T>
+Expected<void> read_optional(const nlohmann::json& j, std::string_view key, std::string_view where,
+                             const std::string& pointer, Read read, T& out) {
+  const nlohmann::json* v = member(j, key);
+  if (!v) return ok();
+  auto x = read(*v, where, pointer + "/" + std::string(key));
+  if (!x) return x.error();
+  out = static_cast<T>(std::move(*x));
+  return ok();
+}
+
+/// An array of 3-vectors; `expected` is the form named when `j` is not an array.
+inline Expected<std::vector<Eigen::Vector3d>> vec3_list(const nlohmann::json& j,
+                                                        std::string_view where,
+                                                        const std::string& pointer,
+                                                        std::string expected) {
+  if (!j.is_array()) return json_error(where, pointer, "not an array", std::move(expected));
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    auto p = vec3(j[i], where, pointer + "/" + std::to_string(i));
+    if (!p) return p.error();
+    out.push_back(*p);
+  }
+  return out;
 }
 
 }  // namespace boodle::landmarks::detail
