@@ -87,6 +87,30 @@ class Reader {
     return v.get<std::string>();
   }
 
+  /// Reads each (key, destination) pair of `object` as a number.
+  [[nodiscard]] Expected<void> numbers(
+      const Json& object, const std::string& pointer,
+      std::initializer_list<std::pair<const char*, double*>> fields) const {
+    for (auto [key, dst] : fields) {
+      auto v = number(object, pointer, key);
+      if (!v) return v.error();
+      *dst = *v;
+    }
+    return ok();
+  }
+
+  /// Reads each (key, destination) pair of `object` as a string.
+  [[nodiscard]] Expected<void> strings(
+      const Json& object, const std::string& pointer,
+      std::initializer_list<std::pair<const char*, std::string*>> fields) const {
+    for (auto [key, dst] : fields) {
+      auto v = string(object, pointer, key);
+      if (!v) return v.error();
+      *dst = *v;
+    }
+    return ok();
+  }
+
   [[nodiscard]] Expected<Eigen::Vector3d> point(const Json& v, const std::string& pointer) const {
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
         !v[2].is_number()) {
@@ -219,6 +243,146 @@ std::string manifest_to_json(const PhantomManifest& m) {
   return doc.dump(2) + "\n";
 }
 
+namespace {
+
+/// The manifest's top level, up to its stages: seed, grid, grey levels and tissue sizes.
+Expected<void> read_header(const Reader& rd, const Json& doc, PhantomManifest& m) {
+  if (auto k = rd.keys(
+          doc, "",
+          {"boodle_phantom", "seed", "size", "spacing_um", "pixel_type", "labels", "grey_levels",
+           "noise_sigma", "cell_radius_um", "epithelium_thickness_um", "stages"});
+      !k) {
+    return k.error();
+  }
+  if (!doc["boodle_phantom"].is_number_integer() || doc["boodle_phantom"] != kManifestVersion) {
+    return rd.error("/boodle_phantom", "unsupported manifest version",
+                    "version " + std::to_string(kManifestVersion));
+  }
+  if (!doc["seed"].is_number_unsigned())
+    return rd.error("/seed", "not a seed", "an unsigned integer");
+  m.seed = doc["seed"].get<std::uint64_t>();
+  if (!doc["size"].is_number_integer()) return rd.error("/size", "not an integer", "voxels");
+  m.size = doc["size"].get<int>();
+  if (auto r = rd.numbers(doc, "", {{"spacing_um", &m.spacing_um}}); !r) return r;
+  const auto& g = doc["grey_levels"];
+  if (auto k =
+          rd.keys(g, "/grey_levels", {"medium", "epithelium", "mesenchyme", "speckle", "blob"});
+      !k) {
+    return k.error();
+  }
+  if (auto r = rd.numbers(g, "/grey_levels",
+                          {{"medium", &m.grey.medium},
+                           {"epithelium", &m.grey.epithelium},
+                           {"mesenchyme", &m.grey.mesenchyme},
+                           {"speckle", &m.grey.speckle},
+                           {"blob", &m.grey.blob}});
+      !r) {
+    return r;
+  }
+  return rd.numbers(doc, "",
+                    {{"noise_sigma", &m.grey.noise_sigma},
+                     {"cell_radius_um", &m.cell_radius_um},
+                     {"epithelium_thickness_um", &m.epithelium_thickness_um}});
+}
+
+/// A stage's grid: size, spacing, origin and direction columns.
+Expected<void> read_stage_geometry(const Reader& rd, const Json& s, const std::string& p,
+                                   volume::Geometry& geometry) {
+  const auto& size = s["size"];
+  if (!size.is_array() || size.size() != 3) {
+    return rd.error(p + "/size", "not a grid size", "[ni, nj, nk]");
+  }
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (!size[a].is_number_integer()) return rd.error(p + "/size", "not a grid size", "integers");
+    geometry.size[a] = size[a].get<std::int64_t>();
+  }
+  auto sp = rd.point(s["spacing_um"], p + "/spacing_um");
+  if (!sp) return sp.error();
+  geometry.spacing_um = *sp;
+  auto origin = rd.point(s["origin_um"], p + "/origin_um");
+  if (!origin) return origin.error();
+  geometry.origin_um = *origin;
+  const auto& dir = s["direction"];
+  if (!dir.is_array() || dir.size() != 3) {
+    return rd.error(p + "/direction", "not a direction matrix", "three column 3-vectors");
+  }
+  for (std::size_t c = 0; c < 3; ++c) {
+    auto col = rd.point(dir[c], p + "/direction/" + std::to_string(c));
+    if (!col) return col.error();
+    geometry.direction.col(static_cast<Eigen::Index>(c)) = *col;
+  }
+  return ok();
+}
+
+/// What a stage holds besides its grid: landmarks, speckles and the debris blob.
+Expected<void> read_stage_truth(const Reader& rd, const Json& s, const std::string& p,
+                                StageRecord& r) {
+  auto lm = rd.landmarks(s["landmarks"], p + "/landmarks");
+  if (!lm) return lm.error();
+  r.landmarks = std::move(*lm);
+  const auto& speckles = s["speckles_um"];
+  if (!speckles.is_array()) return rd.error(p + "/speckles_um", "not an array", "3-vectors");
+  for (std::size_t j = 0; j < speckles.size(); ++j) {
+    auto pt = rd.point(speckles[j], p + "/speckles_um/" + std::to_string(j));
+    if (!pt) return pt.error();
+    r.speckles_um.push_back(*pt);
+  }
+  const auto& blob = s["blob"];
+  if (auto k = rd.keys(blob, p + "/blob", {"centre_um", "radius_um"}); !k) return k.error();
+  auto centre = rd.point(blob["centre_um"], p + "/blob/centre_um");
+  if (!centre) return centre.error();
+  r.blob_centre_um = *centre;
+  return rd.numbers(blob, p + "/blob", {{"radius_um", &r.blob_radius_um}});
+}
+
+Expected<StageRecord> read_stage(const Reader& rd, const Json& s, const std::string& p) {
+  if (auto k = rd.keys(s, p,
+                       {"index", "time_h", "format", "path", "landmarks_path", "size", "spacing_um",
+                        "origin_um", "direction", "tissue_volume_um3", "class_volumes_um3",
+                        "expected_cells", "shape_scale", "landmarks", "speckles_um", "blob"});
+      !k) {
+    return k.error();
+  }
+  StageRecord r;
+  if (!s["index"].is_number_integer()) return rd.error(p + "/index", "not an integer", "0, 1, ...");
+  r.index = s["index"].get<int>();
+  if (!s["expected_cells"].is_number_integer()) {
+    return rd.error(p + "/expected_cells", "not an integer", "a cell count");
+  }
+  r.expected_cells = s["expected_cells"].get<int>();
+  auto fmt = rd.string(s, p, "format");
+  if (!fmt) return fmt.error();
+  const auto found = std::find_if(kFormatNames.begin(), kFormatNames.end(),
+                                  [&](const FormatName& f) { return *fmt == f.name; });
+  if (found == kFormatNames.end()) {
+    return rd.error(p + "/format", "unknown format '" + *fmt + "'",
+                    "dicom, nrrd, nifti, meta or tiff");
+  }
+  r.format = found->format;
+  if (auto v = rd.strings(s, p, {{"path", &r.path}, {"landmarks_path", &r.landmarks_path}}); !v)
+    return v.error();
+  if (auto v = rd.numbers(s, p,
+                          {{"time_h", &r.time_h},
+                           {"tissue_volume_um3", &r.tissue_volume_um3},
+                           {"shape_scale", &r.shape_scale}});
+      !v)
+    return v.error();
+  const auto& cv = s["class_volumes_um3"];
+  if (auto k = rd.keys(cv, p + "/class_volumes_um3", {"epithelium", "mesenchyme"}); !k) {
+    return k.error();
+  }
+  if (auto v = rd.numbers(
+          cv, p + "/class_volumes_um3",
+          {{"epithelium", &r.epithelium_volume_um3}, {"mesenchyme", &r.mesenchyme_volume_um3}});
+      !v)
+    return v.error();
+  if (auto g = read_stage_geometry(rd, s, p, r.geometry); !g) return g.error();
+  if (auto t = read_stage_truth(rd, s, p, r); !t) return t.error();
+  return r;
+}
+
+}  // namespace
+
 Expected<PhantomManifest> read_manifest(const std::filesystem::path& path) {
   std::filesystem::path file = path;
   std::error_code ec;
@@ -233,143 +397,15 @@ Expected<PhantomManifest> read_manifest(const std::filesystem::path& path) {
     return make_error(ErrorCode::kFormat, file.string(), std::string("invalid JSON: ") + e.what(),
                       "the phantom.json that 'boodle phantom' writes");
   }
-  if (auto k = rd.keys(
-          doc, "",
-          {"boodle_phantom", "seed", "size", "spacing_um", "pixel_type", "labels", "grey_levels",
-           "noise_sigma", "cell_radius_um", "epithelium_thickness_um", "stages"});
-      !k) {
-    return k.error();
-  }
-  if (!doc["boodle_phantom"].is_number_integer() || doc["boodle_phantom"] != kManifestVersion) {
-    return rd.error("/boodle_phantom", "unsupported manifest version",
-                    "version " + std::to_string(kManifestVersion));
-  }
   PhantomManifest m;
   m.root = file.parent_path();
-  if (!doc["seed"].is_number_unsigned())
-    return rd.error("/seed", "not a seed", "an unsigned integer");
-  m.seed = doc["seed"].get<std::uint64_t>();
-  if (!doc["size"].is_number_integer()) return rd.error("/size", "not an integer", "voxels");
-  m.size = doc["size"].get<int>();
-  auto spacing = rd.number(doc, "", "spacing_um");
-  if (!spacing) return spacing.error();
-  m.spacing_um = *spacing;
-  const auto& g = doc["grey_levels"];
-  if (auto k =
-          rd.keys(g, "/grey_levels", {"medium", "epithelium", "mesenchyme", "speckle", "blob"});
-      !k) {
-    return k.error();
-  }
-  for (auto [key, dst] :
-       {std::pair{"medium", &m.grey.medium}, std::pair{"epithelium", &m.grey.epithelium},
-        std::pair{"mesenchyme", &m.grey.mesenchyme}, std::pair{"speckle", &m.grey.speckle},
-        std::pair{"blob", &m.grey.blob}}) {
-    auto v = rd.number(g, "/grey_levels", key);
-    if (!v) return v.error();
-    *dst = *v;
-  }
-  for (auto [key, dst] : {std::pair{"noise_sigma", &m.grey.noise_sigma},
-                          std::pair{"cell_radius_um", &m.cell_radius_um},
-                          std::pair{"epithelium_thickness_um", &m.epithelium_thickness_um}}) {
-    auto v = rd.number(doc, "", key);
-    if (!v) return v.error();
-    *dst = *v;
-  }
+  if (auto h = read_header(rd, doc, m); !h) return h.error();
   const auto& stages = doc["stages"];
   if (!stages.is_array()) return rd.error("/stages", "not an array", "an array of stages");
   for (std::size_t i = 0; i < stages.size(); ++i) {
-    const std::string p = "/stages/" + std::to_string(i);
-    const auto& s = stages[i];
-    if (auto k =
-            rd.keys(s, p,
-                    {"index", "time_h", "format", "path", "landmarks_path", "size", "spacing_um",
-                     "origin_um", "direction", "tissue_volume_um3", "class_volumes_um3",
-                     "expected_cells", "shape_scale", "landmarks", "speckles_um", "blob"});
-        !k) {
-      return k.error();
-    }
-    StageRecord r;
-    if (!s["index"].is_number_integer())
-      return rd.error(p + "/index", "not an integer", "0, 1, ...");
-    r.index = s["index"].get<int>();
-    if (!s["expected_cells"].is_number_integer()) {
-      return rd.error(p + "/expected_cells", "not an integer", "a cell count");
-    }
-    r.expected_cells = s["expected_cells"].get<int>();
-    auto fmt = rd.string(s, p, "format");
-    if (!fmt) return fmt.error();
-    const auto found = std::find_if(kFormatNames.begin(), kFormatNames.end(),
-                                    [&](const FormatName& f) { return *fmt == f.name; });
-    if (found == kFormatNames.end()) {
-      return rd.error(p + "/format", "unknown format '" + *fmt + "'",
-                      "dicom, nrrd, nifti, meta or tiff");
-    }
-    r.format = found->format;
-    for (auto [key, dst] :
-         {std::pair{"path", &r.path}, std::pair{"landmarks_path", &r.landmarks_path}}) {
-      auto v = rd.string(s, p, key);
-      if (!v) return v.error();
-      *dst = *v;
-    }
-    for (auto [key, dst] :
-         {std::pair{"time_h", &r.time_h}, std::pair{"tissue_volume_um3", &r.tissue_volume_um3},
-          std::pair{"shape_scale", &r.shape_scale}}) {
-      auto v = rd.number(s, p, key);
-      if (!v) return v.error();
-      *dst = *v;
-    }
-    const auto& cv = s["class_volumes_um3"];
-    if (auto k = rd.keys(cv, p + "/class_volumes_um3", {"epithelium", "mesenchyme"}); !k) {
-      return k.error();
-    }
-    auto epi = rd.number(cv, p + "/class_volumes_um3", "epithelium");
-    if (!epi) return epi.error();
-    auto mes = rd.number(cv, p + "/class_volumes_um3", "mesenchyme");
-    if (!mes) return mes.error();
-    r.epithelium_volume_um3 = *epi;
-    r.mesenchyme_volume_um3 = *mes;
-    const auto& size = s["size"];
-    if (!size.is_array() || size.size() != 3) {
-      return rd.error(p + "/size", "not a grid size", "[ni, nj, nk]");
-    }
-    for (std::size_t a = 0; a < 3; ++a) {
-      if (!size[a].is_number_integer()) return rd.error(p + "/size", "not a grid size", "integers");
-      r.geometry.size[a] = size[a].get<std::int64_t>();
-    }
-    auto sp = rd.point(s["spacing_um"], p + "/spacing_um");
-    if (!sp) return sp.error();
-    r.geometry.spacing_um = *sp;
-    auto origin = rd.point(s["origin_um"], p + "/origin_um");
-    if (!origin) return origin.error();
-    r.geometry.origin_um = *origin;
-    const auto& dir = s["direction"];
-    if (!dir.is_array() || dir.size() != 3) {
-      return rd.error(p + "/direction", "not a direction matrix", "three column 3-vectors");
-    }
-    for (std::size_t c = 0; c < 3; ++c) {
-      auto col = rd.point(dir[c], p + "/direction/" + std::to_string(c));
-      if (!col) return col.error();
-      r.geometry.direction.col(static_cast<Eigen::Index>(c)) = *col;
-    }
-    auto lm = rd.landmarks(s["landmarks"], p + "/landmarks");
-    if (!lm) return lm.error();
-    r.landmarks = std::move(*lm);
-    const auto& speckles = s["speckles_um"];
-    if (!speckles.is_array()) return rd.error(p + "/speckles_um", "not an array", "3-vectors");
-    for (std::size_t j = 0; j < speckles.size(); ++j) {
-      auto pt = rd.point(speckles[j], p + "/speckles_um/" + std::to_string(j));
-      if (!pt) return pt.error();
-      r.speckles_um.push_back(*pt);
-    }
-    const auto& blob = s["blob"];
-    if (auto k = rd.keys(blob, p + "/blob", {"centre_um", "radius_um"}); !k) return k.error();
-    auto centre = rd.point(blob["centre_um"], p + "/blob/centre_um");
-    if (!centre) return centre.error();
-    r.blob_centre_um = *centre;
-    auto radius = rd.number(blob, p + "/blob", "radius_um");
-    if (!radius) return radius.error();
-    r.blob_radius_um = *radius;
-    m.stages.push_back(std::move(r));
+    auto r = read_stage(rd, stages[i], "/stages/" + std::to_string(i));
+    if (!r) return r.error();
+    m.stages.push_back(std::move(*r));
   }
   return m;
 }

@@ -112,20 +112,14 @@ double cell_radius_um(double tissue_volume_um3, int cells) {
   return std::cbrt(3.0 * tissue_volume_um3 / (4.0 * std::numbers::pi * cells));
 }
 
-PhantomStage make_phantom_stage(const PhantomOptions& options, int stage) {
-  assert(validate(options).has_value());
-  assert(stage >= 0 && stage < options.stages);
+namespace {
+
+/// Step 1 and 2: the body, scaled so that its voxel count follows the cell counts (the last stage
+/// fills kLastStageFill of the grid), then split into two tissues: voxels within the epithelium
+/// thickness of the medium form the outer layer.
+std::vector<std::uint8_t> tissue_labels(const PhantomOptions& options, int stage,
+                                        PhantomStage& out) {
   const int n = options.size;
-  const Grid grid{n, static_cast<std::size_t>(n)};
-  const GreyLevels grey;
-
-  PhantomStage out;
-  out.index = stage;
-  out.time_h = stage * kStageIntervalH;
-  out.expected_cells = expected_cell_count(stage);
-
-  // 1. The body, scaled so that its voxel count follows the cell counts; the last stage fills
-  //    kLastStageFill of the grid.
   // The shape changes until t3 (the paper's last target state); later stages only grow.
   const auto shape = detail::body_shape(static_cast<double>(std::min(stage, 3)));
   const double grid_voxels = static_cast<double>(n) * n * n;
@@ -135,32 +129,15 @@ PhantomStage make_phantom_stage(const PhantomOptions& options, int stage) {
   std::vector<std::uint8_t> labels;
   detail::rasterise(shape, out.shape_scale, n, &labels);
 
-  // 2. Two tissues: voxels within the epithelium thickness of the medium form the outer layer.
   const double thickness = epithelium_thickness_vox(n);
   out.epithelium_thickness_um = thickness * options.spacing_um;
-  {
-    const auto d2 = detail::squared_distance_to_background(labels, n);
-    const auto t2 = static_cast<float>(thickness * thickness);
-    for (std::size_t v = 0; v < labels.size(); ++v) {
-      if (labels[v] == 0) continue;
-      labels[v] = static_cast<std::uint8_t>(d2[v] <= t2 ? PhantomLabel::kEpithelium
-                                                        : PhantomLabel::kMesenchyme);
-    }
+  const auto d2 = detail::squared_distance_to_background(labels, n);
+  const auto t2 = static_cast<float>(thickness * thickness);
+  for (std::size_t v = 0; v < labels.size(); ++v) {
+    if (labels[v] == 0) continue;
+    labels[v] = static_cast<std::uint8_t>(d2[v] <= t2 ? PhantomLabel::kEpithelium
+                                                      : PhantomLabel::kMesenchyme);
   }
-  std::int64_t epithelium = 0;
-  std::int64_t mesenchyme = 0;
-  for (const auto l : labels) {
-    epithelium += l == static_cast<std::uint8_t>(PhantomLabel::kEpithelium) ? 1 : 0;
-    mesenchyme += l == static_cast<std::uint8_t>(PhantomLabel::kMesenchyme) ? 1 : 0;
-  }
-
-  out.volume.geometry = phantom_geometry(options);
-  const auto& geometry = out.volume.geometry;
-  const double voxel_um3 = geometry.voxel_volume_um3();
-  out.tissue_voxels = epithelium + mesenchyme;
-  out.epithelium_volume_um3 = static_cast<double>(epithelium) * voxel_um3;
-  out.mesenchyme_volume_um3 = static_cast<double>(mesenchyme) * voxel_um3;
-  out.tissue_volume_um3 = out.epithelium_volume_um3 + out.mesenchyme_volume_um3;
 
   // World = grid centre + n·spacing·(scale · normalised position).
   const Eigen::Vector3d centre = phantom_centre_um(options);
@@ -168,45 +145,88 @@ PhantomStage make_phantom_stage(const PhantomOptions& options, int stage) {
   for (const auto& p : shape.landmarks) {
     out.landmarks.push_back({p.name, centre + extent_um * out.shape_scale * p.position});
   }
+  return labels;
+}
 
-  // 3. Outliers: one detached blob far from the tissue, then single-voxel speckles in the medium.
+/// The tissue volumes of the labelled grid.
+void measure_tissues(const std::vector<std::uint8_t>& labels, PhantomStage& out) {
+  std::int64_t epithelium = 0;
+  std::int64_t mesenchyme = 0;
+  for (const auto l : labels) {
+    epithelium += l == static_cast<std::uint8_t>(PhantomLabel::kEpithelium) ? 1 : 0;
+    mesenchyme += l == static_cast<std::uint8_t>(PhantomLabel::kMesenchyme) ? 1 : 0;
+  }
+  const double voxel_um3 = out.volume.geometry.voxel_volume_um3();
+  out.tissue_voxels = epithelium + mesenchyme;
+  out.epithelium_volume_um3 = static_cast<double>(epithelium) * voxel_um3;
+  out.mesenchyme_volume_um3 = static_cast<double>(mesenchyme) * voxel_um3;
+  out.tissue_volume_um3 = out.epithelium_volume_um3 + out.mesenchyme_volume_um3;
+}
+
+/// Step 3a: one detached blob of debris, far from the tissue.
+void place_blob(const PhantomOptions& options, int stage, const Grid& grid,
+                std::vector<std::uint8_t>& labels, PhantomStage& out) {
+  const int n = grid.n;
+  CounterRng rng(options.seed, kBlobStream | static_cast<std::uint64_t>(stage));
+  const int margin = static_cast<int>(std::ceil(kBlobRadiusVox)) + 3;
+  double clearance = blob_clearance_vox(n);
+  std::array<int, 3> c{n / 2, n / 2, n / 2};
+  for (int attempt = 0;; ++attempt) {
+    // Relax the clearance every 500 misses; a crowded grid still gets a (closer) blob.
+    if (attempt > 0 && attempt % 500 == 0) clearance = std::max(2.0, clearance - 1.0);
+    c = draw_voxel(rng, n, margin);
+    if (clear_ball(labels, grid, c[0], c[1], c[2], clearance + kBlobRadiusVox)) break;
+  }
   const auto outlier = static_cast<std::uint8_t>(PhantomLabel::kOutlier);
-  {
-    CounterRng rng(options.seed, kBlobStream | static_cast<std::uint64_t>(stage));
-    const int margin = static_cast<int>(std::ceil(kBlobRadiusVox)) + 3;
-    double clearance = blob_clearance_vox(n);
-    std::array<int, 3> c{n / 2, n / 2, n / 2};
-    for (int attempt = 0;; ++attempt) {
-      // Relax the clearance every 500 misses; a crowded grid still gets a (closer) blob.
-      if (attempt > 0 && attempt % 500 == 0) clearance = std::max(2.0, clearance - 1.0);
-      c = draw_voxel(rng, n, margin);
-      if (clear_ball(labels, grid, c[0], c[1], c[2], clearance + kBlobRadiusVox)) break;
-    }
-    const int r = static_cast<int>(std::ceil(kBlobRadiusVox));
-    for (int k = c[2] - r; k <= c[2] + r; ++k) {
-      for (int j = c[1] - r; j <= c[1] + r; ++j) {
-        for (int i = c[0] - r; i <= c[0] + r; ++i) {
-          const auto d2 = static_cast<double>((i - c[0]) * (i - c[0]) + (j - c[1]) * (j - c[1]) +
-                                              (k - c[2]) * (k - c[2]));
-          if (d2 <= kBlobRadiusVox * kBlobRadiusVox) labels[grid.linear(i, j, k)] = outlier;
-        }
+  const int r = static_cast<int>(std::ceil(kBlobRadiusVox));
+  for (int k = c[2] - r; k <= c[2] + r; ++k) {
+    for (int j = c[1] - r; j <= c[1] + r; ++j) {
+      for (int i = c[0] - r; i <= c[0] + r; ++i) {
+        const auto d2 = static_cast<double>((i - c[0]) * (i - c[0]) + (j - c[1]) * (j - c[1]) +
+                                            (k - c[2]) * (k - c[2]));
+        if (d2 <= kBlobRadiusVox * kBlobRadiusVox) labels[grid.linear(i, j, k)] = outlier;
       }
     }
-    out.blob_centre_um = geometry.index_to_world(Eigen::Vector3d(c[0], c[1], c[2]));
-    out.blob_radius_um = kBlobRadiusVox * options.spacing_um;
   }
-  {
-    CounterRng rng(options.seed, kSpeckleStream | static_cast<std::uint64_t>(stage));
-    for (int placed = 0, attempt = 0; placed < kSpeckleCount && attempt < 100000; ++attempt) {
-      const auto c = draw_voxel(rng, n, 2);
-      if (!clear_ball(labels, grid, c[0], c[1], c[2], kSpeckleClearanceVox)) continue;
-      labels[grid.linear(c[0], c[1], c[2])] = outlier;
-      out.speckles_um.push_back(geometry.index_to_world(Eigen::Vector3d(c[0], c[1], c[2])));
-      ++placed;
-    }
-  }
+  out.blob_centre_um = out.volume.geometry.index_to_world(Eigen::Vector3d(c[0], c[1], c[2]));
+  out.blob_radius_um = kBlobRadiusVox * options.spacing_um;
+}
 
-  // 4. Grey values with Gaussian noise, one RNG substream per slice, rounded to uint16.
+/// Step 3b: single-voxel speckles in the medium, clear of tissue and blob.
+void place_speckles(const PhantomOptions& options, int stage, const Grid& grid,
+                    std::vector<std::uint8_t>& labels, PhantomStage& out) {
+  const auto outlier = static_cast<std::uint8_t>(PhantomLabel::kOutlier);
+  CounterRng rng(options.seed, kSpeckleStream | static_cast<std::uint64_t>(stage));
+  for (int placed = 0, attempt = 0; placed < kSpeckleCount && attempt < 100000; ++attempt) {
+    const auto c = draw_voxel(rng, grid.n, 2);
+    if (!clear_ball(labels, grid, c[0], c[1], c[2], kSpeckleClearanceVox)) continue;
+    labels[grid.linear(c[0], c[1], c[2])] = outlier;
+    out.speckles_um.push_back(
+        out.volume.geometry.index_to_world(Eigen::Vector3d(c[0], c[1], c[2])));
+    ++placed;
+  }
+}
+
+/// The mean grey level of a label (outliers get the blob's; speckles are lifted afterwards).
+double label_grey(std::uint8_t label, const GreyLevels& grey) {
+  switch (static_cast<PhantomLabel>(label)) {
+    case PhantomLabel::kMedium:
+      return grey.medium;
+    case PhantomLabel::kEpithelium:
+      return grey.epithelium;
+    case PhantomLabel::kMesenchyme:
+      return grey.mesenchyme;
+    case PhantomLabel::kOutlier:
+      return grey.blob;
+  }
+  return grey.medium;
+}
+
+/// Step 4: grey values with Gaussian noise, one RNG substream per slice, rounded to uint16.
+void render_grey(const PhantomOptions& options, int stage, const Grid& grid,
+                 const std::vector<std::uint8_t>& labels, PhantomStage& out) {
+  const GreyLevels grey;
+  const int n = grid.n;
   out.volume.source_pixel_type = volume::PixelType::kUInt16;
   out.volume.values.resize(labels.size());
   for (int k = 0; k < n; ++k) {
@@ -215,36 +235,42 @@ PhantomStage make_phantom_stage(const PhantomOptions& options, int stage) {
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < n; ++i) {
         const std::size_t v = grid.linear(i, j, k);
-        double mean = grey.medium;
-        switch (static_cast<PhantomLabel>(labels[v])) {
-          case PhantomLabel::kMedium:
-            mean = grey.medium;
-            break;
-          case PhantomLabel::kEpithelium:
-            mean = grey.epithelium;
-            break;
-          case PhantomLabel::kMesenchyme:
-            mean = grey.mesenchyme;
-            break;
-          case PhantomLabel::kOutlier:
-            mean = grey.blob;
-            break;
-        }
-        const double value = std::round(mean + grey.noise_sigma * rng.normal());
+        const double value =
+            std::round(label_grey(labels[v], grey) + grey.noise_sigma * rng.normal());
         out.volume.values[v] = static_cast<float>(std::clamp(value, 0.0, 65535.0));
       }
     }
   }
   for (const auto& s : out.speckles_um) {
-    const Eigen::Vector3d index = geometry.world_to_index(s);
+    const Eigen::Vector3d index = out.volume.geometry.world_to_index(s);
     const auto v = grid.linear(static_cast<int>(std::lround(index.x())),
                                static_cast<int>(std::lround(index.y())),
                                static_cast<int>(std::lround(index.z())));
     // Keep the voxel's noise: speckle level plus the same deviation it drew.
     out.volume.values[v] += static_cast<float>(grey.speckle - grey.blob);
   }
+}
 
-  out.labels.geometry = geometry;
+}  // namespace
+
+PhantomStage make_phantom_stage(const PhantomOptions& options, int stage) {
+  assert(validate(options).has_value());
+  assert(stage >= 0 && stage < options.stages);
+  const Grid grid{options.size, static_cast<std::size_t>(options.size)};
+
+  PhantomStage out;
+  out.index = stage;
+  out.time_h = stage * kStageIntervalH;
+  out.expected_cells = expected_cell_count(stage);
+  out.volume.geometry = phantom_geometry(options);
+
+  std::vector<std::uint8_t> labels = tissue_labels(options, stage, out);  // 1. body, 2. tissues
+  measure_tissues(labels, out);
+  place_blob(options, stage, grid, labels, out);  // 3. outliers
+  place_speckles(options, stage, grid, labels, out);
+  render_grey(options, stage, grid, labels, out);  // 4. grey values
+
+  out.labels.geometry = out.volume.geometry;
   out.labels.labels = std::move(labels);
   return out;
 }
