@@ -1,3 +1,4 @@
+#include <array>
 #include <sstream>
 
 #include "boodle/preprocess/pipeline.hpp"
@@ -5,23 +6,32 @@
 namespace boodle::preprocess {
 namespace {
 
-const char* name(NoiseFilter f) {
-  switch (f) {
-    case NoiseFilter::kNone: return "none";
-    case NoiseFilter::kMedian: return "median";
-    case NoiseFilter::kCurvatureFlow: return "curvature-flow";
-  }
+/// The JSON and CLI names of an option's values, one table per option.
+template <class E>
+struct Choice {
+  E value;
+  const char* name;
+};
+constexpr std::array<Choice<NoiseFilter>, 3> kFilterNames{
+    {{NoiseFilter::kNone, "none"},
+     {NoiseFilter::kMedian, "median"},
+     {NoiseFilter::kCurvatureFlow, "curvature-flow"}}};
+constexpr std::array<Choice<SegmentMethod>, 2> kSegmentNames{
+    {{SegmentMethod::kOtsu, "otsu"}, {SegmentMethod::kThresholds, "thresholds"}}};
+constexpr std::array<Choice<CloudOutlierMethod>, 3> kOutlierNames{
+    {{CloudOutlierMethod::kNone, "none"},
+     {CloudOutlierMethod::kRadius, "radius"},
+     {CloudOutlierMethod::kStatistical, "statistical"}}};
+
+template <class E, std::size_t N>
+const char* name_in(const std::array<Choice<E>, N>& table, E value) {
+  for (const auto& c : table)
+    if (c.value == value) return c.name;
   return "?";
 }
-const char* name(SegmentMethod m) { return m == SegmentMethod::kOtsu ? "otsu" : "thresholds"; }
-const char* name(CloudOutlierMethod m) {
-  switch (m) {
-    case CloudOutlierMethod::kNone: return "none";
-    case CloudOutlierMethod::kRadius: return "radius";
-    case CloudOutlierMethod::kStatistical: return "statistical";
-  }
-  return "?";
-}
+const char* name(NoiseFilter f) { return name_in(kFilterNames, f); }
+const char* name(SegmentMethod m) { return name_in(kSegmentNames, m); }
+const char* name(CloudOutlierMethod m) { return name_in(kOutlierNames, m); }
 
 Error bad(const std::string& field, const std::string& what, const std::string& expected) {
   return make_error(ErrorCode::kInvalidArgument, field, what, expected);
@@ -53,6 +63,21 @@ class Reader {
       return bad(pointer_ + "/" + key, "has the wrong type", "a value like " + nlohmann::json(*out).dump());
     }
     return ok();
+  }
+  /// The named value of `key`, looked up in `table`; an unknown name is "unknown `noun` 'x'",
+  /// with `expected` listing the names.
+  template <class E, std::size_t N>
+  Expected<void> choice(const char* key, const std::array<Choice<E>, N>& table, E* out,
+                        const char* noun, const char* expected) const {
+    std::string text = name_in(table, *out);
+    if (auto r = get(key, &text); !r) return r;
+    for (const auto& c : table) {
+      if (text == c.name) {
+        *out = c.value;
+        return ok();
+      }
+    }
+    return bad(at(key), std::string("unknown ") + noun + " '" + text + "'", expected);
   }
   const nlohmann::json& json() const { return j_; }
   std::string at(const char* key) const { return pointer_ + "/" + key; }
@@ -145,12 +170,8 @@ Expected<PipelineParams> params_from_json(const nlohmann::json& j) {
   if (j.contains("filter")) {
     Reader r(j["filter"], "/filter");
     BOODLE_TRY(r.check_keys({"kind", "radius_voxels", "iterations", "time_step"}));
-    std::string kind = name(p.filter.kind);
-    BOODLE_TRY(r.get("kind", &kind));
-    if (kind == "none") p.filter.kind = NoiseFilter::kNone;
-    else if (kind == "median") p.filter.kind = NoiseFilter::kMedian;
-    else if (kind == "curvature-flow") p.filter.kind = NoiseFilter::kCurvatureFlow;
-    else return bad("/filter/kind", "unknown filter '" + kind + "'", "median, curvature-flow or none");
+    BOODLE_TRY(
+        r.choice("kind", kFilterNames, &p.filter.kind, "filter", "median, curvature-flow or none"));
     BOODLE_TRY(r.get("radius_voxels", &p.filter.radius_voxels));
     BOODLE_TRY(r.get("iterations", &p.filter.iterations));
     BOODLE_TRY(r.get("time_step", &p.filter.time_step));
@@ -158,11 +179,8 @@ Expected<PipelineParams> params_from_json(const nlohmann::json& j) {
   if (j.contains("segment")) {
     Reader r(j["segment"], "/segment");
     BOODLE_TRY(r.check_keys({"method", "tissue_classes", "thresholds", "histogram_bins"}));
-    std::string method = name(p.segment.method);
-    BOODLE_TRY(r.get("method", &method));
-    if (method == "otsu") p.segment.method = SegmentMethod::kOtsu;
-    else if (method == "thresholds") p.segment.method = SegmentMethod::kThresholds;
-    else return bad("/segment/method", "unknown method '" + method + "'", "otsu or thresholds");
+    BOODLE_TRY(
+        r.choice("method", kSegmentNames, &p.segment.method, "method", "otsu or thresholds"));
     BOODLE_TRY(r.get("tissue_classes", &p.segment.tissue_classes));
     BOODLE_TRY(r.get("thresholds", &p.segment.thresholds));
     BOODLE_TRY(r.get("histogram_bins", &p.segment.histogram_bins));
@@ -177,12 +195,8 @@ Expected<PipelineParams> params_from_json(const nlohmann::json& j) {
   if (j.contains("outliers")) {
     Reader r(j["outliers"], "/outliers");
     BOODLE_TRY(r.check_keys({"method", "radius_voxels", "min_neighbors", "k", "std_factor"}));
-    std::string method = name(p.cloud_outliers.method);
-    BOODLE_TRY(r.get("method", &method));
-    if (method == "none") p.cloud_outliers.method = CloudOutlierMethod::kNone;
-    else if (method == "radius") p.cloud_outliers.method = CloudOutlierMethod::kRadius;
-    else if (method == "statistical") p.cloud_outliers.method = CloudOutlierMethod::kStatistical;
-    else return bad("/outliers/method", "unknown method '" + method + "'", "radius, statistical or none");
+    BOODLE_TRY(r.choice("method", kOutlierNames, &p.cloud_outliers.method, "method",
+                        "radius, statistical or none"));
     BOODLE_TRY(r.get("radius_voxels", &p.cloud_outliers.radius_voxels));
     BOODLE_TRY(r.get("min_neighbors", &p.cloud_outliers.min_neighbors));
     BOODLE_TRY(r.get("k", &p.cloud_outliers.k));

@@ -320,15 +320,14 @@ std::int64_t remove_cloud_outliers(volume::LabelVolume* labels,
 }
 
 // --- 6. mesh -----------------------------------------------------------------------------------
-Expected<TriangleMesh> make_mesh(const volume::LabelVolume& labels, const PipelineParams::Mesh& p,
-                                 const Context& ctx) {
-  TriangleMesh mesh;
+constexpr std::int64_t kMeshPad = 3;  // closes surfaces that touch the grid border
+
+/// The tissue mask (1 inside) in index space (spacing 1), padded by kMeshPad voxels on every
+/// side; nullptr when there is no tissue. Vertices are mapped to world µm at the end, which also
+/// honours oblique and flipped directions.
+FloatImage::Pointer padded_mask(const volume::LabelVolume& labels,
+                                const std::array<std::int64_t, 3>& dims) {
   const auto& g = labels.geometry;
-  constexpr std::int64_t kPad = 3;  // closes surfaces that touch the grid border
-  const std::array<std::int64_t, 3> dims{g.size[0] + 2 * kPad, g.size[1] + 2 * kPad,
-                                         g.size[2] + 2 * kPad};
-  // The mask lives in index space (spacing 1); vertices are mapped to world µm at the end, which
-  // also honours oblique and flipped directions.
   auto mask = FloatImage::New();
   FloatImage::RegionType region;
   FloatImage::SizeType size;
@@ -343,26 +342,20 @@ Expected<TriangleMesh> make_mesh(const volume::LabelVolume& labels, const Pipeli
     for (std::int64_t j = 0; j < g.size[1]; ++j) {
       for (std::int64_t i = 0; i < g.size[0]; ++i) {
         if (labels.labels[static_cast<std::size_t>(g.linear(i, j, k))] != 0) {
-          m[(i + kPad) + dims[0] * ((j + kPad) + dims[1] * (k + kPad))] = 1.0f;
+          m[(i + kMeshPad) + dims[0] * ((j + kMeshPad) + dims[1] * (k + kMeshPad))] = 1.0f;
           any = true;
         }
       }
     }
   }
-  if (!any) return mesh;
-  FloatImage::Pointer field = mask;
-  if (p.smoothing_sigma_voxels > 0.0) {
-    auto blur = itk::SmoothingRecursiveGaussianImageFilter<FloatImage, FloatImage>::New();
-    blur->SetInput(mask);
-    blur->SetSigma(p.smoothing_sigma_voxels);
-    ctx.prepare(blur.GetPointer());
-    try {
-      blur->Update();
-    } catch (const std::exception& e) {
-      return make_error(ErrorCode::kInternal, "mesh", itk_what(e));
-    }
-    field = blur->GetOutput();
-  }
+  return any ? mask : nullptr;
+}
+
+/// The surface at one half of the field (as a VTK image of the same dimensions), decimated to
+/// at most `max_triangles`.
+vtkSmartPointer<vtkPolyData> iso_surface(const FloatImage* field,
+                                         const std::array<std::int64_t, 3>& dims,
+                                         vtkIdType max_triangles) {
   vtkNew<vtkImageData> image;
   image->SetDimensions(static_cast<int>(dims[0]), static_cast<int>(dims[1]),
                        static_cast<int>(dims[2]));
@@ -380,31 +373,34 @@ Expected<TriangleMesh> make_mesh(const volume::LabelVolume& labels, const Pipeli
   surface->ComputeGradientsOff();
   surface->ComputeScalarsOff();
   surface->Update();
-  vtkPolyData* poly = surface->GetOutput();
-  vtkSmartPointer<vtkPolyData> result = poly;
+  vtkSmartPointer<vtkPolyData> poly = surface->GetOutput();
   const vtkIdType triangles = poly->GetNumberOfPolys();
-  if (triangles > p.max_triangles) {
-    // Quadric error decimation (Garland & Heckbert 1997) keeps the shape for display.
-    vtkNew<vtkQuadricDecimation> decimate;
-    decimate->SetInputData(poly);
-    decimate->SetTargetReduction(1.0 - static_cast<double>(p.max_triangles) /
-                                           static_cast<double>(triangles));
-    decimate->VolumePreservationOn();
-    decimate->Update();
-    result = decimate->GetOutput();
-  }
-  vtkPoints* pts = result->GetPoints();
+  if (triangles <= max_triangles) return poly;
+  // Quadric error decimation (Garland & Heckbert 1997) keeps the shape for display.
+  vtkNew<vtkQuadricDecimation> decimate;
+  decimate->SetInputData(poly);
+  decimate->SetTargetReduction(1.0 -
+                               static_cast<double>(max_triangles) / static_cast<double>(triangles));
+  decimate->VolumePreservationOn();
+  decimate->Update();
+  return decimate->GetOutput();
+}
+
+/// The surface's triangles with vertices in world µm, wound outward.
+TriangleMesh triangle_mesh(vtkPolyData* surface, const volume::Geometry& g) {
+  TriangleMesh mesh;
+  vtkPoints* pts = surface->GetPoints();
   mesh.vertices_um.resize(static_cast<std::size_t>(pts->GetNumberOfPoints()));
   for (vtkIdType v = 0; v < pts->GetNumberOfPoints(); ++v) {
     double xyz[3];
     pts->GetPoint(v, xyz);
     const Eigen::Vector3d w =
-        g.index_to_world({xyz[0] - kPad, xyz[1] - kPad, xyz[2] - kPad});
+        g.index_to_world({xyz[0] - kMeshPad, xyz[1] - kMeshPad, xyz[2] - kMeshPad});
     mesh.vertices_um[static_cast<std::size_t>(v)] = {static_cast<float>(w[0]),
                                                      static_cast<float>(w[1]),
                                                      static_cast<float>(w[2])};
   }
-  vtkCellArray* polys = result->GetPolys();
+  vtkCellArray* polys = surface->GetPolys();
   mesh.triangles.reserve(static_cast<std::size_t>(polys->GetNumberOfCells()));
   vtkNew<vtkIdList> ids;
   for (polys->InitTraversal(); polys->GetNextCell(ids);) {
@@ -420,6 +416,178 @@ Expected<TriangleMesh> make_mesh(const volume::LabelVolume& labels, const Pipeli
   return mesh;
 }
 
+Expected<TriangleMesh> make_mesh(const volume::LabelVolume& labels, const PipelineParams::Mesh& p,
+                                 const Context& ctx) {
+  const auto& g = labels.geometry;
+  const std::array<std::int64_t, 3> dims{g.size[0] + 2 * kMeshPad, g.size[1] + 2 * kMeshPad,
+                                         g.size[2] + 2 * kMeshPad};
+  FloatImage::Pointer field = padded_mask(labels, dims);
+  if (!field) return TriangleMesh{};
+  if (p.smoothing_sigma_voxels > 0.0) {
+    auto blur = itk::SmoothingRecursiveGaussianImageFilter<FloatImage, FloatImage>::New();
+    blur->SetInput(field);
+    blur->SetSigma(p.smoothing_sigma_voxels);
+    ctx.prepare(blur.GetPointer());
+    try {
+      blur->Update();
+    } catch (const std::exception& e) {
+      return make_error(ErrorCode::kInternal, "mesh", itk_what(e));
+    }
+    field = blur->GetOutput();
+  }
+  const auto surface = iso_surface(field.GetPointer(), dims, p.max_triangles);
+  return triangle_mesh(surface, g);
+}
+
+/// One run of the pipeline: the stages in order, each a method that updates the scan and
+/// returns its one-line summary for the progress report.
+class PipelineRun {
+ public:
+  PipelineRun(const volume::Volume& input, const PipelineParams& params, const Context& ctx)
+      : input_(input), params_(params), ctx_(ctx) {
+    out_.stats.input_voxels = input.geometry.voxel_count();
+  }
+
+  Expected<ProcessedScan> run() {
+    grey_ = volume::itk_bridge::to_itk(input_);
+    if (auto r = timed("filter", &PipelineRun::filter); !r) return r.error();
+    if (auto r = timed("segment", &PipelineRun::segment_tissue); !r) return r.error();
+    if (out_.stats.segmented_voxels == 0) {
+      return make_error(ErrorCode::kInvalidArgument, "segment",
+                        "no tissue found above the grey threshold",
+                        "a scan with tissue brighter than its background, or --thresholds");
+    }
+    if (auto r = timed("components", &PipelineRun::components); !r) return r.error();
+    if (auto r = timed("downsample", &PipelineRun::downsample); !r) return r.error();
+    grey_ = nullptr;
+    if (auto r = timed("outliers", &PipelineRun::outliers); !r) return r.error();
+    ScanStats& stats = out_.stats;
+    out_.cloud = cloud_from_grids(out_.grey, out_.labels);
+    stats.kept_voxels = static_cast<std::int64_t>(out_.cloud.size());
+    stats.tissue_volume_um3 =
+        static_cast<double>(stats.kept_voxels) * out_.labels.geometry.voxel_volume_um3();
+    if (params_.mesh.enabled) {
+      if (auto r = timed("mesh", &PipelineRun::mesh); !r) return r.error();
+    }
+    return std::move(out_);
+  }
+
+ private:
+  using Stage = Expected<std::string> (PipelineRun::*)();
+
+  /// Runs one stage between the progress report's begin and end, and records its time.
+  Expected<void> timed(const char* name, Stage stage) {
+    ctx_.progress->begin(name);
+    Stopwatch watch;
+    auto summary = (this->*stage)();
+    out_.stats.timings.push_back({name, watch.seconds()});
+    if (!summary) return summary.error();
+    ctx_.progress->end(*summary);
+    return ok();
+  }
+
+  Expected<std::string> filter() {
+    auto f = filter_noise(grey_, params_.filter, ctx_);
+    if (!f) return f.error();
+    grey_ = *f;
+    std::ostringstream m;
+    m << (params_.filter.kind == NoiseFilter::kMedian          ? "median"
+          : params_.filter.kind == NoiseFilter::kCurvatureFlow ? "curvature flow"
+                                                               : "none");
+    return m.str();
+  }
+
+  Expected<std::string> segment_tissue() {
+    auto sg = segment(grey_.GetPointer(), params_.segment, ctx_);
+    if (!sg) return sg.error();
+    seg_ = std::move(*sg);
+    ScanStats& stats = out_.stats;
+    stats.thresholds = seg_.thresholds;
+    const std::uint8_t* l = seg_.labels->GetBufferPointer();
+    std::int64_t n = 0;
+    for (std::int64_t i = 0; i < stats.input_voxels; ++i) n += l[i] != 0 ? 1 : 0;
+    stats.segmented_voxels = n;
+    std::ostringstream m;
+    m << n << " tissue voxels; thresholds";
+    for (double t : seg_.thresholds) m << " " << t;
+    return m.str();
+  }
+
+  Expected<std::string> components() {
+    ScanStats& stats = out_.stats;
+    if (auto c =
+            remove_small_components(seg_.labels.GetPointer(), params_.components, ctx_, &stats);
+        !c)
+      return c.error();
+    return std::to_string(stats.components_removed) + " of " +
+           std::to_string(stats.components_found) + " pieces removed (" +
+           std::to_string(stats.component_voxels_removed) + " voxels)";
+  }
+
+  /// Grey values: linear interpolation of the filtered volume. Tissue: the kept mask, linearly
+  /// interpolated and cut at one half, keeps the volume.
+  Expected<std::string> downsample() {
+    const volume::Geometry target = downsampled_geometry(input_.geometry, params_.downsample);
+    auto mask = FloatImage::New();
+    mask->CopyInformation(grey_);
+    mask->SetRegions(grey_->GetLargestPossibleRegion());
+    mask->Allocate();
+    {
+      const std::uint8_t* l = seg_.labels->GetBufferPointer();
+      float* m = mask->GetBufferPointer();
+      for (std::int64_t i = 0; i < out_.stats.input_voxels; ++i) m[i] = l[i] != 0 ? 1.0f : 0.0f;
+    }
+    FloatImage::Pointer small_grey;
+    FloatImage::Pointer small_mask;
+    try {
+      small_grey = resample(grey_.GetPointer(), target, ctx_);
+      small_mask = resample(mask.GetPointer(), target, ctx_);
+    } catch (const std::exception& e) {
+      return make_error(ErrorCode::kInternal, "downsample", itk_what(e));
+    }
+    seg_.labels = nullptr;
+    mask = nullptr;
+    out_.grey = volume::itk_bridge::from_itk(small_grey.GetPointer(), input_.source_pixel_type);
+    out_.labels.geometry = out_.grey.geometry;
+    const auto n = static_cast<std::size_t>(target.voxel_count());
+    out_.labels.labels.assign(n, 0);
+    const float* m = small_mask->GetBufferPointer();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (m[i] >= 0.5f) {
+        // The class follows the grey value; partial-volume voxels at the surface that fall
+        // below the first threshold still belong to the lowest tissue class.
+        out_.labels.labels[i] =
+            std::max<std::uint8_t>(1, classify(out_.grey.values[i], out_.stats.thresholds));
+      }
+    }
+    out_.stats.processed_grid_voxels = static_cast<std::int64_t>(n);
+    std::ostringstream msg;
+    msg << "rate " << params_.downsample << ": " << target.size[0] << "x" << target.size[1] << "x"
+        << target.size[2] << " voxels";
+    return msg.str();
+  }
+
+  Expected<std::string> outliers() {
+    out_.stats.cloud_outliers_removed = remove_cloud_outliers(&out_.labels, params_.cloud_outliers);
+    return std::to_string(out_.stats.cloud_outliers_removed) + " voxels removed";
+  }
+
+  Expected<std::string> mesh() {
+    auto m = make_mesh(out_.labels, params_.mesh, ctx_);
+    if (!m) return m.error();
+    out_.mesh = std::move(*m);
+    out_.stats.mesh_triangles = static_cast<std::int64_t>(out_.mesh.triangles.size());
+    return std::to_string(out_.stats.mesh_triangles) + " triangles";
+  }
+
+  const volume::Volume& input_;
+  const PipelineParams& params_;
+  const Context& ctx_;
+  ProcessedScan out_;
+  FloatImage::Pointer grey_;  ///< the full-resolution grey image, until downsampling
+  Segmentation seg_;
+};
+
 }  // namespace
 
 Expected<ProcessedScan> run_pipeline(const volume::Volume& input, const PipelineParams& params,
@@ -432,144 +600,7 @@ Expected<ProcessedScan> run_pipeline(const volume::Volume& input, const Pipeline
                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const ParallelFor pool(threads);
   const Context ctx{pr, threads, &pool};
-  ProcessedScan out;
-  ScanStats& stats = out.stats;
-  stats.input_voxels = input.geometry.voxel_count();
-  auto timed = [&](const char* stage, auto&& body) -> Expected<void> {
-    pr->begin(stage);
-    Stopwatch watch;
-    std::string summary;
-    auto r = body(&summary);
-    stats.timings.push_back({stage, watch.seconds()});
-    if (r) pr->end(summary);
-    return r;
-  };
-
-  FloatImage::Pointer grey = volume::itk_bridge::to_itk(input);
-  Segmentation seg;
-
-  if (auto r = timed("filter", [&](std::string* s) -> Expected<void> {
-        auto f = filter_noise(grey, params.filter, ctx);
-        if (!f) return f.error();
-        grey = *f;
-        std::ostringstream m;
-        m << (params.filter.kind == NoiseFilter::kMedian ? "median" : 
-              params.filter.kind == NoiseFilter::kCurvatureFlow ? "curvature flow" : "none");
-        *s = m.str();
-        return ok();
-      });
-      !r)
-    return r.error();
-
-  if (auto r = timed("segment", [&](std::string* s) -> Expected<void> {
-        auto sg = segment(grey.GetPointer(), params.segment, ctx);
-        if (!sg) return sg.error();
-        seg = std::move(*sg);
-        stats.thresholds = seg.thresholds;
-        const std::uint8_t* l = seg.labels->GetBufferPointer();
-        std::int64_t n = 0;
-        for (std::int64_t i = 0; i < stats.input_voxels; ++i) n += l[i] != 0 ? 1 : 0;
-        stats.segmented_voxels = n;
-        std::ostringstream m;
-        m << n << " tissue voxels; thresholds";
-        for (double t : seg.thresholds) m << " " << t;
-        *s = m.str();
-        return ok();
-      });
-      !r)
-    return r.error();
-  if (stats.segmented_voxels == 0) {
-    return make_error(ErrorCode::kInvalidArgument, "segment",
-                      "no tissue found above the grey threshold",
-                      "a scan with tissue brighter than its background, or --thresholds");
-  }
-
-  if (auto r = timed("components", [&](std::string* s) -> Expected<void> {
-        if (auto c = remove_small_components(seg.labels.GetPointer(), params.components, ctx,
-                                             &stats);
-            !c)
-          return c;
-        *s = std::to_string(stats.components_removed) + " of " +
-             std::to_string(stats.components_found) + " pieces removed (" +
-             std::to_string(stats.component_voxels_removed) + " voxels)";
-        return ok();
-      });
-      !r)
-    return r.error();
-
-  if (auto r = timed("downsample", [&](std::string* s) -> Expected<void> {
-        const volume::Geometry target = downsampled_geometry(input.geometry, params.downsample);
-        // Grey values: linear interpolation of the filtered volume.
-        FloatImage::Pointer small_grey;
-        // Tissue: the kept mask, linearly interpolated and cut at one half, keeps the volume.
-        auto mask = FloatImage::New();
-        mask->CopyInformation(grey);
-        mask->SetRegions(grey->GetLargestPossibleRegion());
-        mask->Allocate();
-        {
-          const std::uint8_t* l = seg.labels->GetBufferPointer();
-          float* m = mask->GetBufferPointer();
-          for (std::int64_t i = 0; i < stats.input_voxels; ++i) m[i] = l[i] != 0 ? 1.0f : 0.0f;
-        }
-        FloatImage::Pointer small_mask;
-        try {
-          small_grey = resample(grey.GetPointer(), target, ctx);
-          small_mask = resample(mask.GetPointer(), target, ctx);
-        } catch (const std::exception& e) {
-          return make_error(ErrorCode::kInternal, "downsample", itk_what(e));
-        }
-        seg.labels = nullptr;
-        mask = nullptr;
-        out.grey = volume::itk_bridge::from_itk(small_grey.GetPointer(), input.source_pixel_type);
-        out.labels.geometry = out.grey.geometry;
-        const auto n = static_cast<std::size_t>(target.voxel_count());
-        out.labels.labels.assign(n, 0);
-        const float* m = small_mask->GetBufferPointer();
-        for (std::size_t i = 0; i < n; ++i) {
-          if (m[i] >= 0.5f) {
-            // The class follows the grey value; partial-volume voxels at the surface that fall
-            // below the first threshold still belong to the lowest tissue class.
-            out.labels.labels[i] =
-                std::max<std::uint8_t>(1, classify(out.grey.values[i], stats.thresholds));
-          }
-        }
-        stats.processed_grid_voxels = static_cast<std::int64_t>(n);
-        std::ostringstream msg;
-        msg << "rate " << params.downsample << ": " << target.size[0] << "x" << target.size[1]
-            << "x" << target.size[2] << " voxels";
-        *s = msg.str();
-        return ok();
-      });
-      !r)
-    return r.error();
-  grey = nullptr;
-
-  if (auto r = timed("outliers", [&](std::string* s) -> Expected<void> {
-        stats.cloud_outliers_removed = remove_cloud_outliers(&out.labels, params.cloud_outliers);
-        *s = std::to_string(stats.cloud_outliers_removed) + " voxels removed";
-        return ok();
-      });
-      !r)
-    return r.error();
-
-  out.cloud = cloud_from_grids(out.grey, out.labels);
-  stats.kept_voxels = static_cast<std::int64_t>(out.cloud.size());
-  stats.tissue_volume_um3 =
-      static_cast<double>(stats.kept_voxels) * out.labels.geometry.voxel_volume_um3();
-
-  if (params.mesh.enabled) {
-    if (auto r = timed("mesh", [&](std::string* s) -> Expected<void> {
-          auto m = make_mesh(out.labels, params.mesh, ctx);
-          if (!m) return m.error();
-          out.mesh = std::move(*m);
-          stats.mesh_triangles = static_cast<std::int64_t>(out.mesh.triangles.size());
-          *s = std::to_string(stats.mesh_triangles) + " triangles";
-          return ok();
-        });
-        !r)
-      return r.error();
-  }
-  return out;
+  return PipelineRun(input, params, ctx).run();
 }
 
 }  // namespace boodle::preprocess

@@ -1,6 +1,7 @@
 #include "boodle/preprocess/processed_scan.hpp"
 
 #include <Eigen/Geometry>
+#include <array>
 
 namespace boodle::preprocess {
 
@@ -20,12 +21,20 @@ void VoxelCloud::push_back(float x, float y, float z, float g, std::uint8_t l) {
   label.push_back(l);
 }
 
+namespace {
+/// The corners of triangle `t` in double precision.
+std::array<Eigen::Vector3d, 3> corners(const TriangleMesh& mesh,
+                                       const std::array<std::uint32_t, 3>& t) {
+  std::array<Eigen::Vector3d, 3> p;
+  for (int i = 0; i < 3; ++i) p[i] = Eigen::Vector3f(mesh.vertices_um[t[i]].data()).cast<double>();
+  return p;
+}
+}  // namespace
+
 double TriangleMesh::area_um2() const {
   double area = 0.0;
   for (const auto& t : triangles) {
-    const Eigen::Vector3d a = Eigen::Vector3f(vertices_um[t[0]].data()).cast<double>();
-    const Eigen::Vector3d b = Eigen::Vector3f(vertices_um[t[1]].data()).cast<double>();
-    const Eigen::Vector3d c = Eigen::Vector3f(vertices_um[t[2]].data()).cast<double>();
+    const auto [a, b, c] = corners(*this, t);
     area += 0.5 * (b - a).cross(c - a).norm();
   }
   return area;
@@ -34,9 +43,7 @@ double TriangleMesh::area_um2() const {
 double TriangleMesh::enclosed_volume_um3() const {
   double volume = 0.0;
   for (const auto& t : triangles) {
-    const Eigen::Vector3d a = Eigen::Vector3f(vertices_um[t[0]].data()).cast<double>();
-    const Eigen::Vector3d b = Eigen::Vector3f(vertices_um[t[1]].data()).cast<double>();
-    const Eigen::Vector3d c = Eigen::Vector3f(vertices_um[t[2]].data()).cast<double>();
+    const auto [a, b, c] = corners(*this, t);
     volume += a.dot(b.cross(c)) / 6.0;
   }
   return volume;
