@@ -187,49 +187,56 @@ Expected<Volume> read_dicom_series(const DicomSeries& series, Progress* progress
   return v;
 }
 
-Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, PixelType type) {
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) {
-    return make_error(ErrorCode::kIo, folder.string(), "cannot create folder: " + ec.message());
-  }
-  using Pixel = std::int16_t;  // CT convention: signed 16 bit
-  using Image3 = itk::Image<Pixel, 3>;
-  using Image2 = itk::Image<Pixel, 2>;
-  (void)type;
-  auto image = Image3::New();
-  itk_bridge::apply_geometry(image.GetPointer(), v.geometry, 1.0 / kUmPerMm);
-  image->Allocate();
-  // Store values as stored = value - intercept so uint16-range data fits int16.
+namespace {
+
+using DicomPixel = std::int16_t;  // CT convention: signed 16 bit
+using DicomImage = itk::Image<DicomPixel, 3>;
+
+/// The values as stored = value - intercept in int16, with the intercept that makes uint16-range
+/// data fit.
+struct StoredSlices {
+  DicomImage::Pointer image;
+  double intercept = 0.0;
+};
+
+Expected<StoredSlices> stored_values(const Volume& v, const fs::path& folder) {
+  StoredSlices out;
+  out.image = DicomImage::New();
+  itk_bridge::apply_geometry(out.image.GetPointer(), v.geometry, 1.0 / kUmPerMm);
+  out.image->Allocate();
   float lo = 0.0f, hi = 0.0f;
   if (!v.values.empty()) {
     const auto [mn, mx] = std::minmax_element(v.values.begin(), v.values.end());
     lo = *mn;
     hi = *mx;
   }
-  const double intercept = (hi > 32767.0f || lo < -32768.0f) ? std::floor(lo) : 0.0;
-  if (hi - intercept > 32767.0) {
+  out.intercept = (hi > 32767.0f || lo < -32768.0f) ? std::floor(lo) : 0.0;
+  if (hi - out.intercept > 32767.0) {
     return make_error(ErrorCode::kInvalidArgument, folder.string(),
                       "grey values span more than 16 bits", "a range of at most 65535");
   }
-  Pixel* out = image->GetBufferPointer();
+  DicomPixel* stored = out.image->GetBufferPointer();
   for (std::size_t i = 0; i < v.values.size(); ++i) {
-    out[i] = static_cast<Pixel>(std::lround(v.values[i] - intercept));
+    stored[i] = static_cast<DicomPixel>(std::lround(v.values[i] - out.intercept));
   }
+  return out;
+}
 
+/// DICOM decimal strings: 10 significant digits.
+std::string decimal(double x) {
+  std::ostringstream s;
+  s << std::setprecision(10) << x;
+  return s.str();
+}
+
+/// The CT header of every slice: one study, series and frame of reference; each slice's position,
+/// and the grid's orientation, spacing and rescale intercept.
+std::vector<itk::MetaDataDictionary> slice_headers(const Geometry& g, double intercept) {
   gdcm::UIDGenerator uid;
   const std::string study = uid.Generate();
   const std::string series = uid.Generate();
   const std::string frame = uid.Generate();
-  const auto& g = v.geometry;
   std::vector<itk::MetaDataDictionary> dicts(static_cast<std::size_t>(g.size[2]));
-  std::vector<itk::MetaDataDictionary*> dict_ptrs;
-  std::vector<std::string> names;
-  auto fmt = [](double x) {
-    std::ostringstream s;
-    s << std::setprecision(10) << x;
-    return s.str();
-  };
   const Eigen::Vector3d row = g.direction.col(0), col = g.direction.col(1);
   for (std::int64_t k = 0; k < g.size[2]; ++k) {
     auto& d = dicts[static_cast<std::size_t>(k)];
@@ -248,24 +255,44 @@ Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, Pixel
     set("0020|000e", series);
     set("0020|0052", frame);
     set("0020|0013", std::to_string(k + 1));
-    set("0020|0032", fmt(p[0]) + "\\" + fmt(p[1]) + "\\" + fmt(p[2]));
-    set("0020|0037", fmt(row[0]) + "\\" + fmt(row[1]) + "\\" + fmt(row[2]) + "\\" + fmt(col[0]) +
-                         "\\" + fmt(col[1]) + "\\" + fmt(col[2]));
+    set("0020|0032", decimal(p[0]) + "\\" + decimal(p[1]) + "\\" + decimal(p[2]));
+    set("0020|0037", decimal(row[0]) + "\\" + decimal(row[1]) + "\\" + decimal(row[2]) + "\\" +
+                         decimal(col[0]) + "\\" + decimal(col[1]) + "\\" + decimal(col[2]));
     // PixelSpacing is row spacing (between rows, along j) then column spacing (along i).
-    set("0028|0030", fmt(g.spacing_um[1] / kUmPerMm) + "\\" + fmt(g.spacing_um[0] / kUmPerMm));
-    set("0018|0050", fmt(g.spacing_um[2] / kUmPerMm));
-    set("0018|0088", fmt(g.spacing_um[2] / kUmPerMm));
-    set("0028|1052", fmt(intercept));
+    set("0028|0030",
+        decimal(g.spacing_um[1] / kUmPerMm) + "\\" + decimal(g.spacing_um[0] / kUmPerMm));
+    set("0018|0050", decimal(g.spacing_um[2] / kUmPerMm));
+    set("0018|0088", decimal(g.spacing_um[2] / kUmPerMm));
+    set("0028|1052", decimal(intercept));
     set("0028|1053", "1");
-    dict_ptrs.push_back(&d);
+  }
+  return dicts;
+}
+
+}  // namespace
+
+Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, PixelType type) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) {
+    return make_error(ErrorCode::kIo, folder.string(), "cannot create folder: " + ec.message());
+  }
+  (void)type;
+  auto stored = stored_values(v, folder);
+  if (!stored) return stored.error();
+  auto dicts = slice_headers(v.geometry, stored->intercept);
+  std::vector<itk::MetaDataDictionary*> dict_ptrs;
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < dicts.size(); ++k) {
+    dict_ptrs.push_back(&dicts[k]);
     std::ostringstream name;
     name << "slice" << std::setw(4) << std::setfill('0') << k << ".dcm";
     names.push_back((folder / name.str()).string());
   }
   auto io = itk::GDCMImageIO::New();
   io->KeepOriginalUIDOn();
-  auto writer = itk::ImageSeriesWriter<Image3, Image2>::New();
-  writer->SetInput(image);
+  auto writer = itk::ImageSeriesWriter<DicomImage, itk::Image<DicomPixel, 2>>::New();
+  writer->SetInput(stored->image);
   writer->SetImageIO(io);
   writer->SetFileNames(names);
   writer->SetMetaDataDictionaryArray(&dict_ptrs);

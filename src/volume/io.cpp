@@ -373,6 +373,22 @@ Expected<Volume> read_volume(const fs::path& path, const ReadOptions& options,
 
 namespace {
 
+/// Writes `image` to `path` through the ITK image IO of format `f`.
+template <class Image>
+Expected<void> write_image(const Image* image, const fs::path& path, Format f, bool compress) {
+  auto writer = itk::ImageFileWriter<Image>::New();
+  writer->SetImageIO(make_io(f));
+  writer->SetFileName(path.string());
+  writer->SetInput(image);
+  writer->SetUseCompression(compress);
+  try {
+    writer->Update();
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kIo, path.string(), "cannot write: " + detail::itk_message(e));
+  }
+  return ok();
+}
+
 template <class T>
 Expected<void> write_typed(const Volume& v, const fs::path& path, Format f, bool compress) {
   using Image = itk::Image<T, 3>;
@@ -389,17 +405,7 @@ Expected<void> write_typed(const Volume& v, const fs::path& path, Format f, bool
     }
     out[i] = static_cast<T>(x);
   }
-  auto writer = itk::ImageFileWriter<Image>::New();
-  writer->SetImageIO(make_io(f));
-  writer->SetFileName(path.string());
-  writer->SetInput(image);
-  writer->SetUseCompression(compress);
-  try {
-    writer->Update();
-  } catch (const std::exception& e) {
-    return make_error(ErrorCode::kIo, path.string(), "cannot write: " + detail::itk_message(e));
-  }
-  return ok();
+  return write_image(image.GetPointer(), path, f, compress);
 }
 
 }  // namespace
@@ -438,17 +444,7 @@ Expected<void> write_labels(const LabelVolume& labels, const fs::path& path) {
                       ".nrrd, .nii, .nii.gz or .mha");
   }
   auto image = itk_bridge::to_itk(labels, 1.0 / kUmPerMm);
-  auto writer = itk::ImageFileWriter<LabelImage>::New();
-  writer->SetImageIO(make_io(f));
-  writer->SetFileName(path.string());
-  writer->SetInput(image);
-  writer->SetUseCompression(true);
-  try {
-    writer->Update();
-  } catch (const std::exception& e) {
-    return make_error(ErrorCode::kIo, path.string(), "cannot write: " + detail::itk_message(e));
-  }
-  return ok();
+  return write_image(image.GetPointer(), path, f, true);
 }
 
 Expected<LabelVolume> read_labels(const fs::path& path) {

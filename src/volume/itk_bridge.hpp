@@ -48,21 +48,24 @@ Geometry geometry_of(const TImage* image, double length_scale = 1.0) {
   return g;
 }
 
-/// Copies grey values into a new ITK float image (µm geometry unless length_scale says otherwise).
-inline FloatImage::Pointer to_itk(const Volume& v, double length_scale = 1.0) {
-  auto image = FloatImage::New();
-  apply_geometry(image.GetPointer(), v.geometry, length_scale);
+/// A new ITK image on `geometry` holding a copy of `values` (one per voxel, i fastest).
+template <class Image, class Values>
+typename Image::Pointer image_of(const Geometry& geometry, const Values& values,
+                                 double length_scale) {
+  auto image = Image::New();
+  apply_geometry(image.GetPointer(), geometry, length_scale);
   image->Allocate();
-  std::copy(v.values.begin(), v.values.end(), image->GetBufferPointer());
+  std::copy(values.begin(), values.end(), image->GetBufferPointer());
   return image;
 }
 
+/// Copies grey values into a new ITK float image (µm geometry unless length_scale says otherwise).
+inline FloatImage::Pointer to_itk(const Volume& v, double length_scale = 1.0) {
+  return image_of<FloatImage>(v.geometry, v.values, length_scale);
+}
+
 inline LabelImage::Pointer to_itk(const LabelVolume& v, double length_scale = 1.0) {
-  auto image = LabelImage::New();
-  apply_geometry(image.GetPointer(), v.geometry, length_scale);
-  image->Allocate();
-  std::copy(v.labels.begin(), v.labels.end(), image->GetBufferPointer());
-  return image;
+  return image_of<LabelImage>(v.geometry, v.labels, length_scale);
 }
 
 inline Volume from_itk(const FloatImage* image, PixelType source, double length_scale = 1.0) {

@@ -147,6 +147,23 @@ std::vector<fs::path> numbered_tiff_slices(const fs::path& folder) {
   return out;
 }
 
+namespace {
+/// The pixels that an ITK reader (of one file or of a series, file names set) reads through
+/// the TIFF image IO; a failure is kFormat at `where`, "`what`<ITK's message>".
+template <class Reader>
+Expected<Volume> read_pixels(Reader& reader, const std::string& where, const std::string& what,
+                             const char* expected) {
+  auto io = itk::TIFFImageIO::New();
+  reader.SetImageIO(io);
+  try {
+    reader.Update();
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kFormat, where, what + itk_message(e), expected);
+  }
+  return itk_bridge::from_itk(reader.GetOutput(), pixel_type_of(io->GetComponentType()));
+}
+}  // namespace
+
 Expected<Volume> read_tiff(const std::vector<fs::path>& files, const ReadOptions& options,
                            Progress* progress) {
   const std::string where = files.size() == 1 ? files.front().string()
@@ -162,17 +179,12 @@ Expected<Volume> read_tiff(const std::vector<fs::path>& files, const ReadOptions
                             ")",
                         "a multi-page TIFF stack or a folder of numbered slices");
     }
-    auto io = itk::TIFFImageIO::New();
     auto reader = itk::ImageFileReader<itk_bridge::FloatImage>::New();
-    reader->SetImageIO(io);
     reader->SetFileName(files.front().string());
-    try {
-      reader->Update();
-    } catch (const std::exception& e) {
-      return make_error(ErrorCode::kFormat, where, "cannot read the TIFF stack: " + itk_message(e),
-                        "a readable multi-page TIFF");
-    }
-    v = itk_bridge::from_itk(reader->GetOutput(), pixel_type_of(io->GetComponentType()));
+    auto pixels =
+        read_pixels(*reader, where, "cannot read the TIFF stack: ", "a readable multi-page TIFF");
+    if (!pixels) return pixels.error();
+    v = std::move(*pixels);
   } else {
     for (std::size_t s = 1; s < files.size(); ++s) {
       auto info = inspect_tiff(files[s]);
@@ -187,19 +199,14 @@ Expected<Volume> read_tiff(const std::vector<fs::path>& files, const ReadOptions
                           "single-page slices of one size");
       }
     }
-    auto io = itk::TIFFImageIO::New();
     auto reader = itk::ImageSeriesReader<itk_bridge::FloatImage>::New();
-    reader->SetImageIO(io);
     std::vector<std::string> names;
     for (const auto& f : files) names.push_back(f.string());
     reader->SetFileNames(names);
-    try {
-      reader->Update();
-    } catch (const std::exception& e) {
-      return make_error(ErrorCode::kFormat, where, "cannot read the TIFF slices: " + itk_message(e),
-                        "readable TIFF slices of one size");
-    }
-    v = itk_bridge::from_itk(reader->GetOutput(), pixel_type_of(io->GetComponentType()));
+    auto pixels = read_pixels(*reader, where,
+                              "cannot read the TIFF slices: ", "readable TIFF slices of one size");
+    if (!pixels) return pixels.error();
+    v = std::move(*pixels);
   }
   // TIFF has no origin or direction: the volume sits at the origin, axis-aligned.
   v.geometry.origin_um.setZero();
