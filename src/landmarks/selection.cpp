@@ -411,6 +411,30 @@ Expected<std::vector<std::uint32_t>> index_list(const json& j, std::string_view 
   }
   return out;
 }
+
+/// One source of a selection: its voxels must lie within the selection's `voxels`.
+Expected<SelectionSource> source_at(const json& src, std::string_view where, const std::string& ptr,
+                                    const std::vector<std::uint32_t>& voxels,
+                                    std::optional<std::size_t> cloud_size) {
+  if (auto k = dj::only_keys(src, {"landmark_id", "label", "voxels"}, where, ptr); !k)
+    return k.error();
+  SelectionSource out;
+  if (auto r =
+          dj::read_optional(src, "landmark_id", where, ptr, dj::unsigned_integer, out.landmark_id);
+      !r)
+    return r.error();
+  if (auto r = dj::read_optional(src, "label", where, ptr, dj::string, out.label); !r)
+    return r.error();
+  const json* sv = dj::member(src, "voxels");
+  if (!sv) return dj::missing(where, ptr, "voxels", "an array of voxel indices");
+  auto list = index_list(*sv, where, ptr + "/voxels", cloud_size);
+  if (!list) return list.error();
+  if (!std::includes(voxels.begin(), voxels.end(), list->begin(), list->end()))
+    return dj::json_error(where, ptr + "/voxels", "a source voxel not in the selection",
+                          "a subset of /voxels");
+  out.voxels = std::move(*list);
+  return out;
+}
 }  // namespace
 
 Expected<Selection> selection_from_json(const json& j, std::string_view where,
@@ -423,29 +447,12 @@ Expected<Selection> selection_from_json(const json& j, std::string_view where,
   if (!voxels) return voxels.error();
   sel.voxels = std::move(*voxels);
   if (const json* s = dj::member(j, "sources")) {
-    if (!s->is_array()) return dj::json_error(where, "/sources", "not an array", "[{...}]");
-    for (std::size_t i = 0; i < s->size(); ++i) {
-      const std::string ptr = "/sources/" + std::to_string(i);
-      const json& src = (*s)[i];
-      if (auto k = dj::only_keys(src, {"landmark_id", "label", "voxels"}, where, ptr); !k)
-        return k.error();
-      SelectionSource out;
-      if (auto r = dj::read_optional(src, "landmark_id", where, ptr, dj::unsigned_integer,
-                                     out.landmark_id);
-          !r)
-        return r.error();
-      if (auto r = dj::read_optional(src, "label", where, ptr, dj::string, out.label); !r)
-        return r.error();
-      const json* sv = dj::member(src, "voxels");
-      if (!sv) return dj::missing(where, ptr, "voxels", "an array of voxel indices");
-      auto list = index_list(*sv, where, ptr + "/voxels", cloud_size);
-      if (!list) return list.error();
-      if (!std::includes(sel.voxels.begin(), sel.voxels.end(), list->begin(), list->end()))
-        return dj::json_error(where, ptr + "/voxels", "a source voxel not in the selection",
-                              "a subset of /voxels");
-      out.voxels = std::move(*list);
-      sel.sources.push_back(std::move(out));
-    }
+    auto sources = dj::read_array(*s, where, "/sources", "[{...}]",
+                                  [&](const json& src, std::string_view w, const std::string& ptr) {
+                                    return source_at(src, w, ptr, sel.voxels, cloud_size);
+                                  });
+    if (!sources) return sources.error();
+    sel.sources = std::move(*sources);
   }
   return sel;
 }

@@ -204,41 +204,44 @@ json to_json(const Population& population) {
   return {{"cells", cells}};
 }
 
+namespace {
+Expected<PlacedCell> placed_cell_at(const json& c, std::string_view where, const std::string& ptr) {
+  if (auto k = dj::only_keys(
+          c, {"type", "position_um", "mean_grey", "voxel_count", "seed_voxel", "manual"}, where,
+          ptr);
+      !k)
+    return k.error();
+  PlacedCell cell;
+  auto t = dj::read_required(c, "type", where, ptr, dj::string, "a cell type name");
+  if (!t) return t.error();
+  cell.type = *t;
+  auto p = dj::read_required(c, "position_um", where, ptr, dj::vec3, "[x, y, z] in LPS µm");
+  if (!p) return p.error();
+  cell.position_um = *p;
+  if (auto r = dj::read_optional(c, "mean_grey", where, ptr, dj::number, cell.mean_grey); !r)
+    return r.error();
+  if (auto r =
+          dj::read_optional(c, "voxel_count", where, ptr, dj::unsigned_integer, cell.voxel_count);
+      !r)
+    return r.error();
+  if (auto r =
+          dj::read_optional(c, "seed_voxel", where, ptr, dj::unsigned_integer, cell.seed_voxel);
+      !r)
+    return r.error();
+  if (auto r = dj::read_optional(c, "manual", where, ptr, dj::boolean, cell.manual); !r)
+    return r.error();
+  return cell;
+}
+}  // namespace
+
 Expected<Population> population_from_json(const json& j, std::string_view where) {
   if (auto k = dj::only_keys(j, {"cells"}, where, ""); !k) return k.error();
   const json* cells = dj::member(j, "cells");
   if (!cells) return dj::missing(where, "", "cells", "an array of cells");
-  if (!cells->is_array()) return dj::json_error(where, "/cells", "not an array", "[cells]");
+  auto placed = dj::read_array(*cells, where, "/cells", "[cells]", placed_cell_at);
+  if (!placed) return placed.error();
   Population pop;
-  for (std::size_t i = 0; i < cells->size(); ++i) {
-    const json& c = (*cells)[i];
-    const std::string ptr = "/cells/" + std::to_string(i);
-    if (auto k = dj::only_keys(
-            c, {"type", "position_um", "mean_grey", "voxel_count", "seed_voxel", "manual"}, where,
-            ptr);
-        !k)
-      return k.error();
-    PlacedCell cell;
-    auto t = dj::read_required(c, "type", where, ptr, dj::string, "a cell type name");
-    if (!t) return t.error();
-    cell.type = *t;
-    auto p = dj::read_required(c, "position_um", where, ptr, dj::vec3, "[x, y, z] in LPS µm");
-    if (!p) return p.error();
-    cell.position_um = *p;
-    if (auto r = dj::read_optional(c, "mean_grey", where, ptr, dj::number, cell.mean_grey); !r)
-      return r.error();
-    if (auto r =
-            dj::read_optional(c, "voxel_count", where, ptr, dj::unsigned_integer, cell.voxel_count);
-        !r)
-      return r.error();
-    if (auto r =
-            dj::read_optional(c, "seed_voxel", where, ptr, dj::unsigned_integer, cell.seed_voxel);
-        !r)
-      return r.error();
-    if (auto r = dj::read_optional(c, "manual", where, ptr, dj::boolean, cell.manual); !r)
-      return r.error();
-    pop.cells.push_back(std::move(cell));
-  }
+  pop.cells = std::move(*placed);
   return pop;
 }
 

@@ -170,21 +170,14 @@ Expected<PopulationRules> rules_from_json(const json& j, std::string_view where)
   PopulationRules rules;
   const json* types = dj::member(j, "cell_types");
   if (!types) return dj::missing(where, "", "cell_types", "an array of cell types");
-  if (!types->is_array())
-    return dj::json_error(where, "/cell_types", "not an array", "an array of cell types");
-  for (std::size_t i = 0; i < types->size(); ++i) {
-    auto type = cell_type_at((*types)[i], where, "/cell_types/" + std::to_string(i));
-    if (!type) return type.error();
-    rules.cell_types.push_back(std::move(*type));
-  }
+  auto cell_types =
+      dj::read_array(*types, where, "/cell_types", "an array of cell types", cell_type_at);
+  if (!cell_types) return cell_types.error();
+  rules.cell_types = std::move(*cell_types);
   if (const json* ranges = dj::member(j, "ranges")) {
-    if (!ranges->is_array())
-      return dj::json_error(where, "/ranges", "not an array", "an array of grey ranges");
-    for (std::size_t i = 0; i < ranges->size(); ++i) {
-      auto range = grey_range_at((*ranges)[i], where, "/ranges/" + std::to_string(i));
-      if (!range) return range.error();
-      rules.ranges.push_back(std::move(*range));
-    }
+    auto r = dj::read_array(*ranges, where, "/ranges", "an array of grey ranges", grey_range_at);
+    if (!r) return r.error();
+    rules.ranges = std::move(*r);
   }
   if (const json* d = dj::member(j, "default")) {
     auto s = dj::string(*d, where, "/default");

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "boodle/core/error.hpp"
@@ -122,19 +123,30 @@ Expected<void> read_optional(const nlohmann::json& j, std::string_view key, std:
   return ok();
 }
 
+/// The elements of array `list` (at `pointer`), each read with
+/// `read_item(element, where, pointer + "/" + index)`; `expected` is the form named when `list`
+/// is not an array.
+template <class ReadItem>
+auto read_array(const nlohmann::json& list, std::string_view where, const std::string& pointer,
+                std::string expected, const ReadItem& read_item)
+    -> Expected<std::vector<std::remove_cvref_t<decltype(*read_item(list, where, pointer))>>> {
+  using Item = std::remove_cvref_t<decltype(*read_item(list, where, pointer))>;
+  if (!list.is_array()) return json_error(where, pointer, "not an array", std::move(expected));
+  std::vector<Item> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    auto item = read_item(list[i], where, pointer + "/" + std::to_string(i));
+    if (!item) return item.error();
+    out.push_back(std::move(*item));
+  }
+  return out;
+}
+
 /// An array of 3-vectors; `expected` is the form named when `j` is not an array.
 inline Expected<std::vector<Eigen::Vector3d>> vec3_list(const nlohmann::json& j,
                                                         std::string_view where,
                                                         const std::string& pointer,
                                                         std::string expected) {
-  if (!j.is_array()) return json_error(where, pointer, "not an array", std::move(expected));
-  std::vector<Eigen::Vector3d> out;
-  for (std::size_t i = 0; i < j.size(); ++i) {
-    auto p = vec3(j[i], where, pointer + "/" + std::to_string(i));
-    if (!p) return p.error();
-    out.push_back(*p);
-  }
-  return out;
+  return read_array(j, where, pointer, std::move(expected), vec3);
 }
 
 }  // namespace boodle::landmarks::detail
