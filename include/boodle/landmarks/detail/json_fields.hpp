@@ -11,6 +11,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <vector>
 
 #include "boodle/core/error.hpp"
 
@@ -95,6 +97,56 @@ inline Error missing(std::string_view where, const std::string& pointer, std::st
                      std::string expected) {
   return json_error(where, pointer + "/" + std::string(key),
                     "missing required key '" + std::string(key) + "'", std::move(expected));
+}
+
+/// The required member `key` of object `j` (at `pointer`), read with `read` (one of the readers
+/// above); a missing key fails with `expected` as the form it should take.
+template <class Read>
+auto read_required(const nlohmann::json& j, std::string_view key, std::string_view where,
+                   const std::string& pointer, Read read, std::string expected)
+    -> decltype(read(j, where, pointer)) {
+  const nlohmann::json* v = member(j, key);
+  if (!v) return missing(where, pointer, key, std::move(expected));
+  return read(*v, where, pointer + "/" + std::string(key));
+}
+
+/// Reads the member `key` of object `j` (at `pointer`) with `read` into `out`, when present;
+/// `out` keeps its value when the key is absent.
+template <class Read, class T>
+Expected<void> read_optional(const nlohmann::json& j, std::string_view key, std::string_view where,
+                             const std::string& pointer, Read read, T& out) {
+  const nlohmann::json* v = member(j, key);
+  if (!v) return ok();
+  auto x = read(*v, where, pointer + "/" + std::string(key));
+  if (!x) return x.error();
+  out = static_cast<T>(std::move(*x));
+  return ok();
+}
+
+/// The elements of array `list` (at `pointer`), each read with
+/// `read_item(element, where, pointer + "/" + index)`; `expected` is the form named when `list`
+/// is not an array.
+template <class ReadItem>
+auto read_array(const nlohmann::json& list, std::string_view where, const std::string& pointer,
+                std::string expected, const ReadItem& read_item)
+    -> Expected<std::vector<std::remove_cvref_t<decltype(*read_item(list, where, pointer))>>> {
+  using Item = std::remove_cvref_t<decltype(*read_item(list, where, pointer))>;
+  if (!list.is_array()) return json_error(where, pointer, "not an array", std::move(expected));
+  std::vector<Item> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    auto item = read_item(list[i], where, pointer + "/" + std::to_string(i));
+    if (!item) return item.error();
+    out.push_back(std::move(*item));
+  }
+  return out;
+}
+
+/// An array of 3-vectors; `expected` is the form named when `j` is not an array.
+inline Expected<std::vector<Eigen::Vector3d>> vec3_list(const nlohmann::json& j,
+                                                        std::string_view where,
+                                                        const std::string& pointer,
+                                                        std::string expected) {
+  return read_array(j, where, pointer, std::move(expected), vec3);
 }
 
 }  // namespace boodle::landmarks::detail
