@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "boodle/core/fs.hpp"
@@ -36,46 +37,24 @@ struct SimulateArgs {
   bool tissue_collider = false;  ///< keep the cells inside the state's tissue surface
 };
 
-/// Adds the state's tissue surface (its display mesh) as an inside mesh collider.
-Expected<void> add_tissue_collider(const SimulateArgs& args, sim::Model& model) {
+/// The state's tissue surface (its display mesh), to keep the cells inside it.
+Expected<sim::MeshFile> tissue_surface(const SimulateArgs& args) {
   auto project = store::Project::open(args.state.project, store::OpenMode::kOpenExisting);
   if (!project) return project.error();
   auto scan = scans::load_scan(*project, args.state.series, args.state.index);
   if (!scan) return scan.error();
-  std::vector<sim::Vec3f> vertices(scan->mesh.vertices_um.begin(), scan->mesh.vertices_um.end());
-  auto mesh = sim::make_collision_mesh(std::move(vertices), scan->mesh.triangles);
-  if (!mesh) {
-    Error e = mesh.error();
-    e.where = args.state.project + ", state " + args.state.series + " #" +
-              std::to_string(args.state.index) + " tissue surface: " + e.where;
-    return e;
-  }
-  if (mesh->enclosed_volume_um3 <= 0)
-    return make_error(ErrorCode::kFormat, args.state.project,
-                      "the tissue surface encloses no volume (its triangles face inward?)",
-                      "a closed, outward-facing surface from 'boodle import'");
-  if (model.colliders.size() >= 16)
-    return make_error(ErrorCode::kInvalidArgument, "--tissue-collider",
-                      "the scene already has 16 colliders", "at most 15 in the scene");
-  std::fprintf(stderr, "simulate: tissue surface collider, %zu triangles, %.3g um^3 enclosed\n",
-               mesh->triangles(), mesh->enclosed_volume_um3);
-  model.meshes.push_back(std::move(mesh).value());
-  sim::Collider c;
-  c.kind = sim::ColliderKind::kMesh;
-  c.inside = true;
-  c.mesh = static_cast<std::uint32_t>(model.meshes.size() - 1);
-  model.colliders.push_back(c);
-  return ok();
+  return sim::MeshFile{{scan->mesh.vertices_um.begin(), scan->mesh.vertices_um.end()},
+                       scan->mesh.triangles};
 }
 
 /// The scene, with the stored state's cells when --project is given.
 Expected<sim::Model> load_model(const SimulateArgs& args) {
+  sim::SceneOptions options;
+  options.mesh_loader = ply_mesh_loader();
   if (args.state.project.empty()) {
     if (args.tissue_collider)
       return make_error(ErrorCode::kInvalidArgument, "--tissue-collider", "needs a stored state",
                         "--project, --series and --index");
-    sim::SceneOptions options;
-    options.mesh_loader = ply_mesh_loader();
     return sim::load_scene(args.scene, options);
   }
   auto text = read_file(args.scene);
@@ -106,19 +85,23 @@ Expected<sim::Model> load_model(const SimulateArgs& args) {
                      {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())},
                      static_cast<float>(c.radius_um)});
   }
-  auto merged = sim::scene_with_state(std::move(scene), types, cells,
-                                      args.state.project + ", state " + s->name);
-  if (!merged) return merged.error();
   std::fprintf(stderr, "simulate: %zu cells of %zu types from %s, state %s\n", cells.size(),
                types.size(), args.state.project.c_str(), s->name.c_str());
-  sim::SceneOptions options;
-  options.base_dir = std::filesystem::path(args.scene).parent_path();
-  options.mesh_loader = ply_mesh_loader();
-  auto model = sim::compile_scene(*merged, args.scene + " + " + s->name, options);
-  if (!model) return model.error();
+  auto spec = sim::read_scene_spec(scene, args.scene + " + " + s->name);
+  if (!spec) return spec.error();
+  std::optional<sim::MeshFile> tissue;
   if (args.tissue_collider) {
-    if (auto r = add_tissue_collider(args, *model); !r) return r.error();
+    auto surface = tissue_surface(args);
+    if (!surface) return surface.error();
+    tissue = std::move(*surface);
   }
+  options.base_dir = std::filesystem::path(args.scene).parent_path();
+  auto model = sim::compile_with_state(std::move(*spec), types, cells,
+                                       args.state.project + ", state " + s->name, std::move(tissue),
+                                       options);
+  if (model && args.tissue_collider)
+    std::fprintf(stderr, "simulate: tissue surface collider, %zu triangles, %.3g um^3 enclosed\n",
+                 model->meshes.back().triangles(), model->meshes.back().enclosed_volume_um3);
   return model;
 }
 
@@ -126,7 +109,7 @@ std::string stats_header(const sim::Model& model) {
   std::string h =
       "step,time_s,cells,particles,mean_stress,max_stress,total_volume_um3,bonds,divisions,"
       "deaths,kinetic_energy,elastic_energy";
-  for (std::size_t f = 0; f < model.fields.size() && f < 4; ++f)
+  for (std::size_t f = 0; f < model.fields.size(); ++f)
     h += ",field_" + model.fields[f].name + "_total";
   return h + "\n";
 }
@@ -137,7 +120,7 @@ std::string stats_row(const sim::Model& model, const sim::World& world) {
       fmt::format("{},{:.6f},{},{},{:.6f},{:.6f},{:.3f},{},{},{},{:.6g},{:.6g}", s.step, s.time_s,
                   s.cells, s.particles, s.mean_stress, s.max_stress, s.total_volume_um3, s.bonds,
                   world.divisions, world.deaths, s.kinetic_energy, s.elastic_energy);
-  for (std::size_t f = 0; f < model.fields.size() && f < 4; ++f)
+  for (std::size_t f = 0; f < model.fields.size(); ++f)
     row += fmt::format(",{:.6g}", s.field_total[f]);
   return row + "\n";
 }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 
 #include "boodle/sim/fields.hpp"
@@ -66,7 +67,7 @@ bool field_ok(const Ctx& ctx, float field) {
 // ---- growth: the rest volume rises; rest lengths and radii follow (scale ~ V0^(1/3)); the
 // density stays, so the mass grows with the volume.
 void run_growth(const Ctx& ctx, std::uint32_t i) {
-  const float rate = ctx.params[0];
+  const float rate = ctx.params[param::growth::kRate];
   if (rate == 0) return;
   World& w = ctx.world;
   Cells& c = w.cells;
@@ -86,7 +87,7 @@ void run_growth(const Ctx& ctx, std::uint32_t i) {
 
 // ---- apoptosis: removal with probability rate * dt per step.
 void run_apoptosis(const Ctx& ctx, std::uint32_t i) {
-  const float rate = ctx.params[0];
+  const float rate = ctx.params[param::apoptosis::kRate];
   if (rate <= 0) return;
   CounterRng rng = ctx.rng(i);
   if (rng.uniform() < static_cast<double>(rate) * ctx.dt_s) request_removal(ctx, i);
@@ -94,16 +95,17 @@ void run_apoptosis(const Ctx& ctx, std::uint32_t i) {
 
 // ---- stress division: the tensile stress passes the stress level.
 void run_stress_division(const Ctx& ctx, std::uint32_t i) {
-  if (ctx.world.cells.tensile_stress[i] >= ctx.params[0])
+  if (ctx.world.cells.tensile_stress[i] >= ctx.params[param::stress_division::kLevel])
     request_division(ctx, i, kDivisionByStress);
 }
 
 // ---- chemical division: the morphogen at the centre passes the division signal strength.
 void run_chemical_division(const Ctx& ctx, std::uint32_t i) {
-  if (!field_ok(ctx, ctx.params[1])) return;
-  const auto f = static_cast<std::size_t>(ctx.params[1]);
+  namespace p = param::chemical_division;
+  if (!field_ok(ctx, ctx.params[p::kField])) return;
+  const auto f = static_cast<std::size_t>(ctx.params[p::kField]);
   const float v = sample(ctx.model.fields[f], ctx.world.fields[f], centre(ctx.world, i));
-  if (v >= ctx.params[0]) request_division(ctx, i, kDivisionBySignal);
+  if (v >= ctx.params[p::kSignalStrength]) request_division(ctx, i, kDivisionBySignal);
 }
 
 // ---- bi-directional division: a cell dividing by stress takes the partner across its most
@@ -124,12 +126,13 @@ void run_bidirectional_division(const Ctx& ctx, std::uint32_t i) {
 // ---- chemotaxis: an active acceleration along (attraction) or against (repulsion) the
 // gradient of the field at the centre.
 void run_chemotaxis(const Ctx& ctx, std::uint32_t i) {
-  if (!field_ok(ctx, ctx.params[2])) return;
-  const auto f = static_cast<std::size_t>(ctx.params[2]);
+  namespace p = param::chemotaxis;
+  if (!field_ok(ctx, ctx.params[p::kField])) return;
+  const auto f = static_cast<std::size_t>(ctx.params[p::kField]);
   const Vec3f g = gradient(ctx.model.fields[f], ctx.world.fields[f], centre(ctx.world, i));
   const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   if (len < 1e-12f) return;
-  const float dv = (ctx.params[0] != 0 ? 1.0f : -1.0f) * ctx.params[1] *
+  const float dv = (ctx.params[p::kAttraction] != 0 ? 1.0f : -1.0f) * ctx.params[p::kAccel] *
                    static_cast<float>(ctx.dt_s) / len;
   add_velocity(ctx.world, i, dv * g[0], dv * g[1], dv * g[2]);
 }
@@ -140,7 +143,9 @@ void run_chemotaxis(const Ctx& ctx, std::uint32_t i) {
 // the sphere, b the bias direction. Direction correlation decays as exp(-t / persistence), so
 // for t >> persistence the mean squared displacement is 2 speed^2 persistence t.
 void run_migration(const Ctx& ctx, std::uint32_t i) {
-  const float speed = ctx.params[0], persistence = ctx.params[1], bias = ctx.params[2];
+  namespace p = param::migration;
+  const float speed = ctx.params[p::kSpeed], persistence = ctx.params[p::kPersistence],
+              bias = ctx.params[p::kBias];
   float* d = ctx.attributes.data();
   CounterRng rng = ctx.rng(i);
   const bool none = d[0] == 0 && d[1] == 0 && d[2] == 0;
@@ -148,7 +153,7 @@ void run_migration(const Ctx& ctx, std::uint32_t i) {
     const double z = rng.uniform(-1.0, 1.0), phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     double u[3] = {r * std::cos(phi), r * std::sin(phi), z};
-    double bv[3] = {ctx.params[3], ctx.params[4], ctx.params[5]};
+    double bv[3] = {ctx.params[p::kBiasX], ctx.params[p::kBiasX + 1], ctx.params[p::kBiasX + 2]};
     const double bl = std::sqrt(bv[0] * bv[0] + bv[1] * bv[1] + bv[2] * bv[2]);
     double len2 = 0;
     for (int a = 0; a < 3; ++a) {
@@ -169,9 +174,10 @@ void run_migration(const Ctx& ctx, std::uint32_t i) {
 
 // ---- emission: the cell adds its rate per tick at its centre.
 void run_emission(const Ctx& ctx, std::uint32_t i) {
-  if (ctx.params[0] <= 0 || !field_ok(ctx, ctx.params[1])) return;
-  const auto f = static_cast<std::size_t>(ctx.params[1]);
-  deposit(ctx.model.fields[f], ctx.world.fields[f], centre(ctx.world, i), ctx.params[0]);
+  namespace p = param::emission;
+  if (ctx.params[p::kRate] <= 0 || !field_ok(ctx, ctx.params[p::kField])) return;
+  const auto f = static_cast<std::size_t>(ctx.params[p::kField]);
+  deposit(ctx.model.fields[f], ctx.world.fields[f], centre(ctx.world, i), ctx.params[p::kRate]);
 }
 
 ParamSpec real(std::string name, double lo, double hi, double def, std::string unit,
@@ -180,6 +186,36 @@ ParamSpec real(std::string name, double lo, double hi, double def, std::string u
 }
 ParamSpec field_param(std::string doc) {
   return {"field", ParamKind::kField, 0, 255, 0, "", std::move(doc), false};
+}
+
+/// The named positions of behaviour.hpp's `param` namespace are those of the tables below.
+void check_param_names(const BehaviourRegistry& r) {
+  const struct {
+    const char* behaviour;
+    std::size_t index;
+    const char* name;
+  } expected[] = {
+      {"growth", param::growth::kRate, "rate_per_s"},
+      {"apoptosis", param::apoptosis::kRate, "rate_per_s"},
+      {"stress_division", param::stress_division::kLevel, "stress_level"},
+      {"chemical_division", param::chemical_division::kSignalStrength, "signal_strength"},
+      {"chemical_division", param::chemical_division::kField, "field"},
+      {"chemotaxis", param::chemotaxis::kAttraction, "attraction"},
+      {"chemotaxis", param::chemotaxis::kAccel, "accel_um_per_s2"},
+      {"chemotaxis", param::chemotaxis::kField, "field"},
+      {"migration", param::migration::kSpeed, "speed_um_per_s"},
+      {"migration", param::migration::kPersistence, "persistence_s"},
+      {"migration", param::migration::kBias, "bias"},
+      {"migration", param::migration::kBiasX, "bias_x"},
+      {"migration", param::migration::kBiasX + 1, "bias_y"},
+      {"migration", param::migration::kBiasX + 2, "bias_z"},
+      {"emission", param::emission::kRate, "rate"},
+      {"emission", param::emission::kField, "field"},
+  };
+  for (const auto& e : expected) {
+    const Behaviour* b = r.find(e.behaviour);
+    if (!b || param_index(*b, e.name) != e.index) std::abort();  // behaviour.hpp is out of date
+  }
 }
 
 BehaviourRegistry make_builtin() {
@@ -249,6 +285,7 @@ BehaviourRegistry make_builtin() {
          field_param("the field emitted into")},
         {},
         run_emission});
+  check_param_names(r);
   return r;
 }
 
@@ -281,6 +318,20 @@ Expected<void> BehaviourRegistry::add(Behaviour b) {
                       [&](const ParamSpec& q) { return q.name == p.name; }) > 1)
       return bad("parameter '" + p.name + "' is declared twice", "unique parameter names");
   }
+  // The access flags are a contract the engine relies on, so they are checked here.
+  const std::uint32_t access = b.reads | b.writes;
+  if ((b.writes & (kAccessDivision | kAccessDeath)) && b.phase == Phase::kAct)
+    return bad("requests divisions or removals in Phase::kAct",
+               "an earlier phase (requests are executed between kPropagate and kAct; later "
+               "ones are dropped)");
+  const bool has_field = std::any_of(b.params.begin(), b.params.end(),
+                                     [](const ParamSpec& p) { return p.kind == ParamKind::kField; });
+  if (has_field && !(access & kAccessMorphogen))
+    return bad("has a field parameter but does not declare kAccessMorphogen",
+               "kAccessMorphogen in reads or writes");
+  if (!b.attributes.empty() && !(access & kAccessAttributes))
+    return bad("keeps attributes but does not declare kAccessAttributes",
+               "kAccessAttributes in reads or writes");
   behaviours_.push_back(std::move(b));
   return ok();
 }
@@ -300,6 +351,15 @@ BehaviourInstance default_instance(const Behaviour& b, std::uint32_t index) {
   return inst;
 }
 
+std::optional<std::size_t> param_index(const Behaviour& b, std::string_view name) {
+  for (std::size_t k = 0; k < b.params.size(); ++k) {
+    if (b.params[k].name == name) return k;
+  }
+  return std::nullopt;
+}
+
+bool is_gene(const ParamSpec& p) { return p.gene && p.kind != ParamKind::kField; }
+
 std::vector<Gene> behaviour_genes(const Model& model) {
   std::vector<Gene> genes;
   for (std::size_t t = 0; t < model.types.size(); ++t) {
@@ -309,7 +369,7 @@ std::vector<Gene> behaviour_genes(const Model& model) {
       const Behaviour& b = model.behaviours[inst.behaviour];
       for (std::size_t k = 0; k < b.params.size(); ++k) {
         const ParamSpec& p = b.params[k];
-        if (!p.gene || p.kind == ParamKind::kField) continue;
+        if (!is_gene(p)) continue;
         genes.push_back({static_cast<std::uint32_t>(t), static_cast<std::uint32_t>(i),
                          static_cast<std::uint32_t>(k), type.name + "/" + b.name + "/" + p.name,
                          p.kind, p.min, p.max, inst.params[k]});

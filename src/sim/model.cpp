@@ -162,6 +162,10 @@ float Collider::sphere_radius_at(double t_s) const {
 }
 
 Expected<void> compile_model(Model& model) {
+  if (model.colliders.size() > kMaxColliders)
+    return make_error(ErrorCode::kInvalidArgument, "colliders",
+                      "has " + std::to_string(model.colliders.size()) + " entries",
+                      "at most " + std::to_string(kMaxColliders) + " colliders");
   model.shells.clear();
   std::vector<int> shell_sizes;
   for (CellType& type : model.types) {

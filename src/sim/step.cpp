@@ -23,8 +23,6 @@ using detail::kCellGrain;
 using detail::kParticleGrain;
 using detail::parallel;
 
-constexpr std::size_t kMaxColliders = 16;
-
 std::size_t colliders_now(const Model& model, const World& world, double t,
                           kernels::ColliderNow* out) {
   const std::size_t n = std::min(model.colliders.size(), kMaxColliders);
@@ -377,6 +375,8 @@ void centre_cell_stress(const Model& model, World& world) {
 
 void step(const Model& model, World& world, StepContext& ctx) {
   const ParallelFor& pool = *ctx.pool;
+  // compile_model refuses more (kMaxColliders: the stack array below and the 16-bit mesh mask).
+  assert(model.colliders.size() <= kMaxColliders);
   ctx.divisions = ctx.deaths = ctx.bonds_formed = ctx.bonds_broken = 0;
   const int substeps = std::max(1, model.substeps);
   const float h = static_cast<float>(model.dt_s / substeps);
@@ -420,8 +420,10 @@ void step(const Model& model, World& world, StepContext& ctx) {
   world.bonds_broken += ctx.bonds_broken;
 }
 
-StepStats compute_stats(const Model& model, const World& world) {
-  StepStats s;
+void compute_stats(const Model& model, const World& world, StepStats& s) {
+  std::vector<double> totals = std::move(s.field_total);
+  s = StepStats{};
+  s.field_total = std::move(totals);
   s.step = world.step_index;
   s.time_s = world.time_s;
   s.cells = static_cast<std::uint32_t>(world.cells.size());
@@ -436,9 +438,13 @@ StepStats compute_stats(const Model& model, const World& world) {
   s.bonds = world.bonds.size();
   s.kinetic_energy = kinetic_energy(world);
   s.elastic_energy = elastic_energy(model, world);
-  for (std::size_t f = 0; f < world.fields.size() && f < 4; ++f) {
-    s.field_total[f] = field_total(world.fields[f]);
-  }
+  s.field_total.resize(world.fields.size());
+  for (std::size_t f = 0; f < world.fields.size(); ++f) s.field_total[f] = field_total(world.fields[f]);
+}
+
+StepStats compute_stats(const Model& model, const World& world) {
+  StepStats s;
+  compute_stats(model, world, s);
   return s;
 }
 

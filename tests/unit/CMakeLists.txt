@@ -10,5 +10,6 @@ boodle_add_test(test_landmarks SOURCES landmarks_io_test.cpp landmarks_set_test.
 boodle_add_test(test_population SOURCES population_test.cpp LIBS boodle::population)
 boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_scene_test.cpp sim_alloc_test.cpp
   sim_registry_test.cpp sim_field_test.cpp sim_scene_limits_test.cpp sim_collider_test.cpp sim_order_test.cpp
+  sim_spec_test.cpp
   LIBS boodle::sim boodle::io)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)

@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -122,6 +123,44 @@ struct BehaviourInstance {
   std::uint32_t attribute_offset = 0;  ///< first of its attributes in the cell's attribute row
 };
 
+/// Positions of the built-in behaviours' parameters in BehaviourContext::params and
+/// BehaviourInstance::params, by name. BehaviourRegistry::builtin() checks each against the name
+/// in its ParamSpec table (a mismatch aborts at start-up), so code that reads or writes a
+/// built-in's parameter uses these, never a bare position.
+namespace param {
+namespace growth {
+inline constexpr std::size_t kRate = 0;  ///< "rate_per_s"
+}
+namespace apoptosis {
+inline constexpr std::size_t kRate = 0;  ///< "rate_per_s"
+}
+namespace stress_division {
+inline constexpr std::size_t kLevel = 0;  ///< "stress_level"
+}
+namespace chemical_division {
+inline constexpr std::size_t kSignalStrength = 0;  ///< "signal_strength"
+inline constexpr std::size_t kField = 1;           ///< "field"
+}  // namespace chemical_division
+namespace chemotaxis {
+inline constexpr std::size_t kAttraction = 0;  ///< "attraction"
+inline constexpr std::size_t kAccel = 1;       ///< "accel_um_per_s2"
+inline constexpr std::size_t kField = 2;       ///< "field"
+}  // namespace chemotaxis
+namespace migration {
+inline constexpr std::size_t kSpeed = 0;        ///< "speed_um_per_s"
+inline constexpr std::size_t kPersistence = 1;  ///< "persistence_s"
+inline constexpr std::size_t kBias = 2;         ///< "bias"
+inline constexpr std::size_t kBiasX = 3;        ///< "bias_x" (then bias_y, bias_z)
+}  // namespace migration
+namespace emission {
+inline constexpr std::size_t kRate = 0;   ///< "rate"
+inline constexpr std::size_t kField = 1;  ///< "field"
+}  // namespace emission
+}  // namespace param
+
+/// The position of parameter `name` in `b.params`, or nullopt.
+[[nodiscard]] std::optional<std::size_t> param_index(const Behaviour& b, std::string_view name);
+
 /// A set of behaviours by name. builtin() holds the paper's (Table 1) and Boodle's extensions;
 /// copy it and add() your own to extend a scene's vocabulary.
 class BehaviourRegistry {
@@ -129,7 +168,10 @@ class BehaviourRegistry {
   [[nodiscard]] static const BehaviourRegistry& builtin();
 
   /// Adds a behaviour. Errors: empty or duplicate name, no function, too many parameters or
-  /// attributes, a parameter whose default is outside its range.
+  /// attributes, a parameter whose default is outside its range, and access flags that break
+  /// the engine's contract: division or removal requests (writes kAccessDivision or
+  /// kAccessDeath) from Phase::kAct, whose requests the engine would drop; a field parameter
+  /// without kAccessMorphogen; attributes without kAccessAttributes.
   [[nodiscard]] Expected<void> add(Behaviour behaviour);
   [[nodiscard]] const Behaviour* find(std::string_view name) const;
   [[nodiscard]] const std::vector<Behaviour>& all() const { return behaviours_; }
@@ -170,8 +212,13 @@ bool request_division(const BehaviourContext& ctx, std::uint32_t cell, DivisionC
 /// Asks the engine to remove `cell` (apoptosis). A dying cell does not divide.
 void request_removal(const BehaviourContext& ctx, std::uint32_t cell);
 
-/// Every gene of the model's behaviours (ParamSpec::gene, kind != kField), in type and
-/// instance order.
+/// Whether parameter `p` is a gene: the optimiser may change it (ParamSpec::gene, not a field).
+/// The one rule behind behaviour_genes and optimisable_parameters (spec.hpp).
+[[nodiscard]] bool is_gene(const ParamSpec& p);
+
+/// Every gene of the model's behaviours (is_gene), in type and instance order: the compiled
+/// model's view of optimisable_parameters (spec.hpp), which lists the same behaviour parameters
+/// by spec path and adds Table 1's own values.
 [[nodiscard]] std::vector<Gene> behaviour_genes(const Model& model);
 
 }  // namespace boodle::sim

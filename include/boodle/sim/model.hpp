@@ -8,6 +8,7 @@
 /// converts them. docs/model.md lists every interpretation of the paper's parameters.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -23,6 +24,12 @@ using Vec3f = std::array<float, 3>;
 inline constexpr int kMaxShellParticles = 1024;
 /// Largest Table 1 "max. clusters" (bonds per cell).
 inline constexpr int kMaxBondsPerCell = 16;
+/// Most colliders of a model: the step keeps their per-substep state on the stack and a 16-bit
+/// per-cell mask of the mesh colliders a cell may reach (StepScratch::mesh_skip). compile and
+/// compile_model refuse more; step asserts it.
+inline constexpr std::size_t kMaxColliders = 16;
+/// Cells a model reserves room for unless it says (the scene files' default).
+inline constexpr std::uint32_t kDefaultModelMaxCells = 20000;
 
 /// The rest shape of an N-particle cell on the unit sphere: a Fibonacci-sphere point set, its
 /// convex-hull triangulation (outward, counter-clockwise) and the hull's unique edges. N = 1 is
@@ -178,7 +185,8 @@ struct Model {
   float volume_compliance = 0;        ///< um^3/(pg um s^-2): 0 = incompressible cytoplasm
   float cohesion_compliance = 1e-7f;  ///< XPBD alpha of a bond, um / (pg um s^-2)
   float contact_margin_um = 0.5f;     ///< contact candidates are gathered once per step with it
-  std::uint32_t max_cells = 100000;   ///< capacity reserved up front (no allocation while stepping)
+  /// Capacity reserved up front (no allocation while stepping).
+  std::uint32_t max_cells = kDefaultModelMaxCells;
   /// Every this many steps (0: never) the cells are re-sorted by type, then in space (row-major
   /// order of their centres on a grid of a cell diameter), so that neighbours stay near in
   /// memory as cells move and divide; only worlds of at least kSortMinParticles particles, which
@@ -211,7 +219,8 @@ struct Model {
 BehaviourInstance* enable_behaviour(Model& model, std::uint32_t type, std::string_view name);
 
 /// Fills the compiled members of every type and builds the shell templates the types need.
-/// Scene compilation calls it; programmatic users call it after editing a Model's types.
+/// compile (spec.hpp) calls it; programmatic users call it after editing a Model's types.
+/// Errors: more than kMaxColliders colliders, a behaviour instance out of range.
 [[nodiscard]] Expected<void> compile_model(Model& model);
 
 }  // namespace boodle::sim

@@ -1,43 +1,32 @@
 #pragma once
-/// Scene files: JSON, validated against the schema documented in docs/model.md and compiled into
-/// a Model. Errors name the JSON pointer and the expected value; unknown keys are errors.
+/// Scene files: JSON, read into a SceneSpec (spec.hpp) and compiled into a Model. The reader
+/// checks the JSON's shape (types, unknown keys, missing required keys); compile checks every
+/// value. Errors name the JSON pointer and the expected value.
 
-#include <array>
-#include <cstdint>
-#include <filesystem>
-#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <string_view>
-#include <vector>
 
 #include "boodle/core/error.hpp"
 #include "boodle/sim/model.hpp"
+#include "boodle/sim/spec.hpp"
 
 namespace boodle::sim {
 
-/// A triangle soup read from a file (µm, outward counter-clockwise triangles).
-struct MeshFile {
-  std::vector<Vec3f> vertices_um;
-  std::vector<std::array<std::uint32_t, 3>> triangles;
-};
-/// Reads the mesh file of a mesh collider's "path". The engine reads no file formats itself; the
-/// CLI passes a PLY reader (boodle::io::read_mesh_ply), see apps/boodle/mesh_loader.hpp.
-using MeshLoader = std::function<Expected<MeshFile>(const std::filesystem::path&)>;
+/// How a scene is compiled (the scene functions' name for CompileOptions).
+using SceneOptions = CompileOptions;
 
-/// How a scene is compiled.
-struct SceneOptions {
-  /// The behaviours a scene may name (nullptr: BehaviourRegistry::builtin()). The model keeps a
-  /// copy, so the registry need not outlive it.
-  const BehaviourRegistry* behaviours = nullptr;
-  /// Relative file paths in the scene (mesh colliders' "path") are taken from here (empty: the
-  /// working directory). load_scene sets it to the scene file's folder.
-  std::filesystem::path base_dir;
-  /// Reads mesh colliders' "path" (empty: a scene with a mesh file is an error that says so;
-  /// inline meshes need no loader).
-  MeshLoader mesh_loader;
-};
+/// Reads a parsed scene into a spec, checking its shape only: JSON types, unknown keys (those of
+/// a "behaviours" entry come from `behaviours`' ParamSpec tables; nullptr: builtin()) and
+/// missing required keys. `where` becomes SceneSpec::origin and prefixes error locations.
+[[nodiscard]] Expected<SceneSpec> read_scene_spec(const nlohmann::json& scene,
+                                                  std::string_view where,
+                                                  const BehaviourRegistry* behaviours = nullptr);
+/// Reads one cell_types entry (errors at `where` + "#/<key>").
+[[nodiscard]] Expected<CellTypeSpec> read_cell_type_spec(
+    const nlohmann::json& entry, std::string_view where,
+    const BehaviourRegistry* behaviours = nullptr);
 
-/// Validates and compiles a parsed scene. `where` prefixes error locations (e.g. the file name).
+/// read_scene_spec, then compile. `where` prefixes error locations (e.g. the file name).
 [[nodiscard]] Expected<Model> compile_scene(const nlohmann::json& scene, std::string_view where,
                                             const SceneOptions& options = {});
 /// Parses JSON text, then compile_scene.

@@ -3,6 +3,7 @@
 /// in Physics Simulation"), then the biology stage, then the morphogen fields.
 
 #include <cstdint>
+#include <vector>
 
 #include "boodle/core/parallel.hpp"
 #include "boodle/sim/model.hpp"
@@ -34,8 +35,12 @@ struct StepStats {
   double total_volume_um3 = 0;
   std::uint64_t bonds = 0;
   double kinetic_energy = 0, elastic_energy = 0;
-  double field_total[4] = {0, 0, 0, 0};  ///< first four fields
+  std::vector<double> field_total;  ///< sum over the voxels of each field, in Model::fields order
 };
+/// The stats of `world`.
 [[nodiscard]] StepStats compute_stats(const Model& model, const World& world);
+/// The same into `out`, reusing its field_total storage (no allocation once it has room for
+/// every field), for callers that take stats every step.
+void compute_stats(const Model& model, const World& world, StepStats& out);
 
 }  // namespace boodle::sim

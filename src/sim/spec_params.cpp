@@ -1,0 +1,262 @@
+/// The spec's small lookups and its optimisable parameters: the values a genome writes into a
+/// spec before compiling it (Table 1 per cell type, plus the registered behaviours' genes).
+
+#include <variant>
+
+#include "boodle/sim/spec.hpp"
+#include "spec_check.hpp"
+
+namespace boodle::sim {
+
+const ParamSetting* BehaviourSpec::find(std::string_view param) const {
+  for (const ParamSetting& p : params) {
+    if (p.name == param) return &p;
+  }
+  return nullptr;
+}
+
+void BehaviourSpec::set(std::string_view param, double value) {
+  for (ParamSetting& p : params) {
+    if (p.name == param) {
+      p.value = value;
+      return;
+    }
+  }
+  params.push_back({std::string(param), value, ""});
+}
+
+const BehaviourSpec* CellTypeSpec::behaviour(std::string_view behaviour_name) const {
+  for (const BehaviourSpec& b : behaviours) {
+    if (b.name == behaviour_name) return &b;
+  }
+  return nullptr;
+}
+
+BehaviourSpec* CellTypeSpec::behaviour(std::string_view behaviour_name) {
+  return const_cast<BehaviourSpec*>(std::as_const(*this).behaviour(behaviour_name));
+}
+
+const CellTypeSpec* SceneSpec::cell_type(std::string_view type_name) const {
+  for (const CellTypeSpec& t : cell_types) {
+    if (t.name == type_name) return &t;
+  }
+  return nullptr;
+}
+
+CellTypeSpec* SceneSpec::cell_type(std::string_view type_name) {
+  return const_cast<CellTypeSpec*>(std::as_const(*this).cell_type(type_name));
+}
+
+namespace {
+
+using Member = std::variant<double CellTypeSpec::*, std::int64_t CellTypeSpec::*,
+                            bool CellTypeSpec::*, MorphogenReaction CellTypeSpec::*>;
+
+/// One optimisable Table 1 value. Ranges are the paper's; those of values that are a built-in
+/// behaviour's parameter come from its ParamSpec (`behaviour`, `param`), as compile's do.
+struct Table1Key {
+  const char* key;
+  Member member;
+  double min = 0, max = 1;
+  const char* behaviour = nullptr;
+  std::size_t param = 0;
+};
+
+const Table1Key kTable1[] = {
+    {"cohesion_distance", &CellTypeSpec::cohesion_distance, 54, 85},
+    {"cohesion_threshold", &CellTypeSpec::cohesion_threshold, 43, 58},
+    {"stiffness", &CellTypeSpec::stiffness, 0.01, 1},
+    {"max_clusters", &CellTypeSpec::max_clusters, 1, kMaxBondsPerCell},
+    {"stress_division", &CellTypeSpec::stress_division},
+    {"stress_level", &CellTypeSpec::stress_level, 0, 0, "stress_division",
+     param::stress_division::kLevel},
+    {"bidirectional_division", &CellTypeSpec::bidirectional_division},
+    {"chemical_division", &CellTypeSpec::chemical_division},
+    {"division_signal_strength", &CellTypeSpec::division_signal_strength, 0, 0,
+     "chemical_division", param::chemical_division::kSignalStrength},
+    {"emission_rate", &CellTypeSpec::emission_rate, 0, 0, "emission", param::emission::kRate},
+    {"morphogen_reactivity", &CellTypeSpec::morphogen_reactivity},
+    {"morphogen_reaction", &CellTypeSpec::morphogen_reaction},
+};
+
+SpecParameterKind kind_of(const Member& m) {
+  switch (m.index()) {
+    case 0:
+      return SpecParameterKind::kReal;
+    case 1:
+      return SpecParameterKind::kInteger;
+    case 2:
+      return SpecParameterKind::kBool;
+    default:
+      return SpecParameterKind::kChoice;
+  }
+}
+
+double read(const CellTypeSpec& t, const Member& m) {
+  return std::visit([&](auto member) { return static_cast<double>(t.*member); }, m);
+}
+
+void write(CellTypeSpec& t, const Member& m, double v) {
+  std::visit(
+      [&](auto member) {
+        using T = std::remove_reference_t<decltype(t.*member)>;
+        if constexpr (std::is_same_v<T, bool>)
+          t.*member = v != 0;
+        else if constexpr (std::is_same_v<T, MorphogenReaction>)
+          t.*member = v != 0 ? MorphogenReaction::kRepulsion : MorphogenReaction::kAttraction;
+        else
+          t.*member = static_cast<T>(v);
+      },
+      m);
+}
+
+SpecParameterKind kind_of(ParamKind k) {
+  switch (k) {
+    case ParamKind::kInteger:
+      return SpecParameterKind::kInteger;
+    case ParamKind::kBool:
+      return SpecParameterKind::kBool;
+    default:
+      return SpecParameterKind::kReal;
+  }
+}
+
+/// Un-escapes one JSON pointer token ("~1" -> "/", "~0" -> "~").
+std::string unescape(std::string_view token) {
+  std::string out;
+  for (std::size_t i = 0; i < token.size(); ++i) {
+    if (token[i] == '~' && i + 1 < token.size()) {
+      out += token[i + 1] == '1' ? '/' : '~';
+      ++i;
+    } else {
+      out += token[i];
+    }
+  }
+  return out;
+}
+
+/// A parsed parameter path: "cell_types/<type>/<key>" or
+/// "cell_types/<type>/behaviours/<behaviour>/<param>".
+struct ParamPath {
+  std::string type, key, behaviour, param;
+};
+
+Expected<ParamPath> parse_path(std::string_view path) {
+  std::vector<std::string> tokens;
+  for (std::size_t start = 0;;) {
+    const std::size_t slash = path.find('/', start);
+    tokens.push_back(unescape(path.substr(start, slash - start)));
+    if (slash == std::string_view::npos) break;
+    start = slash + 1;
+  }
+  const bool table1 = tokens.size() == 3;
+  const bool behaviour = tokens.size() == 5 && tokens[2] == "behaviours";
+  if (tokens[0] != "cell_types" || !(table1 || behaviour))
+    return make_error(ErrorCode::kInvalidArgument, std::string(path), "is not a parameter path",
+                      "cell_types/<type>/<Table 1 key> or "
+                      "cell_types/<type>/behaviours/<behaviour>/<parameter>");
+  if (table1) return ParamPath{tokens[1], tokens[2], "", ""};
+  return ParamPath{tokens[1], "", tokens[3], tokens[4]};
+}
+
+const Table1Key* table1_key(std::string_view key) {
+  for (const Table1Key& k : kTable1) {
+    if (k.key == key) return &k;
+  }
+  return nullptr;
+}
+
+const BehaviourRegistry& registry_or_builtin(const BehaviourRegistry* r) {
+  return r ? *r : BehaviourRegistry::builtin();
+}
+
+Error not_found(std::string_view path, std::string what, std::string expected) {
+  return make_error(ErrorCode::kNotFound, std::string(path), std::move(what), std::move(expected));
+}
+
+/// The parameter at `path`: a Table 1 key, or a behaviour entry and its ParamSpec.
+struct Target {
+  const Table1Key* key = nullptr;
+  const BehaviourSpec* entry = nullptr;
+  const ParamSpec* spec = nullptr;
+};
+
+Expected<Target> find_target(const SceneSpec& spec, const ParamPath& p, std::string_view path,
+                             const BehaviourRegistry& registry) {
+  const CellTypeSpec* t = spec.cell_type(p.type);
+  if (!t) return not_found(path, "no cell type named '" + p.type + "'", "a type of the spec");
+  if (p.behaviour.empty()) {
+    if (const Table1Key* k = table1_key(p.key)) return Target{k, nullptr, nullptr};
+    return not_found(path, "'" + p.key + "' is not an optimisable Table 1 key",
+                     "a key listed by optimisable_parameters");
+  }
+  const BehaviourSpec* entry = t->behaviour(p.behaviour);
+  if (!entry)
+    return not_found(path, "cell type '" + p.type + "' lists no behaviour '" + p.behaviour + "'",
+                     "a behaviour of the type's behaviours list");
+  const Behaviour* b = registry.find(p.behaviour);
+  const auto k = b ? param_index(*b, p.param) : std::nullopt;
+  if (!k || !is_gene(b->params[*k]))
+    return not_found(path, "'" + p.param + "' is not a gene of behaviour '" + p.behaviour + "'",
+                     "a parameter listed by optimisable_parameters");
+  return Target{nullptr, entry, &b->params[*k]};
+}
+
+}  // namespace
+
+std::vector<SpecParameter> optimisable_parameters(const SceneSpec& spec,
+                                                  const BehaviourRegistry* registry) {
+  const BehaviourRegistry& r = registry_or_builtin(registry);
+  std::vector<SpecParameter> out;
+  for (const CellTypeSpec& t : spec.cell_types) {
+    const std::string base = "cell_types/" + detail::escape_pointer(t.name) + "/";
+    for (const Table1Key& k : kTable1) {
+      SpecParameter p{base + k.key, kind_of(k.member), k.min, k.max, read(t, k.member)};
+      if (p.kind == SpecParameterKind::kBool || p.kind == SpecParameterKind::kChoice) p.max = 1;
+      if (k.behaviour) {
+        const ParamSpec& ps = r.find(k.behaviour)->params[k.param];
+        p.min = ps.min;
+        p.max = ps.max;
+      }
+      out.push_back(std::move(p));
+    }
+    for (const BehaviourSpec& entry : t.behaviours) {
+      const Behaviour* b = r.find(entry.name);
+      if (!b) continue;  // compile names it
+      for (const ParamSpec& ps : b->params) {
+        if (!is_gene(ps)) continue;
+        const ParamSetting* s = entry.find(ps.name);
+        out.push_back({base + "behaviours/" + detail::escape_pointer(b->name) + "/" + ps.name,
+                       kind_of(ps.kind), ps.min, ps.max, s ? s->value : ps.default_value});
+      }
+    }
+  }
+  return out;
+}
+
+Expected<void> set_parameter(SceneSpec& spec, std::string_view path, double value,
+                             const BehaviourRegistry* registry) {
+  auto p = parse_path(path);
+  if (!p) return p.error();
+  auto target = find_target(spec, *p, path, registry_or_builtin(registry));
+  if (!target) return target.error();
+  CellTypeSpec& t = *spec.cell_type(p->type);
+  if (target->key)
+    write(t, target->key->member, value);
+  else
+    t.behaviour(p->behaviour)->set(p->param, value);
+  return ok();
+}
+
+Expected<double> get_parameter(const SceneSpec& spec, std::string_view path,
+                               const BehaviourRegistry* registry) {
+  auto p = parse_path(path);
+  if (!p) return p.error();
+  auto target = find_target(spec, *p, path, registry_or_builtin(registry));
+  if (!target) return target.error();
+  if (target->key) return read(*spec.cell_type(p->type), target->key->member);
+  const ParamSetting* s = target->entry->find(p->param);
+  return s ? s->value : target->spec->default_value;
+}
+
+}  // namespace boodle::sim
