@@ -324,8 +324,9 @@ Expected<void> BehaviourRegistry::add(Behaviour b) {
     return bad("requests divisions or removals in Phase::kAct",
                "an earlier phase (requests are executed between kPropagate and kAct; later "
                "ones are dropped)");
-  const bool has_field = std::any_of(b.params.begin(), b.params.end(),
-                                     [](const ParamSpec& p) { return p.kind == ParamKind::kField; });
+  const bool has_field = std::any_of(b.params.begin(), b.params.end(), [](const ParamSpec& p) {
+    return p.kind == ParamKind::kField;
+  });
   if (has_field && !(access & kAccessMorphogen))
     return bad("has a field parameter but does not declare kAccessMorphogen",
                "kAccessMorphogen in reads or writes");

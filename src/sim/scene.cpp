@@ -77,7 +77,7 @@ class Reader {
   void number(const std::string& key, float& out) {
     double x = out;
     number(key, x);
-    out = static_cast<float>(x);
+    out = detail::to_float(x);
   }
   void number(const std::string& key, std::optional<double>& out) {
     if (!has(key)) return;
@@ -86,8 +86,8 @@ class Reader {
     out = x;
   }
   void integer(const std::string& key, std::int64_t& out) {
-    if (auto* v = typed(key, false, "an integer",
-                        [](const json& x) { return x.is_number_integer(); }))
+    if (auto* v =
+            typed(key, false, "an integer", [](const json& x) { return x.is_number_integer(); }))
       out = v->get<long long>();
   }
   void boolean(const std::string& key, bool& out) {
@@ -131,8 +131,9 @@ class Reader {
     }
   }
   /// A string that must be one of `names` (`expected` lists them); its index, or nullopt.
-  std::optional<std::size_t> choice(const std::string& key, std::initializer_list<const char*> names,
-                                    const char* expected, bool required = false) {
+  std::optional<std::size_t> choice(const std::string& key,
+                                    std::initializer_list<const char*> names, const char* expected,
+                                    bool required = false) {
     std::string s;
     const bool there = has(key);
     string(key, s, required);
@@ -167,7 +168,8 @@ class Reader {
 constexpr const char* kTopKeys =
     "boodle_scene, name, description, scene_unit_um, dt_s, substeps, seed, gravity_um_per_s2, "
     "damping_per_s, max_edge_stiffness_pg_per_s2, volume_compliance, cohesion_compliance, "
-    "contact_margin_um, max_cells, sort_every_steps, cell_types, cells, populate, colliders, fields, reactions";
+    "contact_margin_um, max_cells, sort_every_steps, cell_types, cells, populate, colliders, "
+    "fields, reactions";
 constexpr const char* kTypeKeys =
     "name, particles, radius_um, density_pg_per_um3, cohesion_distance, cohesion_threshold, "
     "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
@@ -236,8 +238,8 @@ void read_type_values(Reader& r, CellTypeSpec& t) {
   r.number("min_division_interval_s", t.min_division_interval_s);
   r.number("chemotaxis_accel_um_per_s2", t.chemotaxis_accel_um_per_s2);
   r.string("field", t.field);
-  if (auto k = r.choice("shape_model", {"volume", "shape_matching"},
-                        "\"volume\" or \"shape_matching\""))
+  if (auto k =
+          r.choice("shape_model", {"volume", "shape_matching"}, "\"volume\" or \"shape_matching\""))
     t.shape_model = *k == 0 ? ShapeModel::kVolume : ShapeModel::kShapeMatching;
 }
 
@@ -256,8 +258,8 @@ FieldSpec read_field(Reader& r) {
   r.string("name", f.name, true);
   Vec3d origin{0, 0, 0};
   r.vec3("origin_um", origin);
-  f.origin_um = {static_cast<float>(origin[0]), static_cast<float>(origin[1]),
-                 static_cast<float>(origin[2])};
+  f.origin_um = {detail::to_float(origin[0]), detail::to_float(origin[1]),
+                 detail::to_float(origin[2])};
   r.number("spacing_um", f.spacing_um);
   if (const json* dims = r.get("dims")) {
     if (!dims->is_array() || dims->size() != 3 || !(*dims)[0].is_number_integer() ||
@@ -306,8 +308,8 @@ CellSpec read_cell(Reader& r) {
 PopulateSpec read_populate(Reader& r) {
   PopulateSpec p;
   r.string("type", p.type, true);
-  const auto shape = r.choice("shape", {"sphere_surface", "grid"},
-                              "\"sphere_surface\" or \"grid\"", true);
+  const auto shape =
+      r.choice("shape", {"sphere_surface", "grid"}, "\"sphere_surface\" or \"grid\"", true);
   if (!shape) return p;
   p.shape = static_cast<PopulateShape>(*shape);
   if (p.shape == PopulateShape::kSphereSurface) {
@@ -345,19 +347,23 @@ void read_inline_mesh(Reader& r, MeshFile& mesh) {
     const json& p = (*v)[i];
     if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() ||
         !p[2].is_number())
-      return r.fail(r.at("vertices_um") + "/" + std::to_string(i),
-                    "is not an array of 3 numbers", "[x, y, z] in um");
-    mesh.vertices_um.push_back({p[0].get<float>(), p[1].get<float>(), p[2].get<float>()});
+      return r.fail(r.at("vertices_um") + "/" + std::to_string(i), "is not an array of 3 numbers",
+                    "[x, y, z] in um");
+    mesh.vertices_um.push_back({detail::to_float(p[0].get<double>()),
+                                detail::to_float(p[1].get<double>()),
+                                detail::to_float(p[2].get<double>())});
   }
   for (std::size_t i = 0; i < t->size(); ++i) {
     const json& tri = (*t)[i];
     const std::string at = r.at("triangles") + "/" + std::to_string(i);
     if (!tri.is_array() || tri.size() != 3)
-      return r.fail(at, "is not an array of 3 vertex indices", "[a, b, c] indices into vertices_um");
+      return r.fail(at, "is not an array of 3 vertex indices",
+                    "[a, b, c] indices into vertices_um");
     std::array<std::uint32_t, 3> abc{};
     for (std::size_t k = 0; k < 3; ++k) {
       // Checked here as the spec holds 32-bit indices (make_collision_mesh checks them again).
-      const std::string range = "an integer in [0, " + std::to_string(mesh.vertices_um.size()) + ")";
+      const std::string range =
+          "an integer in [0, " + std::to_string(mesh.vertices_um.size()) + ")";
       if (!tri[k].is_number_integer())
         return r.fail(at + "/" + std::to_string(k), "is " + std::string(tri[k].type_name()), range);
       const long long idx = tri[k].get<long long>();
@@ -384,8 +390,9 @@ void read_mesh(Reader& r, ColliderSpec& c) {
   }
   r.number("scale", c.scale);
   r.vec3("translate_um", c.translate_um);
-  r.finish("type, path, vertices_um, triangles, scale, translate_um, inside, velocity_um_per_s, "
-           "band_um");
+  r.finish(
+      "type, path, vertices_um, triangles, scale, translate_um, inside, velocity_um_per_s, "
+      "band_um");
 }
 
 /// A sphere or box collider's rigid-body keys.
@@ -409,8 +416,9 @@ ColliderSpec read_collider(Reader& r) {
       r.vec3("velocity_um_per_s", c.velocity_um_per_s);
       r.boolean("inside", c.inside);
       read_dynamic(r, c);
-      r.finish("type, center_um, radius_um, volume_rate_um3_per_s, velocity_um_per_s, inside, "
-               "dynamic, mass_pg, density_pg_per_um3");
+      r.finish(
+          "type, center_um, radius_um, volume_rate_um3_per_s, velocity_um_per_s, inside, "
+          "dynamic, mass_pg, density_pg_per_um3");
       break;
     case ColliderKind::kPlane:
       r.vec3("normal", c.normal, true);
@@ -423,8 +431,9 @@ ColliderSpec read_collider(Reader& r) {
       r.boolean("inside", c.inside);
       r.vec3("velocity_um_per_s", c.velocity_um_per_s);
       read_dynamic(r, c);
-      r.finish("type, min_um, max_um, inside, velocity_um_per_s, dynamic, mass_pg, "
-               "density_pg_per_um3");
+      r.finish(
+          "type, min_um, max_um, inside, velocity_um_per_s, dynamic, mass_pg, "
+          "density_pg_per_um3");
       break;
     case ColliderKind::kMesh:
       read_mesh(r, c);
@@ -468,8 +477,7 @@ Expected<SceneSpec> read_scene_spec(const json& scene, std::string_view where,
   read_top(top, s);
   top.each("fields", false, [&](Reader& r) { s.fields.push_back(read_field(r)); });
   top.each("reactions", false, [&](Reader& r) { s.reactions.push_back(read_reaction(r)); });
-  top.each("cell_types", true,
-           [&](Reader& r) { s.cell_types.push_back(read_type(r, registry)); });
+  top.each("cell_types", true, [&](Reader& r) { s.cell_types.push_back(read_type(r, registry)); });
   top.each("cells", false, [&](Reader& r) { s.cells.push_back(read_cell(r)); });
   top.each("populate", false, [&](Reader& r) { s.populate.push_back(read_populate(r)); });
   top.each("colliders", false, [&](Reader& r) { s.colliders.push_back(read_collider(r)); });

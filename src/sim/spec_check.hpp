@@ -2,7 +2,9 @@
 /// Internal: what the scene reader (scene.cpp) and the spec compiler (spec_compile.cpp) share:
 /// the error format (origin + "#" + JSON pointer) and the limits of a spec's values.
 
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -27,6 +29,15 @@ inline std::string escape_pointer(const std::string& key) {
       out += ch;
   }
   return out;
+}
+
+/// A double as a float without undefined behaviour: beyond float's range it is +-infinity (which
+/// compile's range checks then refuse).
+inline float to_float(double x) {
+  constexpr double kMax = std::numeric_limits<float>::max();
+  if (std::abs(x) > kMax)
+    return x > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
+  return static_cast<float>(x);
 }
 
 /// Most voxels of one field (2 x 8 bytes each: 4 GiB at the limit).

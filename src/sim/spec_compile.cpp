@@ -27,9 +27,9 @@ class Checker {
 
   void fail(const std::string& pointer, std::string what, std::string expected) {
     if (!error_)
-      error_ = make_error(ErrorCode::kInvalidArgument,
-                          origin_ + "#" + (pointer.empty() ? "/" : pointer), std::move(what),
-                          std::move(expected));
+      error_ =
+          make_error(ErrorCode::kInvalidArgument, origin_ + "#" + (pointer.empty() ? "/" : pointer),
+                     std::move(what), std::move(expected));
   }
   [[nodiscard]] bool failed() const { return error_.has_value(); }
   [[nodiscard]] const Error& error() const { return *error_; }
@@ -125,10 +125,11 @@ void compile_field(Checker& c, const std::string& ptr, const FieldSpec& f, Model
   if (static_cast<double>(f.diffusion_um2_per_s) * m.dt_s /
           (static_cast<double>(f.spacing_um) * f.spacing_um) >
       kFieldCfl * kMaxFieldSubsteps) {
-    c.fail(at(ptr, "diffusion_um2_per_s"),
-           "needs more than " + std::to_string(kMaxFieldSubsteps) +
-               " stable substeps per step with this dt_s and spacing_um",
-           "diffusion_um2_per_s * dt_s / spacing_um^2 <= " + fmt_num(kFieldCfl * kMaxFieldSubsteps));
+    c.fail(
+        at(ptr, "diffusion_um2_per_s"),
+        "needs more than " + std::to_string(kMaxFieldSubsteps) +
+            " stable substeps per step with this dt_s and spacing_um",
+        "diffusion_um2_per_s * dt_s / spacing_um^2 <= " + fmt_num(kFieldCfl * kMaxFieldSubsteps));
   }
   const std::size_t voxels = static_cast<std::size_t>(f.dims[0]) *
                              static_cast<std::size_t>(f.dims[1]) *
@@ -160,8 +161,7 @@ void compile_reaction(Checker& c, const std::string& ptr, const ReactionSpec& s,
       c.fail(at(ptr, key),
              "field '" + g.name + "' is not on the grid of '" + ga.name + "' (/fields/" +
                  std::to_string(rx.a) + ")",
-             "a field with the dims, spacing_um and origin_um of /fields/" +
-                 std::to_string(rx.a));
+             "a field with the dims, spacing_um and origin_um of /fields/" + std::to_string(rx.a));
     }
   };
   same_grid("b", rx.b);
@@ -283,7 +283,8 @@ float behaviour_param(Checker& c, const std::string& ptr, const ParamSpec& p,
   const double v = setting ? setting->value : p.default_value;
   switch (p.kind) {
     case ParamKind::kBool:
-      if (v != 0 && v != 1) c.fail(key, "value " + fmt_num(v) + " is not a switch", "true or false");
+      if (v != 0 && v != 1)
+        c.fail(key, "value " + fmt_num(v) + " is not a switch", "true or false");
       return v != 0 ? 1.0f : 0.0f;
     case ParamKind::kInteger:
       if (!(std::abs(v) < 9e18) || v != std::floor(v)) {
@@ -299,8 +300,8 @@ float behaviour_param(Checker& c, const std::string& ptr, const ParamSpec& p,
 }
 
 /// One entry of a type's behaviours list.
-void compile_behaviour(Checker& c, const std::string& ptr, const BehaviourSpec& s,
-                       const Model& m, CellType& t) {
+void compile_behaviour(Checker& c, const std::string& ptr, const BehaviourSpec& s, const Model& m,
+                       CellType& t) {
   BehaviourInstance* inst = add_instance(c, at(ptr, "name"), t, m.behaviours, s.name);
   if (!inst) return;
   const Behaviour& b = m.behaviours[inst->behaviour];
@@ -317,7 +318,8 @@ void compile_behaviour(Checker& c, const std::string& ptr, const BehaviourSpec& 
 CellType compile_type(Checker& c, const std::string& ptr, const CellTypeSpec& s, const Model& m) {
   CellType t;
   t.name = s.name;
-  t.particles = static_cast<int>(c.integer(at(ptr, "particles"), s.particles, 1, kMaxShellParticles));
+  t.particles =
+      static_cast<int>(c.integer(at(ptr, "particles"), s.particles, 1, kMaxShellParticles));
   if (t.particles > 1 && t.particles < 4)
     c.fail(at(ptr, "particles"), "a shell needs 4 particles or more", "1 or 4..1024");
   t.radius_um = c.real(at(ptr, "radius_um"), s.radius_um, 0.01, 1e4);
@@ -418,7 +420,8 @@ void populate_grid(Checker& c, const std::string& ptr, const PopulateSpec& p, Mo
   if (c.failed()) return;
   const std::array<std::int64_t, 3>& n = p.counts;
   // The product may overflow: check the running count against what max_cells leaves.
-  const auto room = static_cast<std::int64_t>(m.max_cells) - static_cast<std::int64_t>(m.cells.size());
+  const auto room =
+      static_cast<std::int64_t>(m.max_cells) - static_cast<std::int64_t>(m.cells.size());
   if (n[0] > room || n[1] > room || n[2] > room || n[0] * n[1] > room || n[0] * n[1] * n[2] > room)
     c.fail(at(ptr, "counts"), "makes more cells than max_cells allows",
            "at most max_cells (" + std::to_string(m.max_cells) + ") cells in all");
@@ -430,7 +433,8 @@ void populate_grid(Checker& c, const std::string& ptr, const PopulateSpec& p, Mo
       for (std::int64_t x = 0; x < n[0]; ++x, ++k) {
         // Deterministic jitter: a hash of the grid index.
         auto jit = [&](int a) {
-          const std::uint64_t h = (k * 3 + static_cast<std::uint64_t>(a) + 1) * 0x9e3779b97f4a7c15ULL;
+          const std::uint64_t h =
+              (k * 3 + static_cast<std::uint64_t>(a) + 1) * 0x9e3779b97f4a7c15ULL;
           return jitter * ((static_cast<double>((h ^ (h >> 29)) >> 11) * 0x1.0p-53) * 2 - 1);
         };
         InitialCell cell;
@@ -450,12 +454,13 @@ void compile_dynamic(Checker& c, const std::string& ptr, const ColliderSpec& s, 
                      double volume_um3) {
   col.dynamic = s.dynamic;
   if (s.mass_pg && s.density_pg_per_um3)
-    c.fail(at(ptr, "mass_pg"), "given with density_pg_per_um3", "one of mass_pg, density_pg_per_um3");
-  const double density =
-      s.density_pg_per_um3 ? c.number(at(ptr, "density_pg_per_um3"), *s.density_pg_per_um3, 1e-9, 1e9)
-                           : 1.0;
-  const double mass = s.mass_pg ? c.number(at(ptr, "mass_pg"), *s.mass_pg, 1e-9, 1e18)
-                                : density * volume_um3;
+    c.fail(at(ptr, "mass_pg"), "given with density_pg_per_um3",
+           "one of mass_pg, density_pg_per_um3");
+  const double density = s.density_pg_per_um3 ? c.number(at(ptr, "density_pg_per_um3"),
+                                                         *s.density_pg_per_um3, 1e-9, 1e9)
+                                              : 1.0;
+  const double mass =
+      s.mass_pg ? c.number(at(ptr, "mass_pg"), *s.mass_pg, 1e-9, 1e18) : density * volume_um3;
   if (col.dynamic) col.mass_pg = static_cast<float>(mass);
   if (!col.dynamic && (s.mass_pg || s.density_pg_per_um3))
     c.fail(at(ptr, s.mass_pg ? "mass_pg" : "density_pg_per_um3"), "given for a kinematic collider",
@@ -473,12 +478,14 @@ void compile_mesh(Checker& c, const std::string& ptr, const ColliderSpec& s,
   const std::string source = at(ptr, from_file ? "path" : "triangles");
   if (from_file) {
     if (!s.mesh.vertices_um.empty() || !s.mesh.triangles.empty())
-      return c.fail(source, "given with vertices_um/triangles", "either path or both inline arrays");
+      return c.fail(source, "given with vertices_um/triangles",
+                    "either path or both inline arrays");
     std::filesystem::path path = s.path;
     if (path.is_relative() && !options.base_dir.empty()) path = options.base_dir / path;
     if (!options.mesh_loader)
-      return c.fail(source, "mesh files need a loader (SceneOptions::mesh_loader)",
-                    "inline vertices_um and triangles, or a loader such as boodle::io::read_mesh_ply");
+      return c.fail(
+          source, "mesh files need a loader (SceneOptions::mesh_loader)",
+          "inline vertices_um and triangles, or a loader such as boodle::io::read_mesh_ply");
     auto loaded = options.mesh_loader(path);
     if (!loaded)
       return c.fail(source, "cannot read the mesh: " + loaded.error().message(),
@@ -492,7 +499,7 @@ void compile_mesh(Checker& c, const std::string& ptr, const ColliderSpec& s,
   if (c.failed()) return;
   for (Vec3f& p : mesh.vertices_um) {
     for (std::size_t a = 0; a < 3; ++a)
-      p[a] = static_cast<float>(p[a] * scale + static_cast<double>(shift[a]));
+      p[a] = detail::to_float(p[a] * scale + static_cast<double>(shift[a]));
   }
   auto built = make_collision_mesh(std::move(mesh.vertices_um), std::move(mesh.triangles));
   if (!built) {
@@ -516,7 +523,8 @@ void compile_sphere(Checker& c, const std::string& ptr, const ColliderSpec& s, C
   col.volume_rate_um3_per_s =
       c.real(at(ptr, "volume_rate_um3_per_s"), s.volume_rate_um3_per_s, -1e12, 1e12);
   col.velocity_um_per_s = c.vec3(at(ptr, "velocity_um_per_s"), s.velocity_um_per_s);
-  compile_dynamic(c, ptr, s, col, 4.0 / 3.0 * std::numbers::pi * std::pow(double{col.radius_um}, 3));
+  compile_dynamic(c, ptr, s, col,
+                  4.0 / 3.0 * std::numbers::pi * std::pow(double{col.radius_um}, 3));
   if (col.dynamic && col.volume_rate_um3_per_s != 0)
     c.fail(at(ptr, "volume_rate_um3_per_s"), "is set on a dynamic sphere",
            "0 (only kinematic spheres grow)");

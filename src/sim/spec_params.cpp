@@ -8,43 +8,42 @@
 
 namespace boodle::sim {
 
-const ParamSetting* BehaviourSpec::find(std::string_view param) const {
-  for (const ParamSetting& p : params) {
-    if (p.name == param) return &p;
+namespace {
+
+/// The element of `list` whose name is `name`, or nullptr (const or not, as `list`).
+template <typename List>
+auto find_named(List& list, std::string_view name) -> decltype(&list[0]) {
+  for (auto& x : list) {
+    if (x.name == name) return &x;
   }
   return nullptr;
+}
+
+}  // namespace
+
+const ParamSetting* BehaviourSpec::find(std::string_view param) const {
+  return find_named(params, param);
 }
 
 void BehaviourSpec::set(std::string_view param, double value) {
-  for (ParamSetting& p : params) {
-    if (p.name == param) {
-      p.value = value;
-      return;
-    }
-  }
-  params.push_back({std::string(param), value, ""});
+  if (ParamSetting* p = find_named(params, param))
+    p->value = value;
+  else
+    params.push_back({std::string(param), value, ""});
 }
 
-const BehaviourSpec* CellTypeSpec::behaviour(std::string_view behaviour_name) const {
-  for (const BehaviourSpec& b : behaviours) {
-    if (b.name == behaviour_name) return &b;
-  }
-  return nullptr;
+const BehaviourSpec* CellTypeSpec::behaviour(std::string_view name) const {
+  return find_named(behaviours, name);
 }
-
-BehaviourSpec* CellTypeSpec::behaviour(std::string_view behaviour_name) {
-  return const_cast<BehaviourSpec*>(std::as_const(*this).behaviour(behaviour_name));
+BehaviourSpec* CellTypeSpec::behaviour(std::string_view name) {
+  return find_named(behaviours, name);
 }
 
 const CellTypeSpec* SceneSpec::cell_type(std::string_view type_name) const {
-  for (const CellTypeSpec& t : cell_types) {
-    if (t.name == type_name) return &t;
-  }
-  return nullptr;
+  return find_named(cell_types, type_name);
 }
-
 CellTypeSpec* SceneSpec::cell_type(std::string_view type_name) {
-  return const_cast<CellTypeSpec*>(std::as_const(*this).cell_type(type_name));
+  return find_named(cell_types, type_name);
 }
 
 namespace {
@@ -72,8 +71,8 @@ const Table1Key kTable1[] = {
      param::stress_division::kLevel},
     {"bidirectional_division", &CellTypeSpec::bidirectional_division},
     {"chemical_division", &CellTypeSpec::chemical_division},
-    {"division_signal_strength", &CellTypeSpec::division_signal_strength, 0, 0,
-     "chemical_division", param::chemical_division::kSignalStrength},
+    {"division_signal_strength", &CellTypeSpec::division_signal_strength, 0, 0, "chemical_division",
+     param::chemical_division::kSignalStrength},
     {"emission_rate", &CellTypeSpec::emission_rate, 0, 0, "emission", param::emission::kRate},
     {"morphogen_reactivity", &CellTypeSpec::morphogen_reactivity},
     {"morphogen_reaction", &CellTypeSpec::morphogen_reaction},

@@ -28,7 +28,8 @@ Expected<nlohmann::json> stored_type_entry(const StateCellType& t, std::string_v
 }
 
 Error unknown_type(std::string_view where, std::size_t cell, const std::string& type) {
-  return make_error(ErrorCode::kInvalidArgument, std::string(where) + ", cell " + std::to_string(cell),
+  return make_error(ErrorCode::kInvalidArgument,
+                    std::string(where) + ", cell " + std::to_string(cell),
                     "has type '" + type + "', which neither the scene nor the state defines",
                     "a type of /cell_types or of the state");
 }
@@ -123,11 +124,11 @@ void add_surface_collider(SceneSpec& scene, MeshFile surface) {
 
 Expected<Model> compile_with_state(SceneSpec scene, std::span<const StateCellType> types,
                                    std::span<const StateCell> cells, std::string_view where,
-                                   std::optional<MeshFile> tissue,
-                                   const CompileOptions& options) {
+                                   std::optional<MeshFile> tissue, const CompileOptions& options) {
   auto spec = spec_with_state(std::move(scene), types, cells, where, options.behaviours);
   if (!spec) return spec.error();
-  const std::string tissue_at = spec->origin + "#/colliders/" + std::to_string(spec->colliders.size());
+  const std::string tissue_at =
+      spec->origin + "#/colliders/" + std::to_string(spec->colliders.size());
   if (tissue) add_surface_collider(*spec, std::move(*tissue));
   auto model = compile(*spec, options);
   if (!model && tissue) {

@@ -439,7 +439,8 @@ void compute_stats(const Model& model, const World& world, StepStats& s) {
   s.kinetic_energy = kinetic_energy(world);
   s.elastic_energy = elastic_energy(model, world);
   s.field_total.resize(world.fields.size());
-  for (std::size_t f = 0; f < world.fields.size(); ++f) s.field_total[f] = field_total(world.fields[f]);
+  for (std::size_t f = 0; f < world.fields.size(); ++f)
+    s.field_total[f] = field_total(world.fields[f]);
 }
 
 StepStats compute_stats(const Model& model, const World& world) {

@@ -285,8 +285,7 @@ TEST(SimSpec, AStoredStateWithItsTissueColliderCompilesThroughTheSpec) {
       "cell_types": [{"name": "a", "particles": 1, "radius_um": 4}]})");
   auto spec = read_scene_spec(scene, "scene.json");
   ASSERT_TRUE(spec.has_value());
-  const std::vector<StateCellType> types = {
-      {"stored", 3, 1, json{{"stiffness", 0.2}}}};
+  const std::vector<StateCellType> types = {{"stored", 3, 1, json{{"stiffness", 0.2}}}};
   const std::vector<StateCell> cells = {{"a", {1, 0, 0}, 9}, {"stored", {-5, 0, 0}, 2.5f}};
   auto model = compile_with_state(*spec, types, cells, "p, state s", cube(30));
   ASSERT_TRUE(model.has_value()) << model.error().message();
@@ -302,7 +301,9 @@ TEST(SimSpec, AStoredStateWithItsTissueColliderCompilesThroughTheSpec) {
   auto merged = scene_with_state(scene, types, cells, "p, state s");
   ASSERT_TRUE(merged.has_value());
   const MeshFile c = cube(30);
-  json tissue = {{"type", "mesh"}, {"inside", true}, {"vertices_um", json::array()},
+  json tissue = {{"type", "mesh"},
+                 {"inside", true},
+                 {"vertices_um", json::array()},
                  {"triangles", json::array()}};
   for (const Vec3f& v : c.vertices_um) tissue["vertices_um"].push_back({v[0], v[1], v[2]});
   for (const auto& t : c.triangles) tissue["triangles"].push_back({t[0], t[1], t[2]});
@@ -362,14 +363,26 @@ TEST(SimSpec, TheRegistryChecksTheAccessFlags) {
   auto late = r.add({"late", "", Phase::kAct, 0, kAccessDivision, {}, {}, run_nothing});
   ASSERT_FALSE(late.has_value());
   EXPECT_NE(late.error().what.find("kAct"), std::string::npos);
-  EXPECT_FALSE(r.add({"f", "", Phase::kAct, 0, kAccessVelocity,
-                      {{"field", ParamKind::kField, 0, 255, 0, "", "", false}}, {}, run_nothing})
-                   .has_value());
-  EXPECT_FALSE(r.add({"attr", "", Phase::kAct, 0, 0, {}, {{"x", 0, OnDivision::kCopy, ""}},
+  EXPECT_FALSE(r.add({"f",
+                      "",
+                      Phase::kAct,
+                      0,
+                      kAccessVelocity,
+                      {{"field", ParamKind::kField, 0, 255, 0, "", "", false}},
+                      {},
                       run_nothing})
                    .has_value());
-  EXPECT_TRUE(r.add({"ok", "", Phase::kDecide, kAccessMorphogen, kAccessDivision,
-                     {{"field", ParamKind::kField, 0, 255, 0, "", "", false}}, {}, run_nothing})
+  EXPECT_FALSE(
+      r.add({"attr", "", Phase::kAct, 0, 0, {}, {{"x", 0, OnDivision::kCopy, ""}}, run_nothing})
+          .has_value());
+  EXPECT_TRUE(r.add({"ok",
+                     "",
+                     Phase::kDecide,
+                     kAccessMorphogen,
+                     kAccessDivision,
+                     {{"field", ParamKind::kField, 0, 255, 0, "", "", false}},
+                     {},
+                     run_nothing})
                   .has_value());
 }
 

@@ -148,16 +148,16 @@ struct ColliderSpec {
   Vec3d center_um{0, 0, 0};  ///< sphere
   double radius_um = 10;     ///< sphere
   double volume_rate_um3_per_s = 0;
-  Vec3d velocity_um_per_s{0, 0, 0};  ///< sphere, box, mesh
-  Vec3d normal{0, 0, 1};             ///< plane (normalised by compile)
-  double offset_um = 0;              ///< plane
-  Vec3d min_um{0, 0, 0}, max_um{0, 0, 0};  ///< box
-  bool dynamic = false;                    ///< sphere or box: a rigid body
-  std::optional<double> mass_pg;           ///< dynamic: the mass, or
+  Vec3d velocity_um_per_s{0, 0, 0};          ///< sphere, box, mesh
+  Vec3d normal{0, 0, 1};                     ///< plane (normalised by compile)
+  double offset_um = 0;                      ///< plane
+  Vec3d min_um{0, 0, 0}, max_um{0, 0, 0};    ///< box
+  bool dynamic = false;                      ///< sphere or box: a rigid body
+  std::optional<double> mass_pg;             ///< dynamic: the mass, or
   std::optional<double> density_pg_per_um3;  ///< dynamic: the density (default 1)
-  std::string path;       ///< mesh: a file (relative to CompileOptions::base_dir), or
-  MeshFile mesh;          ///< mesh: inline triangles
-  double scale = 1;       ///< mesh: vertices * scale + translate_um
+  std::string path;  ///< mesh: a file (relative to CompileOptions::base_dir), or
+  MeshFile mesh;     ///< mesh: inline triangles
+  double scale = 1;  ///< mesh: vertices * scale + translate_um
   Vec3d translate_um{0, 0, 0};
   double band_um = 1;  ///< mesh
 };

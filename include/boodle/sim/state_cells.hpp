@@ -50,17 +50,15 @@ void add_surface_collider(SceneSpec& scene, MeshFile surface);
 
 /// A stored state's world description: spec_with_state, plus the tissue surface as an inside
 /// mesh collider when `tissue` is given, then compile. An error of the tissue collider says so.
-[[nodiscard]] Expected<Model> compile_with_state(SceneSpec scene,
-                                                 std::span<const StateCellType> types,
-                                                 std::span<const StateCell> cells,
-                                                 std::string_view where,
-                                                 std::optional<MeshFile> tissue,
-                                                 const CompileOptions& options = {});
+[[nodiscard]] Expected<Model> compile_with_state(
+    SceneSpec scene, std::span<const StateCellType> types, std::span<const StateCell> cells,
+    std::string_view where, std::optional<MeshFile> tissue, const CompileOptions& options = {});
 
-/// The JSON form of spec_with_state (kept for JSON callers): returns `scene` with the state's types (those it lacks) and cells appended. `where` names the
-/// state in errors ("project P, state S"). Cells of a type the scene defines take the scene's
-/// radius; cells of a stored type keep their stored radius. Errors: a cell of an unknown type, stored parameters
-/// that are not an object or that redefine name/radius_um/particles.
+/// The JSON form of spec_with_state (kept for JSON callers): returns `scene` with the state's types
+/// (those it lacks) and cells appended. `where` names the state in errors ("project P, state S").
+/// Cells of a type the scene defines take the scene's radius; cells of a stored type keep their
+/// stored radius. Errors: a cell of an unknown type, stored parameters that are not an object or
+/// that redefine name/radius_um/particles.
 [[nodiscard]] Expected<nlohmann::json> scene_with_state(nlohmann::json scene,
                                                         std::span<const StateCellType> types,
                                                         std::span<const StateCell> cells,
