@@ -12,6 +12,7 @@
 #include "boodle/core/rng.hpp"
 #include "boodle/sim/fields.hpp"
 #include "internal.hpp"
+#include "kernels/geometry.hpp"
 
 namespace boodle::sim::detail {
 
@@ -52,47 +53,27 @@ Vec3f division_axis(const World& world, std::uint32_t cell) {
       return {static_cast<float>(a[0]), static_cast<float>(a[1]), static_cast<float>(a[2])};
     }
   } else {
-    // Centre-based cell: along its most tense bond.
-    const Bonds& bonds = world.bonds;
-    float best = 0;
-    Vec3f axis{0, 0, 0};
-    for (std::size_t k = 0; k < bonds.size(); ++k) {
-      if ((bonds.cell_a[k] != cell && bonds.cell_b[k] != cell) || bonds.tension[k] <= best)
-        continue;
-      const std::uint32_t o = bonds.cell_a[k] == cell ? bonds.cell_b[k] : bonds.cell_a[k];
-      Vec3f d{c.cx[o] - c.cx[cell], c.cy[o] - c.cy[cell], c.cz[o] - c.cz[cell]};
-      const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-      if (len <= 0) continue;
-      best = bonds.tension[k];
-      axis = {d[0] / len, d[1] / len, d[2] / len};
+    // Centre-based cell: along its most tense bond (to a cell at a distinct centre).
+    auto to = [&](std::uint32_t o) {
+      return Vec3f{c.cx[o] - c.cx[cell], c.cy[o] - c.cy[cell], c.cz[o] - c.cz[cell]};
+    };
+    auto length = [](Vec3f d) { return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); };
+    const std::uint32_t k =
+        most_tense_bond(world.bonds, cell, [&](std::uint32_t o) { return !(length(to(o)) <= 0); });
+    if (k != kNoIndex) {
+      const Bonds& bonds = world.bonds;
+      const Vec3f d = to(bonds.cell_a[k] == cell ? bonds.cell_b[k] : bonds.cell_a[k]);
+      const float len = length(d);
+      return {d[0] / len, d[1] / len, d[2] / len};
     }
-    if (best > 0) return axis;
   }
   return random_unit(world.seed, world.step_index, c.slot[cell]);
-}
-
-double measured_volume(const ShellTemplate& t, const World& world, std::uint32_t cell) {
-  const Cells& c = world.cells;
-  const Particles& p = world.particles;
-  const std::uint32_t b = c.begin[cell];
-  if (t.tri_a.empty()) return std::pow(static_cast<double>(p.radius_um[b]), 3) * t.volume_unit;
-  double six_v = 0;
-  const double ox = c.cx[cell], oy = c.cy[cell], oz = c.cz[cell];
-  for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
-    const std::uint32_t ia = b + t.tri_a[f], ib = b + t.tri_b[f], ic = b + t.tri_c[f];
-    const double ax = p.x[ia] - ox, ay = p.y[ia] - oy, az = p.z[ia] - oz;
-    const double bx = p.x[ib] - ox, by = p.y[ib] - oy, bz = p.z[ib] - oz;
-    const double cx = p.x[ic] - ox, cy = p.y[ic] - oy, cz = p.z[ic] - oz;
-    six_v += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
-  }
-  return six_v / 6.0;
 }
 
 /// Daughter B's attribute row: the mother's, then each behaviour's OnDivision rule.
 void split_attributes(const Model& model, World& world, std::uint32_t a, std::uint32_t b) {
   const std::size_t stride = model.attribute_stride;
-  std::vector<float>& v = world.cells.attributes;
-  v.resize(v.size() + stride);
+  std::vector<float>& v = world.cells.attributes;  // B's row exists (push_cell_record)
   for (std::size_t k = 0; k < stride; ++k) v[b * stride + k] = v[a * stride + k];
   for (const BehaviourInstance& inst : model.types[world.cells.type[a]].behaviours) {
     const Behaviour& beh = model.behaviours[inst.behaviour];
@@ -146,7 +127,9 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
     p.inv_mass[b] *= 2.0f;
     p.radius_um[b] = radius;
   } else {
-    const double vol = std::max(1e-9, measured_volume(t, world, cell));
+    const double vol =
+        std::max(1e-9, kernels::measured_volume_um3(t, p.x.data(), p.y.data(), p.z.data(),
+                                                    p.radius_um.data(), b, cx, cy, cz));
     const auto big_r = static_cast<float>(std::cbrt(vol / t.volume_unit));
     for (std::uint32_t k = 0; k < n; ++k) {
       const float ux = t.ux[k], uy = t.uy[k], uz = t.uz[k];
@@ -168,26 +151,22 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
       p.radius_um[q] = radius;
     }
   }
-  push_cell_record(world, type_index, slot, begin_b, n, scale, rest_volume);
+  // Centres of the daughters (the next step recomputes them exactly), from the mother's volume.
+  const float shift =
+      n == 1 ? 0.5f * scale
+             : 0.5f * static_cast<float>(std::cbrt(c.volume_um3[cell] / t.volume_unit));
+  push_cell_record(model, world, type_index, slot, begin_b, n, scale, rest_volume);
+  split_cell_columns(c, cell, dense_b);
   split_attributes(model, world, cell, dense_b);
   c.scale_um[cell] = scale;
   c.rest_volume_um3[cell] = rest_volume;
   c.last_division_s[cell] = c.last_division_s[dense_b] = static_cast<float>(world.time_s);
-  c.stress[dense_b] = c.stress[cell] = 1;
-  c.tensile_stress[dense_b] = c.tensile_stress[cell] = 1;
-  c.field_value[dense_b] = c.field_value[cell];
-  c.collider_force[dense_b] = c.collider_force[cell] *= 0.5f;
-  // Centres of the daughters (the next step recomputes them exactly).
-  const float shift =
-      n == 1 ? 0.5f * scale
-             : 0.5f * static_cast<float>(std::cbrt(c.volume_um3[cell] / t.volume_unit));
   c.cx[dense_b] = cx - a[0] * shift;
   c.cy[dense_b] = cy - a[1] * shift;
   c.cz[dense_b] = cz - a[2] * shift;
   c.cx[cell] = cx + a[0] * shift;
   c.cy[cell] = cy + a[1] * shift;
   c.cz[cell] = cz + a[2] * shift;
-  c.volume_um3[dense_b] = c.volume_um3[cell] = 0.5f * c.volume_um3[cell];
   return true;
 }
 
@@ -207,22 +186,6 @@ void compact(World& world, std::size_t stride) {
     world.free_slots.push_back(slot);
   }
   reorder_cells(world, stride, s.order.data(), s.order.size());
-}
-
-/// Drops the bonds for which drop(cell) holds for either end, keeping the others' order.
-template <class Drop>
-void filter_bonds(World& world, Drop drop) {
-  Bonds& b = world.bonds;
-  std::size_t out = 0;
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    if (drop(b.cell_a[k]) || drop(b.cell_b[k])) continue;
-    b.cell_a[out] = b.cell_a[k], b.cell_b[out] = b.cell_b[k];
-    b.local_a[out] = b.local_a[k], b.local_b[out] = b.local_b[k];
-    b.tension[out] = b.tension[k];
-    ++out;
-  }
-  b.cell_a.resize(out), b.cell_b.resize(out), b.local_a.resize(out), b.local_b.resize(out);
-  b.tension.resize(out);
 }
 
 /// Runs every behaviour of `phase`, in registry order, over the cells whose type has it.
@@ -282,7 +245,10 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
   }
   // Divided mothers lose their bonds (they re-form next step within the cohesion distance).
   if (any_division) {
-    filter_bonds(world, [&](std::uint32_t cell) { return cell < n && s.divide[cell] != 0; });
+    const Bonds& b = world.bonds;
+    auto divided = [&](std::uint32_t cell) { return cell < n && s.divide[cell] != 0; };
+    compact_bonds(world.bonds,
+                  [&](std::size_t k) { return !divided(b.cell_a[k]) && !divided(b.cell_b[k]); });
   }
   if (any_death) {
     s.remove_flag.resize(c.size(), 0);

@@ -37,12 +37,13 @@ double angle(D3 a, D3 b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
 /// Largest grid the builder makes (cells); coarser cells beyond it.
 constexpr double kMaxGridCells = 1 << 21;
 
-}  // namespace
+using Vertices = std::vector<Vec3f>;
+using Triangles = std::vector<std::array<std::uint32_t, 3>>;
 
-Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
-                                            std::vector<std::array<std::uint32_t, 3>> triangles) {
-  CollisionMesh m;
-  m.triangles_in = triangles.size();
+D3 vertex(const Vertices& v, std::uint32_t i) { return {v[i][0], v[i][1], v[i][2]}; }
+
+/// Finite coordinates and vertex indices in range, else the error naming the first bad value.
+Expected<void> check_soup(const Vertices& vertices, const Triangles& triangles) {
   const std::size_t nv = vertices.size();
   for (std::size_t v = 0; v < nv; ++v) {
     for (std::size_t a = 0; a < 3; ++a) {
@@ -61,13 +62,16 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
                           "an index below " + std::to_string(nv) + " (the vertex count)");
     }
   }
-  auto vert = [&](std::uint32_t i) -> D3 {
-    return {vertices[i][0], vertices[i][1], vertices[i][2]};
-  };
-  // Keep the triangles of non-zero area (relative to their longest edge).
+  return {};
+}
+
+/// Keeps the triangles of non-zero area (relative to their longest edge) in m.tri, counting the
+/// others; returns the kept triangles' unit normals.
+std::vector<D3> keep_proper_triangles(const Vertices& vertices, const Triangles& triangles,
+                                      CollisionMesh& m) {
   std::vector<D3> fn;
   for (const auto& t : triangles) {
-    const D3 a = vert(t[0]), b = vert(t[1]), c = vert(t[2]);
+    const D3 a = vertex(vertices, t[0]), b = vertex(vertices, t[1]), c = vertex(vertices, t[2]);
     const D3 n = cross(b - a, c - a);
     const double e2 = std::max({dot(b - a, b - a), dot(c - b, c - b), dot(a - c, a - c)});
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0] || !(norm(n) > 1e-6 * e2)) {
@@ -77,27 +81,23 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
     m.tri.insert(m.tri.end(), t.begin(), t.end());
     fn.push_back(unit(n));
   }
-  const std::size_t nt = m.triangles();
-  if (nt == 0)
-    return make_error(ErrorCode::kInvalidArgument, "triangles",
-                      "no triangle of non-zero area (" + std::to_string(m.triangles_in) +
-                          " given, " + std::to_string(m.degenerate_skipped) + " degenerate)",
-                      "at least one triangle with three distinct, non-collinear corners");
-  m.vx.resize(nv), m.vy.resize(nv), m.vz.resize(nv);
-  for (std::size_t v = 0; v < nv; ++v)
-    m.vx[v] = vertices[v][0], m.vy[v] = vertices[v][1], m.vz[v] = vertices[v][2];
+  return fn;
+}
 
-  // Pseudo-normals: faces; vertices weighted by the incident angle; edges as the sum of the
-  // incident faces' normals (one face at a boundary edge). With them the sign of
-  // (p - closest) . n is the side of p for a closed, outward-oriented surface, whichever feature
-  // (face, edge, vertex) is closest (Baerentzen & Aanaes 2005, Theorem 1).
+/// Vertex pseudo-normals (weighted by the incident angle) and edge pseudo-normals (the sum of
+/// the incident faces' normals; one face at a boundary edge). With the face normals, the sign of
+/// (p - closest) . n is the side of p for a closed, outward-oriented surface, whichever feature
+/// (face, edge, vertex) is closest (Baerentzen & Aanaes 2005, Theorem 1). Also the enclosed
+/// volume; returns the sum of the triangles' edge lengths.
+double pseudo_normals(const Vertices& vertices, const std::vector<D3>& fn, CollisionMesh& m) {
+  const std::size_t nv = vertices.size(), nt = m.triangles();
   std::vector<D3> vn(nv, D3{0, 0, 0});
   std::vector<std::pair<std::uint64_t, std::uint32_t>> edges;  // (undirected key, 3 t + e)
   edges.reserve(3 * nt);
   double six_v = 0, edge_sum = 0;
   for (std::size_t t = 0; t < nt; ++t) {
     const std::uint32_t* i = &m.tri[3 * t];
-    const D3 p[3] = {vert(i[0]), vert(i[1]), vert(i[2])};
+    const D3 p[3] = {vertex(vertices, i[0]), vertex(vertices, i[1]), vertex(vertices, i[2])};
     six_v += dot(p[0], cross(p[1], p[2]));
     for (std::size_t k = 0; k < 3; ++k) {
       const D3 to_next = p[(k + 1) % 3] - p[k], to_prev = p[(k + 2) % 3] - p[k];
@@ -124,18 +124,6 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
       m.enz[slot] = static_cast<float>(n.z);
     }
   }
-  // Bounding spheres (centroid, farthest vertex) let queries skip far triangles cheaply.
-  m.tcx.resize(nt), m.tcy.resize(nt), m.tcz.resize(nt), m.trad.resize(nt);
-  for (std::size_t t = 0; t < nt; ++t) {
-    const D3 p[3] = {vert(m.tri[3 * t]), vert(m.tri[3 * t + 1]), vert(m.tri[3 * t + 2])};
-    const D3 c = (1.0 / 3.0) * (p[0] + p[1] + p[2]);
-    m.tcx[t] = static_cast<float>(c.x), m.tcy[t] = static_cast<float>(c.y);
-    m.tcz[t] = static_cast<float>(c.z);
-    // Rounded up a little so float round-off never rejects a touching triangle.
-    m.trad[t] = static_cast<float>(std::max({norm(p[0] - c), norm(p[1] - c), norm(p[2] - c)}) *
-                                       (1.0 + 1e-5) +
-                                   1e-4);
-  }
   m.fnx.resize(nt), m.fny.resize(nt), m.fnz.resize(nt);
   for (std::size_t t = 0; t < nt; ++t) {
     m.fnx[t] = static_cast<float>(fn[t].x);
@@ -149,37 +137,33 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
     m.vny[v] = static_cast<float>(n.y);
     m.vnz[v] = static_cast<float>(n.z);
   }
+  return edge_sum;
+}
 
-  // Bounding box of the used vertices, and the grid: cells about twice the mean edge.
-  D3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const std::uint32_t i : m.tri) {
-    const D3 p = vert(i);
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+/// Bounding spheres (centroid, farthest vertex) let queries skip far triangles cheaply.
+void bounding_spheres(const Vertices& vertices, CollisionMesh& m) {
+  const std::size_t nt = m.triangles();
+  m.tcx.resize(nt), m.tcy.resize(nt), m.tcz.resize(nt), m.trad.resize(nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const D3 p[3] = {vertex(vertices, m.tri[3 * t]), vertex(vertices, m.tri[3 * t + 1]),
+                     vertex(vertices, m.tri[3 * t + 2])};
+    const D3 c = (1.0 / 3.0) * (p[0] + p[1] + p[2]);
+    m.tcx[t] = static_cast<float>(c.x), m.tcy[t] = static_cast<float>(c.y);
+    m.tcz[t] = static_cast<float>(c.z);
+    // Rounded up a little so float round-off never rejects a touching triangle.
+    m.trad[t] = static_cast<float>(
+        std::max({norm(p[0] - c), norm(p[1] - c), norm(p[2] - c)}) * (1.0 + 1e-5) + 1e-4);
   }
-  m.min_um = {static_cast<float>(lo.x), static_cast<float>(lo.y), static_cast<float>(lo.z)};
-  m.max_um = {static_cast<float>(hi.x), static_cast<float>(hi.y), static_cast<float>(hi.z)};
-  const D3 ext = hi - lo;
-  const double longest = std::max({ext.x, ext.y, ext.z});
-  double cell = std::max({2.0 * edge_sum / static_cast<double>(3 * nt), longest / 256.0, 1e-3});
-  auto dims_for = [&](double h) {
-    return std::array<int, 3>{std::max(1, static_cast<int>(std::ceil(ext.x / h))),
-                              std::max(1, static_cast<int>(std::ceil(ext.y / h))),
-                              std::max(1, static_cast<int>(std::ceil(ext.z / h)))};
-  };
-  std::array<int, 3> dims = dims_for(cell);
-  while (static_cast<double>(dims[0]) * dims[1] * dims[2] > kMaxGridCells) {
-    cell *= 1.25;
-    dims = dims_for(cell);
-  }
-  m.grid_origin_um = m.min_um;
-  m.grid_cell_um = static_cast<float>(cell);
-  m.grid_dims = dims;
+}
+
+/// The grid's triangle lists (CSR): two passes (count, fill) over each triangle's bounding box
+/// of cells. The origin and cell size are the double values place_grid chose.
+void fill_grid(const Vertices& vertices, const D3& origin, double cell, CollisionMesh& m) {
+  const std::array<int, 3> dims = m.grid_dims;
   const std::size_t ncells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
   auto cell_of = [&](double v, double o, int d) {
     return std::clamp(static_cast<int>(std::floor((v - o) / cell)), 0, d - 1);
   };
-  // Two passes (count, fill) over each triangle's bounding box of cells.
   m.cell_start.assign(ncells + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<std::uint32_t> fill;
@@ -188,14 +172,15 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
       m.cell_tris.resize(m.cell_start[ncells]);
       fill.assign(m.cell_start.begin(), m.cell_start.end() - 1);
     }
-    for (std::size_t t = 0; t < nt; ++t) {
-      const D3 a = vert(m.tri[3 * t]), b = vert(m.tri[3 * t + 1]), c = vert(m.tri[3 * t + 2]);
+    for (std::size_t t = 0; t < m.triangles(); ++t) {
+      const D3 a = vertex(vertices, m.tri[3 * t]), b = vertex(vertices, m.tri[3 * t + 1]),
+               c = vertex(vertices, m.tri[3 * t + 2]);
       int r0[3], r1[3];
       const double tl[3] = {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}),
                             std::min({a.z, b.z, c.z})};
       const double th[3] = {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y}),
                             std::max({a.z, b.z, c.z})};
-      const double o[3] = {lo.x, lo.y, lo.z};
+      const double o[3] = {origin.x, origin.y, origin.z};
       for (std::size_t ax = 0; ax < 3; ++ax) {
         r0[ax] = cell_of(tl[ax], o[ax], dims[ax]);
         r1[ax] = cell_of(th[ax], o[ax], dims[ax]);
@@ -216,6 +201,60 @@ Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
       }
     }
   }
+}
+
+/// Bounding box of the used vertices, and the grid over it: cells about twice the mean edge
+/// (`edge_sum` over 3 edges per triangle), coarser when the grid would pass kMaxGridCells;
+/// then the grid's triangle lists.
+void place_grid(const Vertices& vertices, double edge_sum, CollisionMesh& m) {
+  D3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const std::uint32_t i : m.tri) {
+    const D3 p = vertex(vertices, i);
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  m.min_um = {static_cast<float>(lo.x), static_cast<float>(lo.y), static_cast<float>(lo.z)};
+  m.max_um = {static_cast<float>(hi.x), static_cast<float>(hi.y), static_cast<float>(hi.z)};
+  const D3 ext = hi - lo;
+  const double longest = std::max({ext.x, ext.y, ext.z});
+  double cell =
+      std::max({2.0 * edge_sum / static_cast<double>(3 * m.triangles()), longest / 256.0, 1e-3});
+  auto dims_for = [&](double h) {
+    return std::array<int, 3>{std::max(1, static_cast<int>(std::ceil(ext.x / h))),
+                              std::max(1, static_cast<int>(std::ceil(ext.y / h))),
+                              std::max(1, static_cast<int>(std::ceil(ext.z / h)))};
+  };
+  std::array<int, 3> dims = dims_for(cell);
+  while (static_cast<double>(dims[0]) * dims[1] * dims[2] > kMaxGridCells) {
+    cell *= 1.25;
+    dims = dims_for(cell);
+  }
+  m.grid_origin_um = m.min_um;
+  m.grid_cell_um = static_cast<float>(cell);
+  m.grid_dims = dims;
+  fill_grid(vertices, lo, cell, m);
+}
+
+}  // namespace
+
+Expected<CollisionMesh> make_collision_mesh(std::vector<Vec3f> vertices,
+                                            std::vector<std::array<std::uint32_t, 3>> triangles) {
+  CollisionMesh m;
+  m.triangles_in = triangles.size();
+  if (auto checked = check_soup(vertices, triangles); !checked) return checked.error();
+  const std::vector<D3> fn = keep_proper_triangles(vertices, triangles, m);
+  if (m.triangles() == 0)
+    return make_error(ErrorCode::kInvalidArgument, "triangles",
+                      "no triangle of non-zero area (" + std::to_string(m.triangles_in) +
+                          " given, " + std::to_string(m.degenerate_skipped) + " degenerate)",
+                      "at least one triangle with three distinct, non-collinear corners");
+  const std::size_t nv = vertices.size();
+  m.vx.resize(nv), m.vy.resize(nv), m.vz.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v)
+    m.vx[v] = vertices[v][0], m.vy[v] = vertices[v][1], m.vz[v] = vertices[v][2];
+  const double edge_sum = pseudo_normals(vertices, fn, m);
+  bounding_spheres(vertices, m);
+  place_grid(vertices, edge_sum, m);
   return m;
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "internal.hpp"
+#include "kernels/geometry.hpp"
 
 namespace boodle::sim::detail {
 
@@ -166,6 +167,169 @@ std::size_t contact_grain(std::size_t particles, std::size_t cells) {
   return std::clamp<std::size_t>(kParticleGrain / mean, kCellGrain, 1024);
 }
 
+/// Centre and bounding radius (particle radius included) of every cell: the cell level of the
+/// broadphase. The centres go to Cells (cx, cy, cz), the radii to scratch.cell_radius.
+void bounding_spheres(World& world, const ParallelFor& pool) {
+  const Particles& p = world.particles;
+  Cells& c = world.cells;
+  StepScratch& s = world.scratch;
+  s.cell_radius.resize(c.size());
+  parallel(pool, c.size(), kCellGrain * 4, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) {
+      const std::uint32_t pb = c.begin[i], cnt = c.count[i];
+      const auto [cx, cy, cz] = kernels::cell_centre<kernels::CentreSum::kFloat>(
+          p.x.data(), p.y.data(), p.z.data(), pb, cnt);
+      float r2 = 0, rp = 0;
+      for (std::uint32_t k = pb; k < pb + cnt; ++k) {
+        const float ex = p.x[k] - cx, ey = p.y[k] - cy, ez = p.z[k] - cz;
+        r2 = std::max(r2, ex * ex + ey * ey + ez * ez);
+        rp = std::max(rp, p.radius_um[k]);
+      }
+      c.cx[i] = cx, c.cy[i] = cy, c.cz[i] = cz;
+      s.cell_radius[i] = std::sqrt(r2) + rp;
+    }
+  });
+}
+
+/// The grid of cell centres (built in scratch), for contacts and bond formation.
+Grid cell_grid(World& world, float inv_cell, const ParallelFor& pool) {
+  const Cells& c = world.cells;
+  StepScratch& s = world.scratch;
+  return build_grid(c.size(), inv_cell, s.cell_key, s.cell_bucket_start, s.cell_sorted, pool,
+                    [&c](std::size_t i, float& x, float& y, float& z) {
+                      x = c.cx[i];
+                      y = c.cy[i];
+                      z = c.cz[i];
+                    });
+}
+
+/// One cell's contact candidates, given the grid of bounding spheres: its neighbouring cells,
+/// then the narrow phase between its particles and theirs. Reads the world only.
+struct CandidateScan {
+  const Particles& p;
+  const Cells& c;
+  const StepScratch& s;
+  const Grid& grid;
+  float margin;
+
+  /// Cells whose bounding spheres come within the margin of cell i's, in visit order (at most
+  /// kMaxCellNeighbours; the rest are counted in `overflow`). Returns their count.
+  std::uint32_t neighbours(std::size_t i, std::uint32_t* nb,
+                           std::atomic<std::uint32_t>& overflow) const {
+    std::uint32_t k = 0;
+    const float cx = c.cx[i], cy = c.cy[i], cz = c.cz[i], ri = s.cell_radius[i];
+    for_neighbours(grid, cx, cy, cz, s.cell_key.data(), s.cell_bucket_start.data(),
+                   s.cell_sorted.data(), [&](std::uint32_t t) {
+                     const float* q = &s.cell_sorted_sphere[4 * t];
+                     const float ex = cx - q[0], ey = cy - q[1], ez = cz - q[2];
+                     const float rr = ri + q[3] + margin;
+                     if (ex * ex + ey * ey + ez * ez >= rr * rr) return;
+                     const std::uint32_t j = s.cell_sorted[t];
+                     if (j == i) return;
+                     if (k < kMaxCellNeighbours) {
+                       nb[k++] = j;
+                     } else {
+                       overflow.fetch_add(1, std::memory_order_relaxed);
+                     }
+                   });
+    return k;
+  }
+
+  /// Narrow phase: for each neighbour j, the particles of j reaching into i's sphere (set Sj)
+  /// against the particles of i reaching into j's sphere. emit(a, q) in a fixed order.
+  template <class Emit>
+  void narrow(std::size_t i, const std::uint32_t* nb, std::uint32_t k, Emit&& emit) const {
+    std::uint32_t sj[kMaxShellParticles];
+    const float cx = c.cx[i], cy = c.cy[i], cz = c.cz[i], ri = s.cell_radius[i];
+    const std::uint32_t pb = c.begin[i], cnt = c.count[i];
+    for (std::uint32_t u = 0; u < k; ++u) {
+      const std::uint32_t j = nb[u];
+      if (cnt == 1 && c.count[j] == 1) {
+        // Two centre-based cells: the cell-level test above was exactly the particle test
+        // (centre = particle, bounding radius = particle radius), so the pair is a candidate.
+        emit(pb, c.begin[j]);
+        continue;
+      }
+      const float cj[3] = {c.cx[j], c.cy[j], c.cz[j]};
+      const float rj = s.cell_radius[j];
+      std::uint32_t ns = 0;
+      for (std::uint32_t q = c.begin[j]; q < c.begin[j] + c.count[j]; ++q) {
+        const float ex = p.x[q] - cx, ey = p.y[q] - cy, ez = p.z[q] - cz;
+        const float rr = ri + p.radius_um[q] + margin;
+        if (ex * ex + ey * ey + ez * ez < rr * rr) sj[ns++] = q;
+      }
+      if (ns == 0) continue;
+      for (std::uint32_t a = pb; a < pb + cnt; ++a) {
+        const float xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius_um[a];
+        const float ex = xa - cj[0], ey = ya - cj[1], ez = za - cj[2];
+        const float rr = rj + ra + margin;
+        if (ex * ex + ey * ey + ez * ez >= rr * rr) continue;
+        for (std::uint32_t t = 0; t < ns; ++t) {
+          const std::uint32_t q = sj[t];
+          const float fx = xa - p.x[q], fy = ya - p.y[q], fz = za - p.z[q];
+          const float r2 = ra + p.radius_um[q] + margin;
+          if (fx * fx + fy * fy + fz * fz < r2 * r2) emit(a, q);
+        }
+      }
+    }
+  }
+
+  /// Appends cell i's particles' candidate lists to `out`, particle by particle, and writes
+  /// each particle's list length to start[particle + 1].
+  void candidates(std::size_t i, std::vector<std::uint32_t>& out, std::uint32_t* start,
+                  std::atomic<std::uint32_t>& overflow) const {
+    std::uint32_t nb[kMaxCellNeighbours];  // neighbouring cells, in visit order
+    const std::uint32_t k = neighbours(i, nb, overflow);
+    const std::uint32_t pb = c.begin[i], cnt = c.count[i];
+    if (cnt == 1) {  // one list: emitted in order
+      const std::size_t before = out.size();
+      narrow(i, nb, k, [&](std::uint32_t, std::uint32_t q) { out.push_back(q); });
+      start[pb + 1] = static_cast<std::uint32_t>(out.size() - before);
+      return;
+    }
+    // A shell: count per particle, then place each particle's list (same order as emitted).
+    std::uint32_t count[kMaxShellParticles];
+    std::fill_n(count, cnt, 0u);
+    narrow(i, nb, k, [&](std::uint32_t a, std::uint32_t) { ++count[a - pb]; });
+    std::uint32_t total = 0;
+    for (std::uint32_t a = 0; a < cnt; ++a) {
+      start[pb + a + 1] = count[a];
+      const std::uint32_t m = count[a];
+      count[a] = total;
+      total += m;
+    }
+    const std::size_t base = out.size();
+    out.resize(base + total);
+    narrow(i, nb, k, [&](std::uint32_t a, std::uint32_t q) { out[base + count[a - pb]++] = q; });
+  }
+};
+
+/// The chunks' lists into the CSR arrays: start[] becomes the prefix sum of the lengths, and
+/// each chunk's buffer is copied to its place. Also seeds the averaging counts (see below).
+std::uint64_t place_candidates(World& world, std::size_t grain, const ParallelFor& pool) {
+  const Cells& c = world.cells;
+  StepScratch& s = world.scratch;
+  const std::size_t n = world.particles.size();
+  std::uint32_t* start = s.nbr_start.data();
+  // Averaging counts for the first substep: last step's when the particles are the same ones,
+  // else the candidate counts (an upper bound).
+  if (s.active_prev.size() != n) {
+    s.active_prev.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      s.active_prev[i] = static_cast<std::uint16_t>(std::min<std::uint32_t>(start[i + 1], 65535));
+    }
+  }
+  s.active_next.resize(n);
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  s.nbr.resize(start[n]);
+  std::uint32_t* nbr = s.nbr.data();
+  parallel(pool, c.size(), grain, [&](std::size_t b, std::size_t) {
+    const std::vector<std::uint32_t>& in = s.chunk_nbr[b / grain];
+    std::copy(in.begin(), in.end(), nbr + start[c.begin[b]]);
+  });
+  return start[n];
+}
+
 }  // namespace
 
 // Two-level broadphase: cells are hashed by centre (bounding spheres), then for each pair of
@@ -192,34 +356,10 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
     return 0;
   }
   const float margin = model.contact_margin_um;
-  // Centres and bounding radii (particle radius included).
-  s.cell_radius.resize(nc);
-  parallel(pool, nc, kCellGrain * 4, [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i) {
-      const std::uint32_t pb = c.begin[i], cnt = c.count[i];
-      float sx = 0, sy = 0, sz = 0;
-      for (std::uint32_t k = pb; k < pb + cnt; ++k) sx += p.x[k], sy += p.y[k], sz += p.z[k];
-      const float inv = 1.0f / static_cast<float>(cnt);
-      const float cx = sx * inv, cy = sy * inv, cz = sz * inv;
-      float r2 = 0, rp = 0;
-      for (std::uint32_t k = pb; k < pb + cnt; ++k) {
-        const float ex = p.x[k] - cx, ey = p.y[k] - cy, ez = p.z[k] - cz;
-        r2 = std::max(r2, ex * ex + ey * ey + ez * ez);
-        rp = std::max(rp, p.radius_um[k]);
-      }
-      c.cx[i] = cx, c.cy[i] = cy, c.cz[i] = cz;
-      s.cell_radius[i] = std::sqrt(r2) + rp;
-    }
-  });
+  bounding_spheres(world, pool);
   float max_r = 0;
   for (float r : s.cell_radius) max_r = std::max(max_r, r);
-  const float inv_cell = 1.0f / (2 * max_r + margin);
-  const Grid grid = build_grid(nc, inv_cell, s.cell_key, s.cell_bucket_start, s.cell_sorted, pool,
-                               [&c](std::size_t i, float& x, float& y, float& z) {
-                                 x = c.cx[i];
-                                 y = c.cy[i];
-                                 z = c.cz[i];
-                               });
+  const Grid grid = cell_grid(world, 1.0f / (2 * max_r + margin), pool);
   // Bounding spheres in bucket order: the neighbour scan reads them contiguously.
   s.cell_sorted_sphere.resize(4 * nc);
   parallel(pool, nc, kCellGrain * 16, [&](std::size_t b, std::size_t e) {
@@ -232,109 +372,17 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
   const std::size_t grain = contact_grain(n, nc);
   const std::size_t chunks = (nc + grain - 1) / grain;
   if (s.chunk_nbr.size() < chunks) s.chunk_nbr.resize(chunks);
-  std::uint32_t* start = s.nbr_start.data();
+  const CandidateScan scan{p, c, s, grid, margin};
   std::atomic<std::uint32_t> overflow{0};
   parallel(pool, nc, grain, [&](std::size_t b, std::size_t e) {
     std::vector<std::uint32_t>& out = s.chunk_nbr[b / grain];
     out.clear();
-    std::uint32_t nb[kMaxCellNeighbours];  // neighbouring cells, in visit order
-    std::uint32_t count[kMaxShellParticles];
-    std::uint32_t sj[kMaxShellParticles];
-    for (std::size_t i = b; i < e; ++i) {
-      // Neighbouring cells: bounding spheres within the margin.
-      std::uint32_t k = 0;
-      const float cx = c.cx[i], cy = c.cy[i], cz = c.cz[i], ri = s.cell_radius[i];
-      for_neighbours(grid, cx, cy, cz, s.cell_key.data(), s.cell_bucket_start.data(),
-                     s.cell_sorted.data(), [&](std::uint32_t t) {
-                       const float* q = &s.cell_sorted_sphere[4 * t];
-                       const float ex = cx - q[0], ey = cy - q[1], ez = cz - q[2];
-                       const float rr = ri + q[3] + margin;
-                       if (ex * ex + ey * ey + ez * ez >= rr * rr) return;
-                       const std::uint32_t j = s.cell_sorted[t];
-                       if (j == i) return;
-                       if (k < kMaxCellNeighbours) {
-                         nb[k++] = j;
-                       } else {
-                         overflow.fetch_add(1, std::memory_order_relaxed);
-                       }
-                     });
-      const std::uint32_t pb = c.begin[i], cnt = c.count[i];
-      // Narrow phase: for each neighbour j, the particles of j reaching into i's sphere (set
-      // Sj) against the particles of i reaching into j's sphere. emit(a, q) in a fixed order.
-      auto narrow = [&](auto&& emit) {
-        for (std::uint32_t u = 0; u < k; ++u) {
-          const std::uint32_t j = nb[u];
-          if (cnt == 1 && c.count[j] == 1) {
-            // Two centre-based cells: the cell-level test above was exactly the particle test
-            // (centre = particle, bounding radius = particle radius), so the pair is a
-            // candidate.
-            emit(pb, c.begin[j]);
-            continue;
-          }
-          const float cj[3] = {c.cx[j], c.cy[j], c.cz[j]};
-          const float rj = s.cell_radius[j];
-          std::uint32_t ns = 0;
-          for (std::uint32_t q = c.begin[j]; q < c.begin[j] + c.count[j]; ++q) {
-            const float ex = p.x[q] - cx, ey = p.y[q] - cy, ez = p.z[q] - cz;
-            const float rr = ri + p.radius_um[q] + margin;
-            if (ex * ex + ey * ey + ez * ez < rr * rr) sj[ns++] = q;
-          }
-          if (ns == 0) continue;
-          for (std::uint32_t a = pb; a < pb + cnt; ++a) {
-            const float xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius_um[a];
-            const float ex = xa - cj[0], ey = ya - cj[1], ez = za - cj[2];
-            const float rr = rj + ra + margin;
-            if (ex * ex + ey * ey + ez * ez >= rr * rr) continue;
-            for (std::uint32_t t = 0; t < ns; ++t) {
-              const std::uint32_t q = sj[t];
-              const float fx = xa - p.x[q], fy = ya - p.y[q], fz = za - p.z[q];
-              const float r2 = ra + p.radius_um[q] + margin;
-              if (fx * fx + fy * fy + fz * fz < r2 * r2) emit(a, q);
-            }
-          }
-        }
-      };
-      if (cnt == 1) {  // one list: emitted in order
-        const std::size_t before = out.size();
-        narrow([&](std::uint32_t, std::uint32_t q) { out.push_back(q); });
-        start[pb + 1] = static_cast<std::uint32_t>(out.size() - before);
-        continue;
-      }
-      // A shell: count per particle, then place each particle's list (same order as emitted).
-      std::fill_n(count, cnt, 0u);
-      narrow([&](std::uint32_t a, std::uint32_t) { ++count[a - pb]; });
-      std::uint32_t total = 0;
-      for (std::uint32_t a = 0; a < cnt; ++a) {
-        start[pb + a + 1] = count[a];
-        const std::uint32_t m = count[a];
-        count[a] = total;
-        total += m;
-      }
-      const std::size_t base = out.size();
-      out.resize(base + total);
-      narrow([&](std::uint32_t a, std::uint32_t q) { out[base + count[a - pb]++] = q; });
-    }
+    for (std::size_t i = b; i < e; ++i) scan.candidates(i, out, s.nbr_start.data(), overflow);
     // Headroom, so that small changes in the contact count do not reallocate every step.
     if (out.capacity() < out.size() + out.size() / 4) out.reserve(out.size() + out.size() / 2);
   });
   s.contact_overflow = overflow.load();
-  // Averaging counts for the first substep: last step's when the particles are the same ones,
-  // else the candidate counts (an upper bound).
-  if (s.active_prev.size() != n) {
-    s.active_prev.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      s.active_prev[i] = static_cast<std::uint16_t>(std::min<std::uint32_t>(start[i + 1], 65535));
-    }
-  }
-  s.active_next.resize(n);
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  s.nbr.resize(start[n]);
-  std::uint32_t* nbr = s.nbr.data();
-  parallel(pool, nc, grain, [&](std::size_t b, std::size_t) {
-    const std::vector<std::uint32_t>& in = s.chunk_nbr[b / grain];
-    std::copy(in.begin(), in.end(), nbr + start[c.begin[b]]);
-  });
-  return start[n];
+  return place_candidates(world, grain, pool);
 }
 
 float bond_rest_um(const World& world, std::uint32_t bond) {
@@ -344,11 +392,10 @@ float bond_rest_um(const World& world, std::uint32_t bond) {
   return world.particles.radius_um[p] + world.particles.radius_um[q];
 }
 
-std::uint32_t form_bonds(const Model& model, World& world) {
-  Cells& c = world.cells;
-  StepScratch& s = world.scratch;
-  const std::size_t n = c.size();
-  if (n < 2) return 0;
+namespace {
+
+/// Largest cohesion distance among the types that bond (0 when none does).
+float max_cohesion_distance(const Model& model) {
   float max_d = 0;
   bool any = false;
   for (const CellType& t : model.types) {
@@ -357,28 +404,75 @@ std::uint32_t form_bonds(const Model& model, World& world) {
       any = true;
     }
   }
-  if (!any || max_d <= 0) return 0;
-  // Partner table, rebuilt from the bond list: duplicate checks without a hash set.
-  s.partner.assign(n * kMaxBondsPerCell, kNoIndex);
-  for (std::size_t i = 0; i < n; ++i) c.bond_count[i] = 0;
-  Bonds& bonds = world.bonds;
+  return any ? max_d : 0;
+}
+
+/// Partner table and bond counts, rebuilt from the bond list: duplicate checks without a hash
+/// set.
+void rebuild_partners(World& world) {
+  Cells& c = world.cells;
+  StepScratch& s = world.scratch;
+  const Bonds& bonds = world.bonds;
+  s.partner.assign(c.size() * kMaxBondsPerCell, kNoIndex);
+  for (std::size_t i = 0; i < c.size(); ++i) c.bond_count[i] = 0;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     const std::uint32_t a = bonds.cell_a[k], b = bonds.cell_b[k];
     s.partner[a * kMaxBondsPerCell + c.bond_count[a]++] = b;
     s.partner[b * kMaxBondsPerCell + c.bond_count[b]++] = a;
   }
-  ParallelFor serial(1);
-  const Grid grid = build_grid(n, 1.0f / max_d, s.cell_key, s.cell_bucket_start, s.cell_sorted,
-                               serial, [&c](std::size_t i, float& x, float& y, float& z) {
-                                 x = c.cx[i];
-                                 y = c.cy[i];
-                                 z = c.cz[i];
-                               });
-  std::uint32_t formed = 0;
+}
+
+/// The particle of `cell` nearest (tx, ty, tz), the first of equal ones: a bond attaches the
+/// particles that face each other.
+std::uint16_t nearest_particle(const World& world, std::uint32_t cell, float tx, float ty,
+                               float tz) {
+  const Cells& c = world.cells;
   const Particles& p = world.particles;
+  std::uint16_t best = 0;
+  float best_d2 = 3.4e38f;
+  for (std::uint32_t k = 0; k < c.count[cell]; ++k) {
+    const std::uint32_t q = c.begin[cell] + k;
+    const float ex = p.x[q] - tx, ey = p.y[q] - ty, ez = p.z[q] - tz;
+    const float d2 = ex * ex + ey * ey + ez * ez;
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = static_cast<std::uint16_t>(k);
+    }
+  }
+  return best;
+}
+
+/// Bonds cell i to cell j (i < j) between their facing particles.
+void add_bond(World& world, std::uint32_t i, std::uint32_t j) {
+  Cells& c = world.cells;
+  Bonds& bonds = world.bonds;
+  StepScratch& s = world.scratch;
+  bonds.cell_a.push_back(i);
+  bonds.cell_b.push_back(j);
+  bonds.local_a.push_back(nearest_particle(world, i, c.cx[j], c.cy[j], c.cz[j]));
+  bonds.local_b.push_back(nearest_particle(world, j, c.cx[i], c.cy[i], c.cz[i]));
+  bonds.tension.push_back(0);
+  s.partner[i * kMaxBondsPerCell + c.bond_count[i]++] = j;
+  s.partner[j * kMaxBondsPerCell + c.bond_count[j]++] = i;
+}
+
+}  // namespace
+
+std::uint32_t form_bonds(const Model& model, World& world) {
+  Cells& c = world.cells;
+  StepScratch& s = world.scratch;
+  const std::size_t n = c.size();
+  if (n < 2) return 0;
+  const float max_d = max_cohesion_distance(model);
+  if (max_d <= 0) return 0;
+  rebuild_partners(world);
+  ParallelFor serial(1);
+  const Grid grid = cell_grid(world, 1.0f / max_d, serial);
+  std::uint32_t formed = 0;
   for (std::uint32_t i = 0; i < n; ++i) {
     const CellType& ti = model.types[c.type[i]];
     if (c.bond_count[i] >= ti.max_clusters) continue;
+    // Candidates: later cells with room for a bond within both types' cohesion distance.
     s.candidates.clear();
     for_neighbours(grid, c.cx[i], c.cy[i], c.cz[i], s.cell_key.data(), s.cell_bucket_start.data(),
                    s.cell_sorted.data(), [&](std::uint32_t t) {
@@ -392,6 +486,7 @@ std::uint32_t form_bonds(const Model& model, World& world) {
                      const float d2 = ex * ex + ey * ey + ez * ez;
                      if (d2 < d * d) s.candidates.push_back({d2, j});
                    });
+    // Nearest first (then by index): deterministic.
     std::sort(s.candidates.begin(), s.candidates.end(), [](const auto& a, const auto& b) {
       return a.d2 < b.d2 || (a.d2 == b.d2 && a.other < b.other);
     });
@@ -401,28 +496,7 @@ std::uint32_t form_bonds(const Model& model, World& world) {
       if (c.bond_count[j] >= model.types[c.type[j]].max_clusters) continue;
       const std::uint32_t* pi = &s.partner[i * kMaxBondsPerCell];
       if (std::find(pi, pi + c.bond_count[i], j) != pi + c.bond_count[i]) continue;
-      // Attach the facing particles: the particle of each cell nearest the other's centre.
-      auto nearest = [&](std::uint32_t cell, float tx, float ty, float tz) {
-        std::uint16_t best = 0;
-        float best_d2 = 3.4e38f;
-        for (std::uint32_t k = 0; k < c.count[cell]; ++k) {
-          const std::uint32_t q = c.begin[cell] + k;
-          const float ex = p.x[q] - tx, ey = p.y[q] - ty, ez = p.z[q] - tz;
-          const float d2 = ex * ex + ey * ey + ez * ez;
-          if (d2 < best_d2) {
-            best_d2 = d2;
-            best = static_cast<std::uint16_t>(k);
-          }
-        }
-        return best;
-      };
-      bonds.cell_a.push_back(i);
-      bonds.cell_b.push_back(j);
-      bonds.local_a.push_back(nearest(i, c.cx[j], c.cy[j], c.cz[j]));
-      bonds.local_b.push_back(nearest(j, c.cx[i], c.cy[i], c.cz[i]));
-      bonds.tension.push_back(0);
-      s.partner[i * kMaxBondsPerCell + c.bond_count[i]++] = j;
-      s.partner[j * kMaxBondsPerCell + c.bond_count[j]++] = i;
+      add_bond(world, i, j);
       ++formed;
     }
   }
@@ -430,35 +504,18 @@ std::uint32_t form_bonds(const Model& model, World& world) {
 }
 
 std::uint32_t break_bonds(const Model& model, World& world) {
-  Bonds& b = world.bonds;
+  const Bonds& b = world.bonds;
   const Particles& p = world.particles;
   const Cells& c = world.cells;
-  std::size_t out = 0;
-  std::uint32_t broken = 0;
-  for (std::size_t k = 0; k < b.size(); ++k) {
+  return static_cast<std::uint32_t>(compact_bonds(world.bonds, [&](std::size_t k) {
     const std::uint32_t ca = b.cell_a[k], cb = b.cell_b[k];
     const std::uint32_t pa = c.begin[ca] + b.local_a[k], pb = c.begin[cb] + b.local_b[k];
     const float ex = p.x[pa] - p.x[pb], ey = p.y[pa] - p.y[pb], ez = p.z[pa] - p.z[pb];
     const float d = std::sqrt(ex * ex + ey * ey + ez * ez);
     const float threshold = std::min(model.types[c.type[ca]].cohesion_threshold_um,
                                      model.types[c.type[cb]].cohesion_threshold_um);
-    if (d - bond_rest_um(world, static_cast<std::uint32_t>(k)) > threshold) {
-      ++broken;
-      continue;
-    }
-    b.cell_a[out] = ca;
-    b.cell_b[out] = cb;
-    b.local_a[out] = b.local_a[k];
-    b.local_b[out] = b.local_b[k];
-    b.tension[out] = b.tension[k];
-    ++out;
-  }
-  b.cell_a.resize(out);
-  b.cell_b.resize(out);
-  b.local_a.resize(out);
-  b.local_b.resize(out);
-  b.tension.resize(out);
-  return broken;
+    return !(d - bond_rest_um(world, static_cast<std::uint32_t>(k)) > threshold);
+  }));
 }
 
 }  // namespace boodle::sim::detail

@@ -21,13 +21,53 @@ void parallel(const ParallelFor& pool, std::size_t n, std::size_t grain, Body&& 
 }
 
 std::uint32_t alloc_slot(World& world);
-/// Appends the cell record (not its particles) for particles [begin, begin + count).
-void push_cell_record(World& world, std::uint32_t type, std::uint32_t slot, std::uint32_t begin,
-                      std::uint32_t count, float scale_um, float rest_volume_um3);
-/// Appends the attribute row of a new cell of `type`, at the behaviours' initial values.
-void push_attributes(const Model& model, World& world, std::uint32_t type);
+/// Appends the cell record (not its particles) for particles [begin, begin + count): every
+/// column of for_each_cell_column at its initial value, the given placement and size, and the
+/// attribute row at the behaviours' initial values.
+void push_cell_record(const Model& model, World& world, std::uint32_t type, std::uint32_t slot,
+                      std::uint32_t begin, std::uint32_t count, float scale_um,
+                      float rest_volume_um3);
+/// Division bookkeeping: applies each column's ColumnOnDivision rule to mother/daughter A (row
+/// a) and daughter B (row b, already made by push_cell_record). The kDivision columns and the
+/// attribute rows are the caller's.
+void split_cell_columns(Cells& cells, std::uint32_t a, std::uint32_t b);
 void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
                    float inv_mass, float radius_um, std::uint32_t cell);
+
+/// Keeps the bonds k for which keep(k) holds, in their order; keep(k) sees bond k before any
+/// later bond moves. Every column of for_each_bond_column follows. Returns the bonds dropped.
+template <class Keep>
+std::size_t compact_bonds(Bonds& b, Keep&& keep) {
+  const std::size_t n = b.size();
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!keep(k)) continue;
+    if (out != k) for_each_bond_column(b, [&](auto& v, StateColumn) { v[out] = v[k]; });
+    ++out;
+  }
+  for_each_bond_column(b, [out](auto& v, StateColumn) { v.resize(out); });
+  return n - out;
+}
+
+/// The bond of `cell` with the largest tension above 0, the first of equal ones, among those
+/// whose other cell passes usable(other); kNoIndex when none (division axes, bi-directional
+/// division).
+template <class Usable>
+std::uint32_t most_tense_bond(const Bonds& b, std::uint32_t cell, Usable&& usable) {
+  float best = 0;
+  std::uint32_t found = kNoIndex;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if ((b.cell_a[k] != cell && b.cell_b[k] != cell) || b.tension[k] <= best) continue;
+    if (!usable(b.cell_a[k] == cell ? b.cell_b[k] : b.cell_a[k])) continue;
+    best = b.tension[k];
+    found = static_cast<std::uint32_t>(k);
+  }
+  return found;
+}
+/// most_tense_bond over every bond of `cell`.
+inline std::uint32_t most_tense_bond(const Bonds& b, std::uint32_t cell) {
+  return most_tense_bond(b, cell, [](std::uint32_t) { return true; });
+}
 
 /// Moves cells order[0..m) (old dense indices) to dense 0..m-1 with their particles (kept
 /// contiguous, in the new order), attributes (`stride` per cell), handles, bonds (renumbered,

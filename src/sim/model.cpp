@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "kernels/geometry.hpp"
+
 namespace boodle::sim {
 
 namespace {
@@ -21,6 +23,92 @@ P3 cross(P3 a, P3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 double dot(P3 a, P3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+
+/// Appends the triangle f to the hull if every other point lies below its plane (a convex hull
+/// of points on a sphere), outward (counter-clockwise seen from outside); `faces` holds the
+/// sorted index triples already found.
+void add_if_hull_face(const std::vector<P3>& p, std::array<int, 3> f,
+                      std::set<std::array<int, 3>>& faces, ShellTemplate& t) {
+  std::sort(f.begin(), f.end());
+  if (faces.count(f)) return;
+  const P3 pa = p[static_cast<std::size_t>(f[0])], pb = p[static_cast<std::size_t>(f[1])],
+           pc = p[static_cast<std::size_t>(f[2])];
+  P3 nrm = cross(sub(pb, pa), sub(pc, pa));
+  const double len = std::sqrt(dot(nrm, nrm));
+  if (len < 1e-12) return;
+  nrm = {nrm.x / len, nrm.y / len, nrm.z / len};
+  double off = dot(nrm, pa);
+  if (off < 0) {
+    nrm = {-nrm.x, -nrm.y, -nrm.z};
+    off = -off;
+    std::swap(f[1], f[2]);
+  }
+  const int n = static_cast<int>(p.size());
+  for (int m = 0; m < n; ++m) {
+    if (m == f[0] || m == f[1] || m == f[2]) continue;
+    if (dot(nrm, p[static_cast<std::size_t>(m)]) > off + 1e-12) return;
+  }
+  std::array<int, 3> key = f;
+  std::sort(key.begin(), key.end());
+  faces.insert(key);
+  t.tri_a.push_back(static_cast<std::uint16_t>(f[0]));
+  t.tri_b.push_back(static_cast<std::uint16_t>(f[1]));
+  t.tri_c.push_back(static_cast<std::uint16_t>(f[2]));
+}
+
+/// The hull's triangles into t: candidate triangles come from each point's 14 nearest
+/// neighbours.
+void triangulate_hull(const std::vector<P3>& p, ShellTemplate& t) {
+  const int n = static_cast<int>(p.size());
+  const int k = std::min(n - 1, 14);
+  std::set<std::array<int, 3>> faces;
+  std::vector<std::pair<double, int>> near(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const P3 d = sub(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(j)]);
+      near[static_cast<std::size_t>(j)] = {dot(d, d), j};
+    }
+    std::sort(near.begin(), near.end());
+    for (int a = 1; a <= k; ++a) {
+      for (int b = a + 1; b <= k; ++b) {
+        add_if_hull_face(
+            p,
+            {i, near[static_cast<std::size_t>(a)].second, near[static_cast<std::size_t>(b)].second},
+            faces, t);
+      }
+    }
+  }
+}
+
+/// The shell's edges in greedy colour order: consecutive edges of one colour share no
+/// particle, so the Gauss-Seidel sweep has independent updates in flight instead of one
+/// dependency chain.
+std::vector<std::pair<int, int>> coloured_edges(const ShellTemplate& t) {
+  std::set<std::pair<int, int>> edges;
+  for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
+    const int v[3] = {t.tri_a[f], t.tri_b[f], t.tri_c[f]};
+    for (int e = 0; e < 3; ++e) {
+      const int a = v[e], b = v[(e + 1) % 3];
+      edges.insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  std::vector<std::pair<int, int>> ordered;
+  std::vector<std::pair<int, int>> left(edges.begin(), edges.end());
+  while (!left.empty()) {
+    std::vector<char> used(static_cast<std::size_t>(t.particles), 0);
+    std::vector<std::pair<int, int>> rest;
+    for (const auto& e : left) {
+      if (used[static_cast<std::size_t>(e.first)] || used[static_cast<std::size_t>(e.second)]) {
+        rest.push_back(e);
+        continue;
+      }
+      used[static_cast<std::size_t>(e.first)] = used[static_cast<std::size_t>(e.second)] = 1;
+      ordered.push_back(e);
+    }
+    left.swap(rest);
+  }
+  return ordered;
+}
 
 }  // namespace
 
@@ -39,62 +127,12 @@ Expected<ShellTemplate> make_shell_template(int n) {
     t.particle_radius_unit = 1;
     return t;
   }
-  // Fibonacci sphere (golden-angle spiral): nearly uniform points, deterministic.
   std::vector<P3> p(static_cast<std::size_t>(n));
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double y = 1.0 - 2.0 * (i + 0.5) / n;
-    const double r = std::sqrt(std::max(0.0, 1.0 - y * y));
-    const double phi = golden * i;
-    p[static_cast<std::size_t>(i)] = {std::cos(phi) * r, y, std::sin(phi) * r};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::array<double, 3> q = kernels::fibonacci_sphere_point(i, p.size());
+    p[i] = {q[0], q[1], q[2]};
   }
-  // Convex hull of points on a sphere: a triangle is a hull face iff every other point lies
-  // below its plane. Candidate triangles come from each point's nearest neighbours.
-  const int k = std::min(n - 1, 14);
-  std::set<std::array<int, 3>> faces;
-  std::vector<std::pair<double, int>> near(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) {
-      const P3 d = sub(p[static_cast<std::size_t>(i)], p[static_cast<std::size_t>(j)]);
-      near[static_cast<std::size_t>(j)] = {dot(d, d), j};
-    }
-    std::sort(near.begin(), near.end());
-    for (int a = 1; a <= k; ++a) {
-      for (int b = a + 1; b <= k; ++b) {
-        const int j = near[static_cast<std::size_t>(a)].second;
-        const int l = near[static_cast<std::size_t>(b)].second;
-        std::array<int, 3> f{i, j, l};
-        std::sort(f.begin(), f.end());
-        if (faces.count(f)) continue;
-        const P3 pa = p[static_cast<std::size_t>(f[0])], pb = p[static_cast<std::size_t>(f[1])],
-                 pc = p[static_cast<std::size_t>(f[2])];
-        P3 nrm = cross(sub(pb, pa), sub(pc, pa));
-        const double len = std::sqrt(dot(nrm, nrm));
-        if (len < 1e-12) continue;
-        nrm = {nrm.x / len, nrm.y / len, nrm.z / len};
-        double off = dot(nrm, pa);
-        if (off < 0) {
-          nrm = {-nrm.x, -nrm.y, -nrm.z};
-          off = -off;
-          std::swap(f[1], f[2]);
-        }
-        bool hull = true;
-        for (int m = 0; m < n && hull; ++m) {
-          if (m == f[0] || m == f[1] || m == f[2]) continue;
-          if (dot(nrm, p[static_cast<std::size_t>(m)]) > off + 1e-12) hull = false;
-        }
-        if (hull) {
-          // Store outward (counter-clockwise seen from outside) order, keyed by sorted indices.
-          std::array<int, 3> key = f;
-          std::sort(key.begin(), key.end());
-          faces.insert(key);
-          t.tri_a.push_back(static_cast<std::uint16_t>(f[0]));
-          t.tri_b.push_back(static_cast<std::uint16_t>(f[1]));
-          t.tri_c.push_back(static_cast<std::uint16_t>(f[2]));
-        }
-      }
-    }
-  }
+  triangulate_hull(p, t);
   if (static_cast<int>(t.tri_a.size()) != 2 * n - 4) {
     return make_error(ErrorCode::kUnsupported, "particles",
                       "the Fibonacci shell of " + std::to_string(n) +
@@ -102,35 +140,9 @@ Expected<ShellTemplate> make_shell_template(int n) {
                           std::to_string(t.tri_a.size()) + " faces)",
                       std::to_string(2 * n - 4) + " faces; try a neighbouring particle count");
   }
-  std::set<std::pair<int, int>> edges;
-  for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
-    const int v[3] = {t.tri_a[f], t.tri_b[f], t.tri_c[f]};
-    for (int e = 0; e < 3; ++e) {
-      const int a = v[e], b = v[(e + 1) % 3];
-      edges.insert({std::min(a, b), std::max(a, b)});
-    }
-  }
-  // Greedy edge colouring: consecutive edges of one colour share no particle, so the
-  // Gauss-Seidel sweep has independent updates in flight instead of one dependency chain.
-  std::vector<std::pair<int, int>> ordered;
-  {
-    std::vector<std::pair<int, int>> left(edges.begin(), edges.end());
-    while (!left.empty()) {
-      std::vector<char> used(static_cast<std::size_t>(n), 0);
-      std::vector<std::pair<int, int>> rest;
-      for (const auto& e : left) {
-        if (used[static_cast<std::size_t>(e.first)] || used[static_cast<std::size_t>(e.second)]) {
-          rest.push_back(e);
-          continue;
-        }
-        used[static_cast<std::size_t>(e.first)] = used[static_cast<std::size_t>(e.second)] = 1;
-        ordered.push_back(e);
-      }
-      left.swap(rest);
-    }
-  }
+  const std::vector<std::pair<int, int>> edges = coloured_edges(t);
   double edge_sum = 0;
-  for (const auto& [a, b] : ordered) {
+  for (const auto& [a, b] : edges) {
     const P3 d = sub(p[static_cast<std::size_t>(a)], p[static_cast<std::size_t>(b)]);
     const double len = std::sqrt(dot(d, d));
     t.edge_a.push_back(static_cast<std::uint16_t>(a));

@@ -35,6 +35,28 @@ void gather_particles(std::vector<T>& v, std::vector<T>& tmp,
     std::copy_n(tmp.begin() + old_begin[order[k]], new_count[k], v.begin() + new_begin[k]);
 }
 
+/// The scratch array that holds a column's old values while it is reordered (one per element
+/// type; a column of a new type needs one here and in reserve_world).
+std::vector<float>& tmp_for(StepScratch& s, const std::vector<float>&) { return s.tmp_f; }
+std::vector<std::uint32_t>& tmp_for(StepScratch& s, const std::vector<std::uint32_t>&) {
+  return s.tmp_u;
+}
+std::vector<std::uint16_t>& tmp_for(StepScratch& s, const std::vector<std::uint16_t>&) {
+  return s.tmp_h;
+}
+
+/// Drops the bonds with a dropped end and renumbers the rest (keeping cell_a < cell_b), in order.
+void remap_bonds(Bonds& b, const std::vector<std::uint32_t>& remap) {
+  compact_bonds(b, [&](std::size_t k) {
+    return remap[b.cell_a[k]] != kNoIndex && remap[b.cell_b[k]] != kNoIndex;
+  });
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    b.cell_a[k] = remap[b.cell_a[k]], b.cell_b[k] = remap[b.cell_b[k]];
+    if (b.cell_a[k] > b.cell_b[k])
+      std::swap(b.cell_a[k], b.cell_b[k]), std::swap(b.local_a[k], b.local_b[k]);
+  }
+}
+
 }  // namespace
 
 void reorder_cells(World& world, std::size_t stride, const std::uint32_t* order, std::size_t m) {
@@ -45,28 +67,22 @@ void reorder_cells(World& world, std::size_t stride, const std::uint32_t* order,
   // old -> new dense index (kNoIndex: dropped)
   s.remap.assign(n, kNoIndex);
   for (std::size_t k = 0; k < m; ++k) s.remap[order[k]] = static_cast<std::uint32_t>(k);
-  // Cell records; count first, so that count[k] is the new cell k's.
+  // Every cell column (world.hpp's list); begin is then rebuilt from the moved counts.
   s.old_begin.assign(c.begin.begin(), c.begin.end());
-  gather_rows(c.count, s.tmp_u, order, m);
+  for_each_cell_column(c, [&](auto& v, const CellColumn& col) {
+    gather_rows(v, tmp_for(s, v), order, m, col.attribute_rows ? stride : 1);
+  });
   s.new_begin.resize(m);
   std::uint32_t parts = 0;
   for (std::size_t k = 0; k < m; ++k) {
     s.new_begin[k] = parts;
     parts += c.count[k];
   }
-  for (auto* v : {&c.type, &c.slot}) gather_rows(*v, s.tmp_u, order, m);
-  for (auto* v :
-       {&c.scale_um, &c.rest_volume_um3, &c.volume_um3, &c.cx, &c.cy, &c.cz, &c.stress,
-        &c.tensile_stress, &c.pressure, &c.field_value, &c.last_division_s, &c.collider_force})
-    gather_rows(*v, s.tmp_f, order, m);
-  gather_rows(c.bond_count, s.tmp_h, order, m);
-  gather_rows(c.attributes, s.tmp_f, order, m, stride);
   c.begin.assign(s.new_begin.begin(), s.new_begin.end());
-  // Particles, cell by cell.
-  for (auto* v :
-       {&p.x, &p.y, &p.z, &p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz, &p.inv_mass, &p.radius_um})
-    gather_particles(*v, s.tmp_f, s.old_begin, s.new_begin, c.count, order, m, parts);
-  p.cell.resize(parts);
+  // Particles, cell by cell; each then names its cell's new dense index.
+  for_each_particle_column(p, [&](auto& v, StateColumn) {
+    gather_particles(v, tmp_for(s, v), s.old_begin, s.new_begin, c.count, order, m, parts);
+  });
   for (std::size_t k = 0; k < m; ++k)
     std::fill_n(p.cell.begin() + s.new_begin[k], c.count[k], static_cast<std::uint32_t>(k));
   // Last substep's contact counts (constraint averaging) stay with their particles.
@@ -74,20 +90,7 @@ void reorder_cells(World& world, std::size_t stride, const std::uint32_t* order,
     gather_particles(s.active_prev, s.tmp_h, s.old_begin, s.new_begin, c.count, order, m, parts);
   // Handles.
   for (std::size_t k = 0; k < m; ++k) world.slot_dense[c.slot[k]] = static_cast<std::uint32_t>(k);
-  // Bonds: drop those with a dropped end, renumber the rest (keeping cell_a < cell_b), in order.
-  Bonds& b = world.bonds;
-  std::size_t out = 0;
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    std::uint32_t ca = s.remap[b.cell_a[k]], cb = s.remap[b.cell_b[k]];
-    if (ca == kNoIndex || cb == kNoIndex) continue;
-    std::uint16_t la = b.local_a[k], lb = b.local_b[k];
-    if (ca > cb) std::swap(ca, cb), std::swap(la, lb);
-    b.cell_a[out] = ca, b.cell_b[out] = cb, b.local_a[out] = la, b.local_b[out] = lb;
-    b.tension[out] = b.tension[k];
-    ++out;
-  }
-  b.cell_a.resize(out), b.cell_b.resize(out), b.local_a.resize(out), b.local_b.resize(out);
-  b.tension.resize(out);
+  remap_bonds(world.bonds, s.remap);
 }
 
 bool sort_cells_spatially(const Model& model, World& world) {

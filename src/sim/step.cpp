@@ -12,6 +12,7 @@
 
 #include "boodle/sim/fields.hpp"
 #include "internal.hpp"
+#include "kernels/geometry.hpp"
 #include "kernels/shape_matching.hpp"
 #include "kernels/xpbd.hpp"
 
@@ -24,6 +25,11 @@ using detail::kParticleGrain;
 using detail::parallel;
 
 constexpr std::size_t kMaxColliders = 16;
+
+kernels::ParticleView view_of(Particles& p) {
+  return {p.x.data(),  p.y.data(),  p.z.data(),  p.px.data(),       p.py.data(),       p.pz.data(),
+          p.vx.data(), p.vy.data(), p.vz.data(), p.inv_mass.data(), p.radius_um.data()};
+}
 
 std::size_t colliders_now(const Model& model, const World& world, double t,
                           kernels::ColliderNow* out) {
@@ -133,88 +139,106 @@ void finish_bodies(const Model& model, World& world, std::size_t chunks, float h
   }
 }
 
+/// Lane-major copies of up to kShellLanes shells (X[k * width + l]: particle k of lane l) and the
+/// solver's gradient scratch, on the stack of each chunk.
+struct ShellBuffers {
+  static constexpr std::size_t kSize =
+      static_cast<std::size_t>(kernels::kLaneMaxParticles) * kernels::kShellLanes;
+  alignas(64) float X[kSize], Y[kSize], Z[kSize], GX[kSize], GY[kSize], GZ[kSize];
+};
+
+/// A shell solve's measurements into the cell's stress, pressure and volume.
+void record_shell(Cells& c, std::size_t i, const ShellTemplate& t,
+                  const kernels::ShellSolveResult& r, float inv_h2) {
+  c.stress[i] = 1.0f + r.strain_sum / static_cast<float>(t.edge_a.size());
+  c.tensile_stress[i] = 1.0f + r.tensile_strain_max;
+  // lambda_V / h^2 is the pressure ([XPBD]: force = lambda grad C / h^2).
+  c.pressure[i] = r.volume_lambda * inv_h2;
+  c.volume_um3[i] = r.volume_um3;
+}
+
+/// Projects the shells of the cells [i, i + lanes) of one type, n particles each, through the
+/// `width`-lane kernel (unused lanes repeat the first cell), then shape matching where the type
+/// uses it.
+void solve_shell_run(const Model& model, World& world, std::size_t i, std::size_t lanes,
+                     std::size_t width, float inv_h2, bool record_stress, ShellBuffers& buf) {
+  Particles& p = world.particles;
+  Cells& c = world.cells;
+  const CellType& type = model.types[c.type[i]];
+  const ShellTemplate& t = model.shells[type.shell];
+  const bool matching = type.shape_model == ShapeModel::kShapeMatching;
+  const float edge_at = type.edge_compliance * inv_h2;
+  // Shape-matched cells have no volume constraint (infinite compliance: lambda = 0).
+  const float vol_at =
+      matching ? std::numeric_limits<float>::infinity() : type.volume_compliance * inv_h2;
+  const std::size_t n = static_cast<std::size_t>(t.particles);
+  kernels::ShellLanes in;
+  for (std::size_t l = 0; l < width; ++l) {
+    const std::size_t cell = i + (l < lanes ? l : 0);
+    const std::uint32_t pb = c.begin[cell];
+    in.scale_um[l] = c.scale_um[cell];
+    in.inv_scale[l] = 1.0f / c.scale_um[cell];
+    in.rest_volume_um3[l] = c.rest_volume_um3[cell];
+    in.w[l] = p.inv_mass[pb];
+    for (std::size_t k = 0; k < n; ++k) {
+      buf.X[k * width + l] = p.x[pb + k];
+      buf.Y[k * width + l] = p.y[pb + k];
+      buf.Z[k * width + l] = p.z[pb + k];
+    }
+  }
+  kernels::ShellSolveResult out[kernels::kShellLanes];
+  if (width == kernels::kShellLanes) {
+    kernels::solve_shell_x8(t, in, edge_at, vol_at, buf.X, buf.Y, buf.Z, buf.GX, buf.GY, buf.GZ,
+                            out);
+  } else {
+    kernels::solve_shell_lanes<1>(t, in, edge_at, vol_at, buf.X, buf.Y, buf.Z, buf.GX, buf.GY,
+                                  buf.GZ, out);
+  }
+  for (std::size_t l = 0; l < lanes; ++l) {
+    const std::size_t cell = i + l;
+    const std::uint32_t pb = c.begin[cell];
+    for (std::size_t k = 0; k < n; ++k) {
+      p.x[pb + k] = buf.X[k * width + l];
+      p.y[pb + k] = buf.Y[k * width + l];
+      p.z[pb + k] = buf.Z[k * width + l];
+    }
+    if (matching) {
+      kernels::shape_match(t, c.scale_um[cell], p.inv_mass[pb], type.shape_compliance * inv_h2, pb,
+                           c.count[cell], p.x.data(), p.y.data(), p.z.data());
+    }
+    if (record_stress) record_shell(c, cell, t, out[l], inv_h2);
+  }
+}
+
 /// Stage: predict every particle and project every cell's shell (edges + volume). Cells own
 /// disjoint particle ranges, so the per-cell Gauss-Seidel is deterministic under threads.
 /// Runs of up to kShellLanes cells of one type go through the SIMD lane kernel together.
 void predict_and_solve_shells(const Model& model, World& world, float h, bool record_stress,
                               const ParallelFor& pool) {
   Particles& p = world.particles;
-  Cells& c = world.cells;
+  const Cells& c = world.cells;
   const float inv_h2 = 1.0f / (h * h);
   static_assert(kCellGrain % kernels::kShellLanes == 0);
-  auto record = [&](std::size_t i, const ShellTemplate& t, const kernels::ShellSolveResult& r) {
-    if (!record_stress) return;
-    c.stress[i] = 1.0f + r.strain_sum / static_cast<float>(t.edge_a.size());
-    c.tensile_stress[i] = 1.0f + r.tensile_strain_max;
-    // lambda_V / h^2 is the pressure ([XPBD]: force = lambda grad C / h^2).
-    c.pressure[i] = r.volume_lambda * inv_h2;
-    c.volume_um3[i] = r.volume_um3;
-  };
   parallel(pool, c.size(), kCellGrain, [&](std::size_t b, std::size_t e) {
-    constexpr int L = kernels::kShellLanes;
-    constexpr std::size_t kBuf = static_cast<std::size_t>(kernels::kLaneMaxParticles) * L;
-    alignas(64) float X[kBuf], Y[kBuf], Z[kBuf], GX[kBuf], GY[kBuf], GZ[kBuf];
-    for (std::size_t i = b; i < e; ++i) {
-      const std::uint32_t pb = c.begin[i], n = c.count[i];
-      kernels::predict(pb, pb + n, p.x.data(), p.y.data(), p.z.data(), p.px.data(), p.py.data(),
-                       p.pz.data(), p.vx.data(), p.vy.data(), p.vz.data(), p.inv_mass.data(),
-                       model.gravity_um_per_s2, h);
-    }
+    ShellBuffers buf;
+    const kernels::ParticleView view = view_of(p);
+    for (std::size_t i = b; i < e; ++i)
+      kernels::predict(c.begin[i], c.begin[i] + c.count[i], view, model.gravity_um_per_s2, h);
     std::size_t i = b;
     while (i < e) {
-      const CellType& type = model.types[c.type[i]];
-      const ShellTemplate& t = model.shells[type.shell];
+      const ShellTemplate& t = model.shells[model.types[c.type[i]].shell];
       if (t.edge_a.empty()) {
         ++i;
         continue;
       }
-      const bool matching = type.shape_model == ShapeModel::kShapeMatching;
-      const float edge_at = type.edge_compliance * inv_h2;
-      // Shape-matched cells have no volume constraint (infinite compliance: lambda = 0).
-      const float vol_at = matching ? std::numeric_limits<float>::infinity()
-                                    : type.volume_compliance * inv_h2;
       // A run of same-type cells: 8 lanes when at least 4 are available, else one at a time
       // (identical per-cell maths either way).
       std::size_t run = 0;
-      while (run < L && i + run < e && c.type[i + run] == c.type[i]) ++run;
+      while (run < kernels::kShellLanes && i + run < e && c.type[i + run] == c.type[i]) ++run;
       const bool wide = t.particles <= kernels::kLaneMaxParticles && run >= 4;
       const std::size_t lanes = wide ? run : 1;
-      const std::size_t width = wide ? L : 1;
-      kernels::ShellLanes in;
-      const std::size_t n = static_cast<std::size_t>(t.particles);
-      for (std::size_t l = 0; l < width; ++l) {
-        const std::size_t cell = i + (l < lanes ? l : 0);  // unused lanes repeat the first cell
-        const std::uint32_t pb = c.begin[cell];
-        in.scale_um[l] = c.scale_um[cell];
-        in.inv_scale[l] = 1.0f / c.scale_um[cell];
-        in.rest_volume_um3[l] = c.rest_volume_um3[cell];
-        in.w[l] = p.inv_mass[pb];
-        for (std::size_t k = 0; k < n; ++k) {
-          X[k * width + l] = p.x[pb + k];
-          Y[k * width + l] = p.y[pb + k];
-          Z[k * width + l] = p.z[pb + k];
-        }
-      }
-      kernels::ShellSolveResult out[L];
-      if (wide) {
-        kernels::solve_shell_x8(t, in, edge_at, vol_at, X, Y, Z, GX, GY, GZ, out);
-      } else {
-        kernels::solve_shell_lanes<1>(t, in, edge_at, vol_at, X, Y, Z, GX, GY, GZ, out);
-      }
-      for (std::size_t l = 0; l < lanes; ++l) {
-        const std::size_t cell = i + l;
-        const std::uint32_t pb = c.begin[cell];
-        for (std::size_t k = 0; k < n; ++k) {
-          p.x[pb + k] = X[k * width + l];
-          p.y[pb + k] = Y[k * width + l];
-          p.z[pb + k] = Z[k * width + l];
-        }
-        if (matching) {
-          kernels::shape_match(t, c.scale_um[cell], p.inv_mass[pb], type.shape_compliance * inv_h2,
-                               pb, c.count[cell], p.x.data(), p.y.data(), p.z.data());
-        }
-        record(cell, t, out[l]);
-      }
+      solve_shell_run(model, world, i, lanes, wide ? kernels::kShellLanes : 1, inv_h2,
+                      record_stress, buf);
       i += lanes;
     }
   });
@@ -249,25 +273,22 @@ std::size_t solve_contacts_and_finish(World& world, float h, float damp,
   const bool bodies = world.bodies.size() > 0;
   if (bodies) s.body_sums.resize(std::max(s.body_sums.size(), chunks * ncol * 4));
   if (record_force) s.collider_force.resize(p.size());
-  parallel(pool, p.size(), kParticleGrain, [&](std::size_t b, std::size_t e) {
-    kernels::gather_contacts(b, e, s.nbr_start.data(), s.nbr.data(), p.x.data(), p.y.data(),
-                             p.z.data(), p.radius_um.data(), p.inv_mass.data(),
-                             s.active_prev.data(), s.active_next.data(), s.dx.data(), s.dy.data(),
-                             s.dz.data());
-  });
+  const kernels::ParticleView view = view_of(p);
+  const kernels::ContactView contacts{s.nbr_start.data(),   s.nbr.data(), s.active_prev.data(),
+                                      s.active_next.data(), s.dx.data(),  s.dy.data(),
+                                      s.dz.data()};
+  parallel(pool, p.size(), kParticleGrain,
+           [&](std::size_t b, std::size_t e) { kernels::gather_contacts(b, e, view, contacts); });
   std::swap(s.active_prev, s.active_next);
   parallel(pool, p.size(), kParticleGrain, [&](std::size_t b, std::size_t e) {
-    double* sums = nullptr;
+    kernels::ColliderPass pass{colliders, ncol, nullptr,
+                               s.mesh_skip.empty() ? nullptr : s.mesh_skip.data(),
+                               record_force ? s.collider_force.data() : nullptr};
     if (bodies) {
-      sums = s.body_sums.data() + (b / kParticleGrain) * ncol * 4;
-      std::fill(sums, sums + ncol * 4, 0.0);
+      pass.body_sums = s.body_sums.data() + (b / kParticleGrain) * ncol * 4;
+      std::fill(pass.body_sums, pass.body_sums + ncol * 4, 0.0);
     }
-    kernels::finish_substep(b, e, p.x.data(), p.y.data(), p.z.data(), p.px.data(), p.py.data(),
-                            p.pz.data(), p.vx.data(), p.vy.data(), p.vz.data(), s.dx.data(),
-                            s.dy.data(), s.dz.data(), p.radius_um.data(), p.inv_mass.data(),
-                            colliders, ncol, inv_h, damp,
-                            record_force ? s.collider_force.data() : nullptr, sums,
-                            s.mesh_skip.empty() ? nullptr : s.mesh_skip.data());
+    kernels::finish_substep(b, e, view, contacts, pass, inv_h, damp);
   });
   return chunks;
 }
@@ -331,18 +352,12 @@ void update_centres(const Model& model, World& world, const ParallelFor& pool) {
   const Particles& p = world.particles;
   parallel(pool, c.size(), kCellGrain * 4, [&](std::size_t b, std::size_t e) {
     for (std::size_t i = b; i < e; ++i) {
-      const std::uint32_t pb = c.begin[i], n = c.count[i];
-      float sx = 0, sy = 0, sz = 0;
-      const float ox = p.x[pb], oy = p.y[pb], oz = p.z[pb];
-      for (std::uint32_t k = pb; k < pb + n; ++k) {
-        sx += p.x[k] - ox;
-        sy += p.y[k] - oy;
-        sz += p.z[k] - oz;
-      }
-      const float inv = 1.0f / static_cast<float>(n);
-      c.cx[i] = ox + sx * inv;
-      c.cy[i] = oy + sy * inv;
-      c.cz[i] = oz + sz * inv;
+      const std::uint32_t pb = c.begin[i];
+      const auto o = kernels::cell_centre<kernels::CentreSum::kFromFirst>(
+          p.x.data(), p.y.data(), p.z.data(), pb, c.count[i]);
+      c.cx[i] = o[0];
+      c.cy[i] = o[1];
+      c.cz[i] = o[2];
       const ShellTemplate& t = model.shells[model.types[c.type[i]].shell];
       if (t.tri_a.empty()) {
         const float r = p.radius_um[pb];

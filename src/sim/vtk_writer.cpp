@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include "boodle/core/fs.hpp"
 
@@ -24,6 +26,16 @@ void data_array(std::string& out, const char* type, const char* name, int compon
     out += (i + 1) % 8 == 0 ? '\n' : ' ';
   }
   out += "\n</DataArray>\n";
+}
+
+/// One vertex per point: the <Verts> section of n points.
+void verts(std::string& s, std::size_t n) {
+  s += "<Verts>\n";
+  data_array(s, "Int64", "connectivity", 1, n,
+             [&](std::string& o, std::size_t i) { o += fmt::format("{}", i); });
+  data_array(s, "Int64", "offsets", 1, n,
+             [&](std::string& o, std::size_t i) { o += fmt::format("{}", i + 1); });
+  s += "</Verts>\n";
 }
 
 std::string particles_vtp(const World& w) {
@@ -52,12 +64,9 @@ std::string particles_vtp(const World& w) {
   data_array(s, "Float32", "velocity_um_per_s", 3, n, [&](std::string& o, std::size_t i) {
     o += fmt::format("{} {} {}", p.vx[i], p.vy[i], p.vz[i]);
   });
-  s += "</PointData>\n<Verts>\n";
-  data_array(s, "Int64", "connectivity", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", i); });
-  data_array(s, "Int64", "offsets", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", i + 1); });
-  s += "</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+  s += "</PointData>\n";
+  verts(s, n);
+  s += "</Piece>\n</PolyData>\n</VTKFile>\n";
   return s;
 }
 
@@ -80,14 +89,16 @@ std::string cells_vtp(const Model& m, const World& w) {
              [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.slot[i]); });
   data_array(s, "UInt32", "type", 1, n,
              [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.type[i]); });
-  data_array(s, "Float32", "volume_um3", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.volume_um3[i]); });
-  data_array(s, "Float32", "stress", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.stress[i]); });
-  data_array(s, "Float32", "tensile_stress", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.tensile_stress[i]); });
-  data_array(s, "Float32", "pressure", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", c.pressure[i]); });
+  // Per-cell outputs, one value per cell, as stored.
+  const std::pair<const char*, const std::vector<float>*> outputs[] = {
+      {"volume_um3", &c.volume_um3},
+      {"stress", &c.stress},
+      {"tensile_stress", &c.tensile_stress},
+      {"pressure", &c.pressure}};
+  for (const auto& [name, column] : outputs) {
+    data_array(s, "Float32", name, 1, n,
+               [&](std::string& o, std::size_t i) { o += fmt::format("{}", (*column)[i]); });
+  }
   data_array(s, "Float32", "collider_force", 1, n, [&](std::string& o, std::size_t i) {
     o += fmt::format("{}", i < c.collider_force.size() ? c.collider_force[i] : 0.0f);
   });
@@ -98,12 +109,9 @@ std::string cells_vtp(const Model& m, const World& w) {
     o += fmt::format("{}",
                      c.scale_um[i] * (t.particles == 1 ? 1.0f : 1.0f + t.particle_radius_unit));
   });
-  s += "</PointData>\n<Verts>\n";
-  data_array(s, "Int64", "connectivity", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", i); });
-  data_array(s, "Int64", "offsets", 1, n,
-             [&](std::string& o, std::size_t i) { o += fmt::format("{}", i + 1); });
-  s += "</Verts>\n<Lines>\n";
+  s += "</PointData>\n";
+  verts(s, n);
+  s += "<Lines>\n";
   data_array(s, "Int64", "connectivity", 1, 2 * nb, [&](std::string& o, std::size_t i) {
     o += fmt::format("{}", i % 2 ? b.cell_b[i / 2] : b.cell_a[i / 2]);
   });

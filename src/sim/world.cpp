@@ -1,11 +1,14 @@
 #include "boodle/sim/world.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <numbers>
+#include <type_traits>
 
 #include "boodle/sim/fields.hpp"
 #include "internal.hpp"
+#include "kernels/geometry.hpp"
 
 namespace boodle::sim {
 
@@ -22,55 +25,67 @@ std::uint32_t alloc_slot(World& world) {
   return static_cast<std::uint32_t>(world.slot_generation.size() - 1);
 }
 
-void push_cell_record(World& world, std::uint32_t type, std::uint32_t slot, std::uint32_t begin,
-                      std::uint32_t count, float scale_um, float rest_volume_um3) {
+void push_cell_record(const Model& model, World& world, std::uint32_t type, std::uint32_t slot,
+                      std::uint32_t begin, std::uint32_t count, float scale_um,
+                      float rest_volume_um3) {
   Cells& c = world.cells;
-  world.slot_dense[slot] = static_cast<std::uint32_t>(c.size());
-  c.begin.push_back(begin);
-  c.count.push_back(count);
-  c.type.push_back(type);
-  c.slot.push_back(slot);
-  c.scale_um.push_back(scale_um);
-  c.rest_volume_um3.push_back(rest_volume_um3);
-  c.volume_um3.push_back(rest_volume_um3);
-  c.cx.push_back(0);
-  c.cy.push_back(0);
-  c.cz.push_back(0);
-  c.stress.push_back(1);
-  c.tensile_stress.push_back(1);
-  c.pressure.push_back(0);
-  c.collider_force.push_back(0);
-  c.field_value.push_back(0);
-  c.last_division_s.push_back(-1e30f);  // new cells are not refractory; division sets it
-  c.bond_count.push_back(0);
+  const auto dense = static_cast<std::uint32_t>(c.size());
+  world.slot_dense[slot] = dense;
+  for_each_cell_column(c, [&](auto& v, const CellColumn& col) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    v.resize(v.size() + (col.attribute_rows ? model.attribute_stride : 1),
+             static_cast<T>(col.initial));
+  });
+  c.begin[dense] = begin;
+  c.count[dense] = count;
+  c.type[dense] = type;
+  c.slot[dense] = slot;
+  c.scale_um[dense] = scale_um;
+  c.rest_volume_um3[dense] = rest_volume_um3;
+  c.volume_um3[dense] = rest_volume_um3;
+  // The behaviours' attributes at their initial values.
+  const std::size_t row = dense * model.attribute_stride;
+  for (const BehaviourInstance& inst : model.types[type].behaviours) {
+    const Behaviour& b = model.behaviours[inst.behaviour];
+    for (std::size_t k = 0; k < b.attributes.size(); ++k)
+      c.attributes[row + inst.attribute_offset + k] = b.attributes[k].initial;
+  }
+}
+
+void split_cell_columns(Cells& c, std::uint32_t a, std::uint32_t b) {
+  for_each_cell_column(c, [&](auto& v, const CellColumn& col) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    switch (col.on_division) {
+      case ColumnOnDivision::kCopy:
+        v[b] = v[a];
+        break;
+      case ColumnOnDivision::kSplit:
+        if constexpr (std::is_floating_point_v<T>) {
+          v[a] *= 0.5f;
+          v[b] = v[a];
+        } else {
+          assert(false && "an amount that splits is a float column");
+        }
+        break;
+      case ColumnOnDivision::kResetBoth:
+        v[a] = static_cast<T>(col.initial);
+        break;
+      case ColumnOnDivision::kResetB:      // B's new row holds the initial value
+      case ColumnOnDivision::kDivision:    // the division writes it
+      case ColumnOnDivision::kBehaviours:  // biology's split_attributes
+        break;
+    }
+  });
 }
 
 void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
                    float inv_mass, float radius_um, std::uint32_t cell) {
   Particles& p = world.particles;
-  p.x.push_back(x);
-  p.y.push_back(y);
-  p.z.push_back(z);
-  p.px.push_back(x);
-  p.py.push_back(y);
-  p.pz.push_back(z);
-  p.vx.push_back(vx);
-  p.vy.push_back(vy);
-  p.vz.push_back(vz);
-  p.inv_mass.push_back(inv_mass);
-  p.radius_um.push_back(radius_um);
+  p.x.push_back(x), p.y.push_back(y), p.z.push_back(z);
+  p.px.push_back(x), p.py.push_back(y), p.pz.push_back(z);  // the substep starts here
+  p.vx.push_back(vx), p.vy.push_back(vy), p.vz.push_back(vz);
+  p.inv_mass.push_back(inv_mass), p.radius_um.push_back(radius_um);
   p.cell.push_back(cell);
-}
-
-void push_attributes(const Model& model, World& world, std::uint32_t type) {
-  std::vector<float>& a = world.cells.attributes;
-  const std::size_t row = a.size();
-  a.resize(row + model.attribute_stride, 0.0f);
-  for (const BehaviourInstance& inst : model.types[type].behaviours) {
-    const Behaviour& b = model.behaviours[inst.behaviour];
-    for (std::size_t k = 0; k < b.attributes.size(); ++k)
-      a[row + inst.attribute_offset + k] = b.attributes[k].initial;
-  }
 }
 
 }  // namespace detail
@@ -92,20 +107,12 @@ void reserve_world(const Model& model, World& world) {
   for (const CellType& t : model.types) max_n = std::max(max_n, t.particles);
   const std::size_t cells = std::max<std::size_t>(model.max_cells, model.cells.size());
   const std::size_t parts = cells * static_cast<std::size_t>(max_n);
-  Particles& p = world.particles;
-  reserve_all(parts, p.x, p.y, p.z, p.px, p.py, p.pz, p.vx, p.vy, p.vz, p.inv_mass, p.radius_um);
-  p.cell.reserve(parts);
-  Cells& c = world.cells;
-  reserve_all(cells, c.begin, c.count, c.type, c.slot);
-  reserve_all(cells, c.scale_um, c.rest_volume_um3, c.volume_um3, c.cx, c.cy, c.cz, c.stress,
-              c.tensile_stress, c.pressure, c.field_value, c.last_division_s);
-  c.bond_count.reserve(cells);
-  c.attributes.reserve(cells * model.attribute_stride);
-  c.collider_force.reserve(cells);
+  for_each_particle_column(world.particles, [parts](auto& v, StateColumn) { v.reserve(parts); });
+  for_each_cell_column(world.cells, [&](auto& v, const CellColumn& col) {
+    v.reserve(col.attribute_rows ? cells * model.attribute_stride : cells);
+  });
   const std::size_t bonds = cells * kMaxBondsPerCell / 2;
-  reserve_all(bonds, world.bonds.cell_a, world.bonds.cell_b);
-  reserve_all(bonds, world.bonds.local_a, world.bonds.local_b);
-  world.bonds.tension.reserve(bonds);
+  for_each_bond_column(world.bonds, [bonds](auto& v, StateColumn) { v.reserve(bonds); });
   reserve_all(cells, world.slot_generation, world.slot_dense, world.free_slots);
   StepScratch& s = world.scratch;
   reserve_all(parts + 1, s.nbr_start);
@@ -190,9 +197,8 @@ CellHandle add_cell(const Model& model, World& world, std::uint32_t type_index, 
                           center[2] + scale * t.uz[k], velocity[0], velocity[1], velocity[2],
                           inv_mass, scale * t.particle_radius_unit, dense);
   }
-  detail::push_cell_record(world, type_index, slot, begin, static_cast<std::uint32_t>(t.particles),
-                           scale, rest_volume);
-  detail::push_attributes(model, world, type_index);
+  detail::push_cell_record(model, world, type_index, slot, begin,
+                           static_cast<std::uint32_t>(t.particles), scale, rest_volume);
   world.cells.cx[dense] = center[0];
   world.cells.cy[dense] = center[1];
   world.cells.cz[dense] = center[2];
@@ -214,31 +220,15 @@ void update_cell_geometry(const Model& model, World& world) {
   Cells& c = world.cells;
   const Particles& p = world.particles;
   for (std::size_t i = 0; i < c.size(); ++i) {
-    double sx = 0, sy = 0, sz = 0;
-    const std::uint32_t b = c.begin[i], n = c.count[i];
-    for (std::uint32_t k = b; k < b + n; ++k) {
-      sx += p.x[k];
-      sy += p.y[k];
-      sz += p.z[k];
-    }
-    c.cx[i] = static_cast<float>(sx / n);
-    c.cy[i] = static_cast<float>(sy / n);
-    c.cz[i] = static_cast<float>(sz / n);
+    const std::uint32_t b = c.begin[i];
+    const auto o = kernels::cell_centre<kernels::CentreSum::kDouble>(p.x.data(), p.y.data(),
+                                                                     p.z.data(), b, c.count[i]);
+    c.cx[i] = static_cast<float>(o[0]);
+    c.cy[i] = static_cast<float>(o[1]);
+    c.cz[i] = static_cast<float>(o[2]);
     const ShellTemplate& t = model.shells[model.types[c.type[i]].shell];
-    if (t.tri_a.empty()) {
-      c.volume_um3[i] =
-          static_cast<float>(std::pow(static_cast<double>(p.radius_um[b]), 3) * t.volume_unit);
-      continue;
-    }
-    double six_v = 0;
-    for (std::size_t f = 0; f < t.tri_a.size(); ++f) {
-      const std::uint32_t ia = b + t.tri_a[f], ib = b + t.tri_b[f], ic = b + t.tri_c[f];
-      const double ax = p.x[ia] - sx / n, ay = p.y[ia] - sy / n, az = p.z[ia] - sz / n;
-      const double bx = p.x[ib] - sx / n, by = p.y[ib] - sy / n, bz = p.z[ib] - sz / n;
-      const double cx = p.x[ic] - sx / n, cy = p.y[ic] - sy / n, cz = p.z[ic] - sz / n;
-      six_v += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
-    }
-    c.volume_um3[i] = static_cast<float>(six_v / 6.0);
+    c.volume_um3[i] = static_cast<float>(kernels::measured_volume_um3(
+        t, p.x.data(), p.y.data(), p.z.data(), p.radius_um.data(), b, o[0], o[1], o[2]));
   }
 }
 
@@ -304,14 +294,13 @@ Hash128 state_hash(const World& world) {
     h.update_pod(n);
     if (n) h.update(v.data(), n * sizeof(v[0]));
   };
-  const Particles& p = world.particles;
-  put(p.x), put(p.y), put(p.z), put(p.vx), put(p.vy), put(p.vz), put(p.inv_mass), put(p.radius_um);
-  put(p.cell);
-  const Cells& c = world.cells;
-  put(c.begin), put(c.count), put(c.type), put(c.slot), put(c.scale_um), put(c.rest_volume_um3);
-  put(c.stress), put(c.tensile_stress), put(c.last_division_s), put(c.attributes);
-  put(world.bonds.cell_a), put(world.bonds.cell_b), put(world.bonds.local_a),
-      put(world.bonds.local_b);
+  // Declaration order of each column list (world.hpp), the evolving columns only.
+  auto put_hashed = [&put](const auto& v, const auto& col) {
+    if (col.hashed) put(v);
+  };
+  for_each_particle_column(world.particles, put_hashed);
+  for_each_cell_column(world.cells, put_hashed);
+  for_each_bond_column(world.bonds, put_hashed);
   const Bodies& rb = world.bodies;
   put(rb.x), put(rb.y), put(rb.z), put(rb.vx), put(rb.vy), put(rb.vz), put(rb.contacts);
   for (const FieldState& f : world.fields) put(f.value);

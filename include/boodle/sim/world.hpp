@@ -37,6 +37,25 @@ struct Particles {
   [[nodiscard]] std::size_t size() const { return x.size(); }
 };
 
+/// What the world's bookkeeping (reserve, reorder, hash) needs to know of one column of
+/// Particles or Bonds.
+struct StateColumn {
+  bool hashed;  ///< part of state_hash (false: rebuilt from the others every substep)
+};
+
+/// Calls f(column, StateColumn) for every particle column, in declaration order: the one list
+/// that reserve, the cell reorder and state_hash follow (push_particle takes every value).
+/// `P` is Particles or const Particles.
+template <class P, class F>
+void for_each_particle_column(P& p, F&& f) {
+  constexpr StateColumn kHashed{true}, kPrevious{false};
+  f(p.x, kHashed), f(p.y, kHashed), f(p.z, kHashed);
+  f(p.px, kPrevious), f(p.py, kPrevious), f(p.pz, kPrevious);
+  f(p.vx, kHashed), f(p.vy, kHashed), f(p.vz, kHashed);
+  f(p.inv_mass, kHashed), f(p.radius_um, kHashed);
+  f(p.cell, kHashed);
+}
+
 /// Cell state, one entry per live cell, in particle order (cell i's particles precede cell i+1's).
 struct Cells {
   std::vector<std::uint32_t> begin, count, type, slot;
@@ -60,6 +79,54 @@ struct Cells {
   [[nodiscard]] std::size_t size() const { return begin.size(); }
 };
 
+/// What one per-cell column's two daughters take at a division. Daughter A keeps the mother's
+/// row (and handle); daughter B is a new row, made as for a new cell first.
+enum class ColumnOnDivision : std::uint8_t {
+  kCopy,        ///< both keep the mother's value
+  kSplit,       ///< both get half of it (an amount)
+  kResetB,      ///< A keeps the mother's value, B starts at the column's initial value
+  kResetBoth,   ///< both start at the initial value
+  kDivision,    ///< written by the division itself (placement, size, time, handle)
+  kBehaviours,  ///< attribute rows: each attribute's own OnDivision rule (behaviour.hpp)
+};
+
+/// What the world's bookkeeping needs to know of one per-cell column: creation (the initial
+/// value), division, reserve, reorder (deaths, spatial sort) and state_hash.
+struct CellColumn {
+  float initial;  ///< a new cell's value, before add_cell writes its placement and size
+  ColumnOnDivision on_division;
+  bool hashed;                  ///< part of state_hash (false: an output recomputed each step)
+  bool attribute_rows = false;  ///< Model::attribute_stride values per cell, not one
+};
+
+/// Calls f(column, CellColumn) for every per-cell column of Cells, in declaration order: the
+/// one list that cell creation, division, death compaction, the spatial reorder, reserve and
+/// state_hash follow, so that a new per-cell quantity is one line here (tests/unit/
+/// sim_order_test.cpp checks that every column of Cells is listed). `C` is Cells or const Cells.
+template <class C, class F>
+void for_each_cell_column(C& c, F&& f) {
+  using D = ColumnOnDivision;
+  f(c.begin, CellColumn{0, D::kDivision, true});
+  f(c.count, CellColumn{0, D::kCopy, true});
+  f(c.type, CellColumn{0, D::kCopy, true});
+  f(c.slot, CellColumn{0, D::kDivision, true});
+  f(c.scale_um, CellColumn{0, D::kDivision, true});
+  f(c.rest_volume_um3, CellColumn{0, D::kDivision, true});
+  f(c.volume_um3, CellColumn{0, D::kSplit, false});
+  f(c.cx, CellColumn{0, D::kDivision, false});
+  f(c.cy, CellColumn{0, D::kDivision, false});
+  f(c.cz, CellColumn{0, D::kDivision, false});
+  f(c.stress, CellColumn{1, D::kResetBoth, true});
+  f(c.tensile_stress, CellColumn{1, D::kResetBoth, true});
+  f(c.pressure, CellColumn{0, D::kResetB, false});
+  f(c.collider_force, CellColumn{0, D::kSplit, false});
+  f(c.field_value, CellColumn{0, D::kCopy, false});
+  // New cells are not refractory; a division sets both daughters' time.
+  f(c.last_division_s, CellColumn{-1e30f, D::kDivision, true});
+  f(c.bond_count, CellColumn{0, D::kResetB, false});
+  f(c.attributes, CellColumn{0, D::kBehaviours, true, true});
+}
+
 /// Cohesion bonds: a distance constraint between one particle of each of two cells.
 struct Bonds {
   std::vector<std::uint32_t> cell_a, cell_b;    ///< dense cell indices, cell_a < cell_b
@@ -67,6 +134,15 @@ struct Bonds {
   std::vector<float> tension;                   ///< last substep's force, pg um/s^2 (>0 pulls)
   [[nodiscard]] std::size_t size() const { return cell_a.size(); }
 };
+
+/// Calls f(column, StateColumn) for every bond column, in declaration order (reserve,
+/// compact_bonds, state_hash). `B` is Bonds or const Bonds.
+template <class B, class F>
+void for_each_bond_column(B& b, F&& f) {
+  f(b.cell_a, StateColumn{true}), f(b.cell_b, StateColumn{true});
+  f(b.local_a, StateColumn{true}), f(b.local_b, StateColumn{true});
+  f(b.tension, StateColumn{false});
+}
 
 /// Dynamic rigid bodies (dynamic sphere and box colliders), in collider order. Translation
 /// only: a frictionless contact on a sphere passes through its centre and exerts no torque; a

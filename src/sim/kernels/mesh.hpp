@@ -32,43 +32,33 @@ inline TriFeature closest_on_triangle(const float* a, const float* b, const floa
                                       const float* p, float* q) {
   const float ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const float ac[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  const float ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
   auto dot = [](const float* u, const float* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
-  auto set = [q](const float* o, const float* d, float s) {
-    q[0] = o[0] + s * d[0], q[1] = o[1] + s * d[1], q[2] = o[2] + s * d[2];
+  // (ab . (p - v), ac . (p - v)) for a corner v.
+  auto project = [&](const float* v, float& along_ab, float& along_ac) {
+    const float vp[3] = {p[0] - v[0], p[1] - v[1], p[2] - v[2]};
+    along_ab = dot(ab, vp);
+    along_ac = dot(ac, vp);
   };
-  const float d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0.0f && d2 <= 0.0f) {
-    set(a, ab, 0.0f);
-    return TriFeature::kA;
-  }
-  const float bp[3] = {p[0] - b[0], p[1] - b[1], p[2] - b[2]};
-  const float d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0.0f && d4 <= d3) {
-    set(b, ab, 0.0f);
-    return TriFeature::kB;
-  }
+  // q = o + s d, in the region f.
+  auto at = [q](const float* o, const float* d, float s, TriFeature f) {
+    q[0] = o[0] + s * d[0], q[1] = o[1] + s * d[1], q[2] = o[2] + s * d[2];
+    return f;
+  };
+  float d1, d2, d3, d4, d5, d6;
+  project(a, d1, d2);
+  if (d1 <= 0.0f && d2 <= 0.0f) return at(a, ab, 0.0f, TriFeature::kA);
+  project(b, d3, d4);
+  if (d3 >= 0.0f && d4 <= d3) return at(b, ab, 0.0f, TriFeature::kB);
   const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) {
-    set(a, ab, d1 / (d1 - d3));
-    return TriFeature::kAB;
-  }
-  const float cp[3] = {p[0] - c[0], p[1] - c[1], p[2] - c[2]};
-  const float d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0.0f && d5 <= d6) {
-    set(c, ab, 0.0f);
-    return TriFeature::kC;
-  }
+  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) return at(a, ab, d1 / (d1 - d3), TriFeature::kAB);
+  project(c, d5, d6);
+  if (d6 >= 0.0f && d5 <= d6) return at(c, ab, 0.0f, TriFeature::kC);
   const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) {
-    set(a, ac, d2 / (d2 - d6));
-    return TriFeature::kCA;
-  }
+  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) return at(a, ac, d2 / (d2 - d6), TriFeature::kCA);
   const float va = d3 * d6 - d5 * d4;
   if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) {
     const float bc[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
-    set(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
-    return TriFeature::kBC;
+    return at(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)), TriFeature::kBC);
   }
   const float denom = 1.0f / (va + vb + vc);
   const float v = vb * denom, w = vc * denom;
@@ -78,14 +68,10 @@ inline TriFeature closest_on_triangle(const float* a, const float* b, const floa
   return TriFeature::kFace;
 }
 
-/// Nearest point of the mesh to (px, py, pz) among the triangles in the grid cells that the
-/// box of half-width `reach` around it touches, if one is within `reach`. The triangles are
-/// visited in grid order and the first of equal distances wins, so the result is deterministic.
-inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz, float reach,
-                            MeshHit& hit) {
-  const float p[3] = {px, py, pz};
+/// The grid cells [lo, hi] (per axis) that the box of half-width `reach` around p touches;
+/// false when it misses the grid (or p is not a number).
+inline bool mesh_cell_range(const CollisionMesh& m, const float* p, float reach, int* lo, int* hi) {
   const float inv = 1.0f / m.grid_cell_um;
-  int lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
     const float u = (p[a] - m.grid_origin_um[static_cast<std::size_t>(a)]) * inv;
     const float r = reach * inv;
@@ -96,6 +82,48 @@ inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz
     lo[a] = l < 0.0f ? 0 : static_cast<int>(l);
     hi[a] = h >= static_cast<float>(d) ? d - 1 : static_cast<int>(h);
   }
+  return true;
+}
+
+/// The pseudo-normal ([BA05]) of feature f of triangle t into the hit.
+inline void feature_normal(const CollisionMesh& m, std::uint32_t t, TriFeature f, MeshHit& hit) {
+  auto vertex = [&](std::uint32_t v) { hit.nx = m.vnx[v], hit.ny = m.vny[v], hit.nz = m.vnz[v]; };
+  auto edge = [&](std::uint32_t e) {
+    hit.nx = m.enx[3 * t + e], hit.ny = m.eny[3 * t + e], hit.nz = m.enz[3 * t + e];
+  };
+  switch (f) {
+    case TriFeature::kFace:
+      hit.nx = m.fnx[t], hit.ny = m.fny[t], hit.nz = m.fnz[t];
+      break;
+    case TriFeature::kA:
+      vertex(m.tri[3 * t]);
+      break;
+    case TriFeature::kB:
+      vertex(m.tri[3 * t + 1]);
+      break;
+    case TriFeature::kC:
+      vertex(m.tri[3 * t + 2]);
+      break;
+    case TriFeature::kAB:
+      edge(0);
+      break;
+    case TriFeature::kBC:
+      edge(1);
+      break;
+    case TriFeature::kCA:
+      edge(2);
+      break;
+  }
+}
+
+/// Nearest point of the mesh to (px, py, pz) among the triangles in the grid cells that the
+/// box of half-width `reach` around it touches, if one is within `reach`. The triangles are
+/// visited in grid order and the first of equal distances wins, so the result is deterministic.
+inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz, float reach,
+                            MeshHit& hit) {
+  const float p[3] = {px, py, pz};
+  int lo[3], hi[3];
+  if (!mesh_cell_range(m, p, reach, lo, hi)) return false;
   float best = reach * reach;
   float best_d = reach;  // sqrt(best): triangles whose bounding sphere is farther are skipped
   bool found = false;
@@ -135,34 +163,7 @@ inline bool closest_on_mesh(const CollisionMesh& m, float px, float py, float pz
   }
   if (!found) return false;
   hit.d2 = best;
-  const std::uint32_t t = best_t;
-  auto vertex = [&](std::uint32_t v) { hit.nx = m.vnx[v], hit.ny = m.vny[v], hit.nz = m.vnz[v]; };
-  auto edge = [&](std::uint32_t e) {
-    hit.nx = m.enx[3 * t + e], hit.ny = m.eny[3 * t + e], hit.nz = m.enz[3 * t + e];
-  };
-  switch (best_f) {
-    case TriFeature::kFace:
-      hit.nx = m.fnx[t], hit.ny = m.fny[t], hit.nz = m.fnz[t];
-      break;
-    case TriFeature::kA:
-      vertex(m.tri[3 * t]);
-      break;
-    case TriFeature::kB:
-      vertex(m.tri[3 * t + 1]);
-      break;
-    case TriFeature::kC:
-      vertex(m.tri[3 * t + 2]);
-      break;
-    case TriFeature::kAB:
-      edge(0);
-      break;
-    case TriFeature::kBC:
-      edge(1);
-      break;
-    case TriFeature::kCA:
-      edge(2);
-      break;
-  }
+  feature_normal(m, best_t, best_f, hit);
   return true;
 }
 

@@ -23,11 +23,34 @@
 
 namespace boodle::sim::kernels {
 
+/// The particle arrays of the kernels (World::Particles' storage), as in Box2D v3's solver
+/// contexts. The members are __restrict (the arrays never overlap) and kernels take views by
+/// value: GCC then compiles their loops as over separate arrays, as with one __restrict argument
+/// per array (it does not apply __restrict to locals copied from a view's plain pointers).
+struct ParticleView {
+  float* __restrict x, * __restrict y, * __restrict z;     ///< positions
+  float* __restrict px, * __restrict py, * __restrict pz;  ///< positions at the substep start
+  float* __restrict vx, * __restrict vy, * __restrict vz;  ///< velocities
+  const float* __restrict inv_mass;                        ///< 1/pg, 0 for kinematic particles
+  const float* __restrict radius_um;                       ///< contact radius
+};
+
+/// The Jacobi contact pass's arrays: CSR candidate lists, the per-particle active-contact counts
+/// of the previous and of this pass, and the summed corrections.
+struct ContactView {
+  const std::uint32_t* __restrict nbr_start;  ///< i's candidates: nbr[nbr_start[i] .. [i + 1])
+  const std::uint32_t* __restrict nbr;
+  const std::uint16_t* __restrict active_prev;
+  std::uint16_t* __restrict active_next;
+  float* __restrict dx, * __restrict dy, * __restrict dz;
+};
+
 /// [Small] Alg. 1 lines 4-6: p = x, v += h g, x += h v. Static particles (inv_mass 0) keep v.
-inline void predict(std::size_t begin, std::size_t end, float* __restrict x, float* __restrict y,
-                    float* __restrict z, float* __restrict px, float* __restrict py,
-                    float* __restrict pz, float* __restrict vx, float* __restrict vy,
-                    float* __restrict vz, const float* __restrict inv_mass, Vec3f g, float h) {
+inline void predict(std::size_t begin, std::size_t end, ParticleView p, Vec3f g, float h) {
+  float *x = p.x, *y = p.y, *z = p.z;
+  float *px = p.px, *py = p.py, *pz = p.pz;
+  float *vx = p.vx, *vy = p.vy, *vz = p.vz;
+  const float* inv_mass = p.inv_mass;
   for (std::size_t i = begin; i < end; ++i) {
     const float dyn = inv_mass[i] > 0.0f ? 1.0f : 0.0f;
     vx[i] += dyn * g[0] * h;
@@ -72,6 +95,9 @@ struct ShellLanes {
 /// in the same order, so a cell's result does not depend on L or on its lane neighbours. The
 /// edge strain-equivalent eps = -alpha~ lambda / L0 is the stretch the multiplier's force would
 /// cause at equilibrium (alpha f / L0 with f = lambda / h^2).
+// Kept whole (85 lines): it is the hot loop of the step, the edge pass and the volume pass share
+// the lane registers (strain sums, lane weights) and read top to bottom as [XPBD] eq. 18 applied
+// twice; split, the passes would hand eight lanes of state across calls.
 template <int L>
 [[gnu::always_inline]] inline void solve_shell_lanes(
     const ShellTemplate& t, const ShellLanes& in, float edge_alpha_tilde, float volume_alpha_tilde,
@@ -182,14 +208,15 @@ solve_shell_x8(const ShellTemplate& t, const ShellLanes& in, float edge_alpha_ti
 /// the previous pass: the same factor on both sides keeps the pair's impulses equal and
 /// opposite, so linear momentum is conserved. Writes only dx/dy/dz/active_next[i], so any
 /// partition gives the same result. Candidates come from the spatial hash (CSR nbr_start/nbr).
-inline void gather_contacts(std::size_t begin, std::size_t end,
-                            const std::uint32_t* __restrict nbr_start,
-                            const std::uint32_t* __restrict nbr, const float* __restrict x,
-                            const float* __restrict y, const float* __restrict z,
-                            const float* __restrict radius, const float* __restrict inv_mass,
-                            const std::uint16_t* __restrict active_prev,
-                            std::uint16_t* __restrict active_next, float* __restrict dx,
-                            float* __restrict dy, float* __restrict dz) {
+inline void gather_contacts(std::size_t begin, std::size_t end, ParticleView p, ContactView c) {
+  const std::uint32_t* nbr_start = c.nbr_start;
+  const std::uint32_t* nbr = c.nbr;
+  const float *x = p.x, *y = p.y, *z = p.z;
+  const float* radius = p.radius_um;
+  const float* inv_mass = p.inv_mass;
+  const std::uint16_t* active_prev = c.active_prev;
+  std::uint16_t* active_next = c.active_next;
+  float *dx = c.dx, *dy = c.dy, *dz = c.dz;
   for (std::size_t i = begin; i < end; ++i) {
     float sx = 0, sy = 0, sz = 0;
     std::uint16_t active = 0;
@@ -223,10 +250,10 @@ inline void gather_contacts(std::size_t begin, std::size_t end,
 struct ColliderNow {
   ColliderKind kind;
   bool inside;
-  bool dynamic;              ///< a rigid body: the correction is shared (mass splitting)
-  float cx, cy, cz, radius;  ///< sphere; mesh: (cx, cy, cz) is the mesh's translation
-  float nx, ny, nz, offset;  ///< plane
-  float lo[3], hi[3];        ///< box
+  bool dynamic;               ///< a rigid body: the correction is shared (mass splitting)
+  float cx, cy, cz, radius;   ///< sphere; mesh: (cx, cy, cz) is the mesh's translation
+  float nx, ny, nz, offset;   ///< plane
+  float lo[3], hi[3];         ///< box
   const CollisionMesh* mesh;  ///< mesh
   float band;                 ///< mesh: search reach beyond the particle radius
   float w_body;               ///< dynamic: the body's inverse mass
@@ -264,6 +291,69 @@ inline bool collide_mesh(const ColliderNow& c, float& x, float& y, float& z, flo
 /// may still touch the next.
 inline constexpr int kMeshPasses = 2;
 
+/// Sphere collider: the particle stays inside (radius - r) or outside (radius + r) of it.
+inline bool collide_sphere(const ColliderNow& c, float& x, float& y, float& z, float r) {
+  const float ex = x - c.cx, ey = y - c.cy, ez = z - c.cz;
+  const float d2 = ex * ex + ey * ey + ez * ez;
+  if (d2 < 1e-12f) return false;
+  const float d = std::sqrt(d2);
+  const float target = c.inside ? c.radius - r : c.radius + r;
+  if (!(c.inside ? d > target : d < target)) return false;
+  const float s = target / d;
+  x = c.cx + ex * s;
+  y = c.cy + ey * s;
+  z = c.cz + ez * s;
+  return true;
+}
+
+/// Plane collider: the particle stays on the side the normal points to, r away.
+inline bool collide_plane(const ColliderNow& c, float& x, float& y, float& z, float r) {
+  const float s = c.nx * x + c.ny * y + c.nz * z - c.offset - r;
+  if (!(s < 0.0f)) return false;  // NaN: no move
+  x -= s * c.nx;
+  y -= s * c.ny;
+  z -= s * c.nz;
+  return true;
+}
+
+/// Box collider: inside, the particle is clamped r inside the faces; outside, a penetrating
+/// particle leaves through the face of least penetration.
+inline bool collide_box(const ColliderNow& c, float& x, float& y, float& z, float r) {
+  float p[3] = {x, y, z};
+  bool moved = false;
+  if (c.inside) {
+    for (int a = 0; a < 3; ++a) {
+      const float lo = c.lo[a] + r, hi = c.hi[a] - r;
+      p[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
+    }
+    moved = p[0] != x || p[1] != y || p[2] != z;
+  } else {
+    bool penetrating = true;
+    int best_axis = 0;
+    float best = 0, best_to = 0;
+    for (int a = 0; a < 3 && penetrating; ++a) {
+      const float lo = c.lo[a] - r, hi = c.hi[a] + r;
+      if (p[a] <= lo || p[a] >= hi) {
+        penetrating = false;
+        break;
+      }
+      const float to_lo = p[a] - lo, to_hi = hi - p[a];
+      const float pen = to_lo < to_hi ? to_lo : to_hi;
+      if (a == 0 || pen < best) {
+        best_axis = a;
+        best = pen;
+        best_to = to_lo < to_hi ? lo : hi;
+      }
+    }
+    if (penetrating) p[best_axis] = best_to;
+    moved = penetrating;
+  }
+  x = p[0];
+  y = p[1];
+  z = p[2];
+  return moved;
+}
+
 /// Projects one particle of radius r and inverse mass w out of (or into) every collider ([PBD]
 /// Sec. 4.4 collision constraints, solved per particle, so particles are independent).
 /// Kinematic colliders move the particle all the way. A dynamic collider is a rigid body of
@@ -283,66 +373,15 @@ inline void collide(const ColliderNow* __restrict colliders, std::size_t count, 
     const float ox = x, oy = y, oz = z;
     bool moved = false;
     switch (c.kind) {
-      case ColliderKind::kSphere: {
-        const float ex = x - c.cx, ey = y - c.cy, ez = z - c.cz;
-        const float d2 = ex * ex + ey * ey + ez * ez;
-        if (d2 < 1e-12f) break;
-        const float d = std::sqrt(d2);
-        const float target = c.inside ? c.radius - r : c.radius + r;
-        if (c.inside ? d > target : d < target) {
-          const float s = target / d;
-          x = c.cx + ex * s;
-          y = c.cy + ey * s;
-          z = c.cz + ez * s;
-          moved = true;
-        }
+      case ColliderKind::kSphere:
+        moved = collide_sphere(c, x, y, z, r);
         break;
-      }
-      case ColliderKind::kPlane: {
-        const float s = c.nx * x + c.ny * y + c.nz * z - c.offset - r;
-        if (s < 0.0f) {
-          x -= s * c.nx;
-          y -= s * c.ny;
-          z -= s * c.nz;
-          moved = true;
-        }
+      case ColliderKind::kPlane:
+        moved = collide_plane(c, x, y, z, r);
         break;
-      }
-      case ColliderKind::kBox: {
-        float p[3] = {x, y, z};
-        if (c.inside) {
-          for (int a = 0; a < 3; ++a) {
-            const float lo = c.lo[a] + r, hi = c.hi[a] - r;
-            p[a] = p[a] < lo ? lo : (p[a] > hi ? hi : p[a]);
-          }
-          moved = p[0] != x || p[1] != y || p[2] != z;
-        } else {
-          // Push out through the face of least penetration.
-          bool penetrating = true;
-          int best_axis = 0;
-          float best = 0, best_to = 0;
-          for (int a = 0; a < 3 && penetrating; ++a) {
-            const float lo = c.lo[a] - r, hi = c.hi[a] + r;
-            if (p[a] <= lo || p[a] >= hi) {
-              penetrating = false;
-              break;
-            }
-            const float to_lo = p[a] - lo, to_hi = hi - p[a];
-            const float pen = to_lo < to_hi ? to_lo : to_hi;
-            if (a == 0 || pen < best) {
-              best_axis = a;
-              best = pen;
-              best_to = to_lo < to_hi ? lo : hi;
-            }
-          }
-          if (penetrating) p[best_axis] = best_to;
-          moved = penetrating;
-        }
-        x = p[0];
-        y = p[1];
-        z = p[2];
+      case ColliderKind::kBox:
+        moved = collide_box(c, x, y, z, r);
         break;
-      }
       case ColliderKind::kMesh:
         for (int pass = 0; pass < kMeshPasses && collide_mesh(c, x, y, z, r); ++pass) moved = true;
         break;
@@ -363,20 +402,32 @@ inline void collide(const ColliderNow* __restrict colliders, std::size_t count, 
   }
 }
 
+/// The colliders of one substep, and where the particles' contacts with them are recorded.
+struct ColliderPass {
+  const ColliderNow* __restrict colliders;
+  std::size_t count;
+  double* __restrict body_sums;               ///< see collide; nullptr when no collider is dynamic
+  const std::uint16_t* __restrict mesh_skip;  ///< per particle (see collide); nullptr: every mesh
+  float* __restrict collider_force;           ///< per particle; nullptr: not recorded
+};
+
 /// Applies the Jacobi contact deltas, the colliders, and the [Small] Alg. 1 velocity update
 /// v = (x - p) / h, damped by the medium (v *= damp). Kinematic particles (inverse mass 0)
 /// keep their velocity. When collider_force is given, it receives each particle's collider
 /// contact force m |dx_collider| / h^2 (pg um/s^2). body_sums: see collide.
-inline void finish_substep(std::size_t begin, std::size_t end, float* __restrict x,
-                           float* __restrict y, float* __restrict z, const float* __restrict px,
-                           const float* __restrict py, const float* __restrict pz,
-                           float* __restrict vx, float* __restrict vy, float* __restrict vz,
-                           const float* __restrict dx, const float* __restrict dy,
-                           const float* __restrict dz, const float* __restrict radius,
-                           const float* __restrict inv_mass, const ColliderNow* colliders,
-                           std::size_t collider_count, float inv_h, float damp,
-                           float* __restrict collider_force, double* __restrict body_sums,
-                           const std::uint16_t* __restrict mesh_skip = nullptr) {
+inline void finish_substep(std::size_t begin, std::size_t end, ParticleView p, ContactView c,
+                           ColliderPass k, float inv_h, float damp) {
+  float *x = p.x, *y = p.y, *z = p.z;
+  const float *px = p.px, *py = p.py, *pz = p.pz;
+  float *vx = p.vx, *vy = p.vy, *vz = p.vz;
+  const float *dx = c.dx, *dy = c.dy, *dz = c.dz;
+  const float* radius = p.radius_um;
+  const float* inv_mass = p.inv_mass;
+  const ColliderNow* colliders = k.colliders;
+  const std::size_t collider_count = k.count;
+  float* collider_force = k.collider_force;
+  double* body_sums = k.body_sums;
+  const std::uint16_t* mesh_skip = k.mesh_skip;
   for (std::size_t i = begin; i < end; ++i) {
     float xi = x[i] + dx[i], yi = y[i] + dy[i], zi = z[i] + dz[i];
     if (collider_count > 0 && inv_mass[i] > 0.0f) {
