@@ -1,14 +1,17 @@
 // Cell engine: shell templates, single-cell mechanics, momentum, packing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "boodle/core/rng.hpp"
 #include "boodle/sim/scene.hpp"
-#include "sim_test_util.hpp"
 #include "boodle/sim/step.hpp"
+#include "kernels/geometry.hpp"
+#include "sim_test_util.hpp"
 
 namespace boodle::sim {
 namespace {
@@ -235,6 +238,69 @@ TEST(SimCell, CentreBasedCellsPackWithoutOverlap) {
   EXPECT_GT(worst_overlap(), 0.2);
   for (int s = 0; s < 300; ++s) step(model, world, ctx);
   EXPECT_LT(worst_overlap(), 0.02);
+}
+
+// The Fibonacci sphere has one home (kernels/geometry.hpp): bit for bit the points of the
+// scene's sphere_surface population (c + radius cos(phi) r, ...) and of the shell templates.
+TEST(SimGeometry, FibonacciSphereIsTheOneFormula) {
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  const double radius = 25, c = 3;
+  const std::size_t n = 90;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double y = 1.0 - 2.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(n);
+    const double rr = std::sqrt(std::max(0.0, 1.0 - y * y));
+    const double phi = golden * static_cast<double>(k);
+    const auto q = kernels::fibonacci_sphere_point(k, n, radius);
+    EXPECT_EQ(static_cast<float>(c + q[0]), static_cast<float>(c + radius * std::cos(phi) * rr));
+    EXPECT_EQ(static_cast<float>(c + q[1]), static_cast<float>(c + radius * y));
+    EXPECT_EQ(static_cast<float>(c + q[2]), static_cast<float>(c + radius * std::sin(phi) * rr));
+  }
+  auto t = make_shell_template(64);
+  ASSERT_TRUE(t.has_value());
+  for (std::size_t k = 0; k < 64; ++k) {
+    const auto q = kernels::fibonacci_sphere_point(k, 64);
+    EXPECT_EQ(t->ux[k], static_cast<float>(q[0]));
+    EXPECT_EQ(t->uy[k], static_cast<float>(q[1]));
+    EXPECT_EQ(t->uz[k], static_cast<float>(q[2]));
+  }
+}
+
+// Shell volume and cell centre: one helper each, the same from any origin and for each rounding.
+TEST(SimGeometry, ShellVolumeAndCentre) {
+  auto t = make_shell_template(64);
+  ASSERT_TRUE(t.has_value());
+  const float scale = 3, at[3] = {100, -20, 7};
+  std::vector<float> x, y, z, r(64, 0.5f);
+  for (std::size_t k = 0; k < 64; ++k) {
+    x.push_back(at[0] + scale * t->ux[k]);
+    y.push_back(at[1] + scale * t->uy[k]);
+    z.push_back(at[2] + scale * t->uz[k]);
+  }
+  const double v = kernels::measured_volume_um3(*t, x.data(), y.data(), z.data(), r.data(), 0,
+                                                at[0], at[1], at[2]);
+  EXPECT_NEAR(v, t->volume_unit * scale * scale * scale, 1e-3 * v);
+  EXPECT_NEAR(kernels::shell_six_volume(*t, x.data(), y.data(), z.data(), 0, 0, 0, 0) / 6.0, v,
+              1e-3 * v);
+  auto one = make_shell_template(1);
+  ASSERT_TRUE(one.has_value());
+  EXPECT_NEAR(
+      kernels::measured_volume_um3(*one, x.data(), y.data(), z.data(), r.data(), 0, 0, 0, 0),
+      4.0 / 3.0 * std::numbers::pi * 0.125, 1e-9);
+  const auto cd =
+      kernels::cell_centre<kernels::CentreSum::kDouble>(x.data(), y.data(), z.data(), 0, 64);
+  const auto cf =
+      kernels::cell_centre<kernels::CentreSum::kFloat>(x.data(), y.data(), z.data(), 0, 64);
+  const auto c1 =
+      kernels::cell_centre<kernels::CentreSum::kFromFirst>(x.data(), y.data(), z.data(), 0, 64);
+  const std::vector<float>* axes[3] = {&x, &y, &z};
+  for (std::size_t a = 0; a < 3; ++a) {
+    double mean = 0;
+    for (const float v : *axes[a]) mean += v;
+    mean /= 64;
+    EXPECT_EQ(cd[a], mean);
+    EXPECT_NEAR(cf[a], mean, 1e-4);
+    EXPECT_NEAR(c1[a], mean, 1e-4);
+  }
 }
 
 }  // namespace
