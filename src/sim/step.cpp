@@ -26,11 +26,6 @@ using detail::parallel;
 
 constexpr std::size_t kMaxColliders = 16;
 
-kernels::ParticleView view_of(Particles& p) {
-  return {p.x.data(),  p.y.data(),  p.z.data(),  p.px.data(),       p.py.data(),       p.pz.data(),
-          p.vx.data(), p.vy.data(), p.vz.data(), p.inv_mass.data(), p.radius_um.data()};
-}
-
 std::size_t colliders_now(const Model& model, const World& world, double t,
                           kernels::ColliderNow* out) {
   const std::size_t n = std::min(model.colliders.size(), kMaxColliders);
@@ -137,6 +132,12 @@ void finish_bodies(const Model& model, World& world, std::size_t chunks, float h
     b.vy[k] = (b.y[k] - b.py[k]) * inv_h * damp;
     b.vz[k] = (b.z[k] - b.pz[k]) * inv_h * damp;
   }
+}
+
+/// The kernels' view of the particle arrays.
+kernels::ParticleView view_of(Particles& p) {
+  return {p.x.data(),  p.y.data(),  p.z.data(),  p.px.data(),       p.py.data(),       p.pz.data(),
+          p.vx.data(), p.vy.data(), p.vz.data(), p.inv_mass.data(), p.radius_um.data()};
 }
 
 /// Lane-major copies of up to kShellLanes shells (X[k * width + l]: particle k of lane l) and the
