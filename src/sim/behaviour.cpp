@@ -11,6 +11,7 @@
 #include "boodle/sim/fields.hpp"
 #include "boodle/sim/model.hpp"
 #include "boodle/sim/world.hpp"
+#include "internal.hpp"
 
 namespace boodle::sim {
 
@@ -113,14 +114,9 @@ void run_chemical_division(const Ctx& ctx, std::uint32_t i) {
 void run_bidirectional_division(const Ctx& ctx, std::uint32_t i) {
   if (division_request(ctx, i) != kDivisionByStress) return;
   const Bonds& b = ctx.world.bonds;
-  float best = 0;
-  std::uint32_t partner = kNoIndex;
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    if ((b.cell_a[k] != i && b.cell_b[k] != i) || b.tension[k] <= best) continue;
-    best = b.tension[k];
-    partner = b.cell_a[k] == i ? b.cell_b[k] : b.cell_a[k];
-  }
-  if (partner != kNoIndex) request_division(ctx, partner, kDivisionByPartner);
+  const std::uint32_t k = detail::most_tense_bond(b, i);
+  if (k != kNoIndex)
+    request_division(ctx, b.cell_a[k] == i ? b.cell_b[k] : b.cell_a[k], kDivisionByPartner);
 }
 
 // ---- chemotaxis: an active acceleration along (attraction) or against (repulsion) the

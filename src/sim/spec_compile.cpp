@@ -11,6 +11,7 @@
 
 #include "boodle/sim/fields.hpp"
 #include "boodle/sim/spec.hpp"
+#include "kernels/geometry.hpp"
 #include "spec_check.hpp"
 
 namespace boodle::sim {
@@ -393,16 +394,13 @@ void populate_sphere(Checker& c, const std::string& ptr, const PopulateSpec& p, 
     c.fail(at(ptr, "count"), "makes " + std::to_string(total) + " cells in all, above max_cells",
            "at most max_cells (" + std::to_string(m.max_cells) + ") cells in all");
   if (c.failed()) return;
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
   for (std::int64_t k = 0; k < count; ++k) {
-    const double y = 1.0 - 2.0 * (static_cast<double>(k) + 0.5) / static_cast<double>(count);
-    const double rr = std::sqrt(std::max(0.0, 1.0 - y * y));
-    const double phi = golden * static_cast<double>(k);
+    const auto q = kernels::fibonacci_sphere_point(static_cast<std::size_t>(k),
+                                                   static_cast<std::size_t>(count), radius);
     InitialCell cell;
     cell.type = type;
-    cell.position_um = {static_cast<float>(centre[0] + radius * std::cos(phi) * rr),
-                        static_cast<float>(centre[1] + radius * y),
-                        static_cast<float>(centre[2] + radius * std::sin(phi) * rr)};
+    cell.position_um = {static_cast<float>(centre[0] + q[0]), static_cast<float>(centre[1] + q[1]),
+                        static_cast<float>(centre[2] + q[2])};
     m.cells.push_back(cell);
   }
 }
