@@ -1,11 +1,8 @@
 // boodle cells: place cells by hand, list and remove the cells of a state.
 #include <cstdio>
-#include <iostream>
-#include <map>
-#include <nlohmann/json.hpp>
 
-#include "boodle/population/populate.hpp"
-#include "boodle/scans/scans.hpp"
+#include "boodle/app/cells.hpp"
+#include "boodle/app/json.hpp"
 #include "commands.hpp"
 #include "state_args.hpp"
 
@@ -20,103 +17,74 @@ struct CellsArgs {
   bool all = false, json = false;
 };
 
-int place(OpenState& s, const CellsArgs& a) {
-  if (a.type.empty())
-    return report(make_error(ErrorCode::kInvalidArgument, "--type", "missing", "a cell type name"));
-  auto stored_types = s.project.cell_types(s.state.id);
-  if (!stored_types) return report(stored_types.error());
-  population::PopulationRules rules;
-  for (const auto& t : *stored_types)
-    if (t.name == a.type) rules.cell_types.push_back(t);
-  if (!a.radius.empty()) {
-    auto r = parse_length_um(a.radius, "--radius");
-    if (!r) return report(r.error());
-    if (rules.cell_types.empty()) rules.cell_types.push_back({a.type, *r, a.particles, {}});
-    rules.cell_types.front().radius_um = *r;
-  }
-  if (rules.cell_types.empty())
-    return report(make_error(ErrorCode::kNotFound, "--type",
-                             "no cell type '" + a.type + "' in " + s.name,
-                             "a type from 'boodle cells list', or --radius R to make one"));
-  Expected<population::PlacedCell> cell =
-      make_error(ErrorCode::kInvalidArgument, "cells place", "no position", "--at x,y,z or --voxel I");
-  if (a.voxel) {
-    auto scan = scans::load_scan(s.project, a.state.series, a.state.index);
-    if (!scan) return report(scan.error());
-    cell = population::place_cell_at_voxel(scan->cloud, *a.voxel, rules, a.type);
-  } else if (!a.at.empty()) {
+int place(const CellsArgs& a) {
+  app::PlaceCellRequest r;
+  r.state = state_ref(a.state);
+  r.type = a.type;
+  auto radius = optional_length(a.radius, "--radius");
+  if (!radius) return report(radius.error());
+  r.radius_um = *radius;
+  r.particles = a.particles;
+  r.voxel = a.voxel;
+  if (!a.voxel && !a.at.empty()) {
     auto p = parse_point_um(a.at, "--at");
     if (!p) return report(p.error());
-    cell = population::place_cell(rules, a.type, *p);
+    r.at_um = *p;
   }
-  if (!cell) return report(cell.error());
-  const auto& t = rules.cell_types.front();
-  auto ids = s.project.add_cells(s.state.id, rules.cell_types,
-                                 {store::StoredCell{0, *cell, t.radius_um, t.particle_count, ""}});
-  if (!ids) return report(ids.error());
-  const auto& p = cell->position_um;
-  std::printf("placed cell %lld (%s) at %.1f,%.1f,%.1f in %s\n", static_cast<long long>(ids->front()),
-              a.type.c_str(), p.x(), p.y(), p.z(), s.name.c_str());
+  auto placed = app::place_cell(r);
+  if (!placed) return report(placed.error());
+  const auto& p = placed->cell.cell.position_um;
+  std::printf("placed cell %lld (%s) at %.1f,%.1f,%.1f in %s\n",
+              static_cast<long long>(placed->cell.id), a.type.c_str(), p.x(), p.y(), p.z(),
+              placed->state_name.c_str());
+  return 0;
+}
+
+int list(const CellsArgs& a) {
+  auto cells = app::list_cells({state_ref(a.state), a.type});
+  if (!cells) return report(cells.error());
+  if (a.json) {
+    print_json(app::to_json(*cells));
+    return 0;
+  }
+  std::printf("%6s %-14s %10s %10s %10s %8s %9s %-12s\n", "id", "type", "x", "y", "z", "radius",
+              "grey", "selection");
+  for (const auto& c : cells->cells) {
+    const auto& p = c.cell.position_um;
+    std::printf("%6lld %-14s %10.1f %10.1f %10.1f %8.1f %9.1f %-12s\n",
+                static_cast<long long>(c.id), c.cell.type.c_str(), p.x(), p.y(), p.z(),
+                c.radius_um, c.cell.mean_grey, c.cell.manual ? "(manual)" : c.selection.c_str());
+  }
+  std::printf("%s:", cells->state_name.c_str());
+  std::size_t total = 0;
+  for (const auto& [type, n] : cells->per_type) {
+    std::printf(" %zu %s", n, type.c_str());
+    total += n;
+  }
+  std::printf("%s%zu cells\n", cells->per_type.empty() ? " " : ", ", total);
+  return 0;
+}
+
+int remove(const CellsArgs& a) {
+  app::RemoveCellsRequest r;
+  r.state = state_ref(a.state);
+  r.all = a.all;
+  r.selection = a.selection;
+  for (const auto& item : split_list(a.ids)) {
+    auto v = parse_number(item, "--id");
+    if (!v) return report(v.error());
+    r.ids.push_back(static_cast<std::int64_t>(*v));
+  }
+  auto removed = app::remove_cells(r);
+  if (!removed) return report(removed.error());
+  std::printf("removed %zu cells from %s\n", removed->removed, removed->state_name.c_str());
   return 0;
 }
 
 int run(const CellsArgs& a) {
-  auto opened = open_state(a.state);
-  if (!opened) return report(opened.error());
-  auto& s = *opened;
-  if (a.action == "place") return place(s, a);
-  if (a.action == "list") {
-    auto cells = s.project.load_cells(s.state.id);
-    if (!cells) return report(cells.error());
-    if (a.json) {
-      nlohmann::json j = nlohmann::json::array();
-      for (const auto& c : *cells)
-        if (a.type.empty() || c.cell.type == a.type) j.push_back(store::to_json(c));
-      std::cout << j.dump(2) << "\n";
-      return 0;
-    }
-    std::map<std::string, std::size_t> per_type;
-    std::printf("%6s %-14s %10s %10s %10s %8s %9s %-12s\n", "id", "type", "x", "y", "z", "radius",
-                "grey", "selection");
-    for (const auto& c : *cells) {
-      if (!a.type.empty() && c.cell.type != a.type) continue;
-      ++per_type[c.cell.type];
-      const auto& p = c.cell.position_um;
-      std::printf("%6lld %-14s %10.1f %10.1f %10.1f %8.1f %9.1f %-12s\n",
-                  static_cast<long long>(c.id), c.cell.type.c_str(), p.x(), p.y(), p.z(),
-                  c.radius_um, c.cell.mean_grey, c.cell.manual ? "(manual)" : c.selection.c_str());
-    }
-    std::printf("%s:", s.name.c_str());
-    std::size_t total = 0;
-    for (const auto& [type, n] : per_type) {
-      std::printf(" %zu %s", n, type.c_str());
-      total += n;
-    }
-    std::printf("%s%zu cells\n", per_type.empty() ? " " : ", ", total);
-    return 0;
-  }
-  if (a.action == "remove") {
-    Expected<std::size_t> n = std::size_t{0};
-    if (a.all) {
-      n = s.project.clear_cells(s.state.id);
-    } else if (!a.selection.empty()) {
-      n = s.project.clear_cells(s.state.id, a.selection);
-    } else if (!a.ids.empty()) {
-      std::vector<std::int64_t> ids;
-      for (const auto& item : split_list(a.ids)) {
-        auto v = parse_number(item, "--id");
-        if (!v) return report(v.error());
-        ids.push_back(static_cast<std::int64_t>(*v));
-      }
-      n = s.project.remove_cells(s.state.id, ids);
-    } else {
-      return report(make_error(ErrorCode::kInvalidArgument, "cells remove", "which cells?",
-                               "--id 3,4,5, --selection S or --all"));
-    }
-    if (!n) return report(n.error());
-    std::printf("removed %zu cells from %s\n", *n, s.name.c_str());
-    return 0;
-  }
+  if (a.action == "place") return place(a);
+  if (a.action == "list") return list(a);
+  if (a.action == "remove") return remove(a);
   return report(make_error(ErrorCode::kInvalidArgument, "cells", "unknown action '" + a.action + "'",
                            "place, list or remove"));
 }

@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "boodle/core/parallel.hpp"
-#include "boodle/demo/demo.hpp"
+#include "boodle/app/demo_project.hpp"
 #include "boodle/sim/scene.hpp"
 #include "boodle/sim/step.hpp"
 #include "commands.hpp"
@@ -57,25 +57,12 @@ int run_scene_briefly(const fs::path& path, int steps, int threads) {
 }  // namespace
 
 void register_demo(CLI::App& root, Registry& registry) {
-  struct Args {
-    std::string out = "demo-out";
-    int size = 128, stages = 4, threads = 0;
-    std::uint64_t seed = 1;
-    double downsample = 1.5;
-  };
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<demo::DemoOptions>();
   auto scene = std::make_shared<std::string>("scenes/fig3-growing-sphere.json");
   auto scene_steps = std::make_shared<int>(400);
   auto* cmd = root.add_subcommand(
       "demo", "Run the usage cycle on the embedded demo phantom: generate, import, summarise.");
-  cmd->add_option("--out", args->out, "output folder (phantom/ and project/ inside)")
-      ->capture_default_str();
-  cmd->add_option("--size", args->size, "phantom grid size (voxels per axis)")->capture_default_str();
-  cmd->add_option("--stages", args->stages, "phantom stages")->capture_default_str();
-  cmd->add_option("--seed", args->seed, "phantom noise seed")->capture_default_str();
-  cmd->add_option("--downsample", args->downsample, "down-sampling rate 1.2..2.2")
-      ->capture_default_str();
-  cmd->add_option("--threads", args->threads, "threads (0: all cores)")->capture_default_str();
+  add_demo_options(cmd, *args);
   cmd->add_option("--scene", *scene, "cell-engine scene to run briefly (skipped if missing)")
       ->capture_default_str();
   cmd->add_option("--scene-steps", *scene_steps, "steps of the scene run (0: skip)")
@@ -88,14 +75,7 @@ void register_demo(CLI::App& root, Registry& registry) {
   registry.add(cmd, [args, scene, scene_steps]() -> int {
     auto progress = make_console_progress(stderr);
     const fs::path out = args->out;
-    demo::DemoOptions options;
-    options.out = out;
-    options.size = args->size;
-    options.stages = args->stages;
-    options.seed = args->seed;
-    options.downsample = args->downsample;
-    options.threads = args->threads;
-    auto result = demo::build_demo_project(options, progress.get());
+    auto result = app::build_demo_project(*args, progress.get());
     if (!result) return report(result.error());
     const auto& rows = result->stages;
     std::printf("\nBoodle demo: phantom series imported into %s\n\n",

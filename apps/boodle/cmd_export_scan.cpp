@@ -1,7 +1,7 @@
 // boodle export-scan: write a state's voxel cloud, mesh and grids for ParaView / MeshLab / Slicer.
 #include <cstdio>
 
-#include "boodle/scans/scans.hpp"
+#include "boodle/app/scans.hpp"
 #include "commands.hpp"
 
 namespace boodle::cli {
@@ -24,17 +24,11 @@ void register_export_scan(CLI::App& root, Registry& registry) {
       "  boodle export-scan --project demo/project --series phantom --index 0 --out /tmp/s0\n"
       "  paraview /tmp/s0/mesh.vtp /tmp/s0/cloud.vtp    # or: meshlab /tmp/s0/mesh.ply");
   registry.add(cmd, [args]() -> int {
-    scans::ExportFormat format = scans::ExportFormat::kBoth;
-    if (args->format == "ply") format = scans::ExportFormat::kPly;
-    else if (args->format == "vtp") format = scans::ExportFormat::kVtp;
-    else if (args->format != "both")
-      return report(make_error(ErrorCode::kInvalidArgument, "--format",
-                               "unknown format '" + args->format + "'", "ply, vtp or both"));
-    auto project = store::Project::open(args->project, store::OpenMode::kOpenExisting);
-    if (!project) return report(project.error());
-    auto files = scans::export_scan(*project, args->series, args->index, args->out, format);
-    if (!files) return report(files.error());
-    for (const auto& f : *files) std::printf("wrote %s\n", f.string().c_str());
+    auto format = app::parse_export_format(args->format);
+    if (!format) return report(format.error());
+    auto written = app::export_scan({{args->project, args->series, args->index}, args->out, *format});
+    if (!written) return report(written.error());
+    for (const auto& f : written->files) std::printf("wrote %s\n", f.string().c_str());
     return 0;
   });
 }

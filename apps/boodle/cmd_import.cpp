@@ -1,11 +1,10 @@
 // boodle import: read a scan, preprocess it once, store it as a simulation state.
 #include <cstdio>
-#include <iostream>
-#include <sstream>
 
-#include "boodle/core/units.hpp"
-#include "boodle/scans/scans.hpp"
+#include "boodle/app/json.hpp"
+#include "boodle/app/scans.hpp"
 #include "commands.hpp"
+#include "state_args.hpp"
 
 namespace boodle::cli {
 namespace {
@@ -20,12 +19,15 @@ struct ImportArgs {
   bool replace = false, explain = false, json = false, no_mesh = false;
 };
 
+// Fills the request from the flags. The target (path, project, index) is checked first, so
+// its errors come before those of the other flags.
 Expected<scans::ImportRequest> to_request(const ImportArgs& a) {
   scans::ImportRequest r;
   r.source = a.path;
   r.project = a.project;
   r.series = a.series;
   r.index = a.index;
+  if (auto t = app::check_import_target(r); !t) return t.error();
   r.time_h = a.time_h;
   r.label = a.label;
   r.replace = a.replace;
@@ -49,11 +51,9 @@ Expected<scans::ImportRequest> to_request(const ImportArgs& a) {
   auto& p = r.params;
   p.downsample = a.downsample;
   p.threads = a.threads;
-  if (a.filter == "median") p.filter.kind = preprocess::NoiseFilter::kMedian;
-  else if (a.filter == "curvature-flow") p.filter.kind = preprocess::NoiseFilter::kCurvatureFlow;
-  else if (a.filter == "none") p.filter.kind = preprocess::NoiseFilter::kNone;
-  else return make_error(ErrorCode::kInvalidArgument, "--filter", "unknown filter '" + a.filter + "'",
-                         "median, curvature-flow or none");
+  auto filter = app::parse_noise_filter(a.filter);
+  if (!filter) return filter.error();
+  p.filter.kind = *filter;
   p.filter.radius_voxels = a.filter_radius;
   p.filter.iterations = a.filter_iterations;
   p.segment.tissue_classes = a.classes;
@@ -72,15 +72,36 @@ Expected<scans::ImportRequest> to_request(const ImportArgs& a) {
   }
   p.components.min_voxels = a.min_component;
   p.components.min_fraction_of_largest = a.min_component_fraction;
-  if (a.outliers == "radius") p.cloud_outliers.method = preprocess::CloudOutlierMethod::kRadius;
-  else if (a.outliers == "statistical")
-    p.cloud_outliers.method = preprocess::CloudOutlierMethod::kStatistical;
-  else if (a.outliers == "none") p.cloud_outliers.method = preprocess::CloudOutlierMethod::kNone;
-  else return make_error(ErrorCode::kInvalidArgument, "--outliers",
-                         "unknown method '" + a.outliers + "'", "radius, statistical or none");
+  auto outliers = app::parse_outlier_method(a.outliers);
+  if (!outliers) return outliers.error();
+  p.cloud_outliers.method = *outliers;
   p.mesh.enabled = !a.no_mesh;
   p.mesh.max_triangles = a.max_triangles;
   return r;
+}
+
+int run(const ImportArgs& a) {
+  if (a.explain) {
+    std::fputs(preprocess::explain().c_str(), stdout);
+    return 0;
+  }
+  auto request = to_request(a);
+  if (!request) return report(request.error());
+  auto progress = make_console_progress(stderr);
+  auto result = app::import_scan(*request, progress.get());
+  if (!result) return report(result.error());
+  if (a.json) {
+    print_json(app::to_json(*result));
+    return 0;
+  }
+  const auto& o = result->outcome;
+  const auto& s = o.stats;
+  std::printf("%s %s #%d: %lld voxels -> %lld kept, %lld triangles, %.2f s%s\n",
+              o.cached ? "cached" : "imported", a.series.c_str(), a.index,
+              static_cast<long long>(s.input_voxels), static_cast<long long>(s.kept_voxels),
+              static_cast<long long>(s.mesh_triangles), o.seconds,
+              o.already_present ? " (state already present)" : "");
+  return 0;
 }
 
 }  // namespace
@@ -134,50 +155,7 @@ void register_import(CLI::App& root, Registry& registry) {
       "  boodle import scans/e4.nii.gz --project chick --series hh18 --index 1 --downsample 2.0\n"
       "  boodle import stack.tif --project p --index 0 --spacing 4um --classes 2\n"
       "Importing the same file with the same parameters again reuses the cached result.");
-  registry.add(cmd, [args]() -> int {
-    if (args->explain) {
-      std::fputs(preprocess::explain().c_str(), stdout);
-      return 0;
-    }
-    if (args->path.empty()) {
-      return report(make_error(ErrorCode::kInvalidArgument, "import", "no PATH given",
-                               "a scan file or folder (see boodle import --help)"));
-    }
-    if (args->project.empty()) {
-      return report(make_error(ErrorCode::kInvalidArgument, "--project", "missing",
-                               "a project folder"));
-    }
-    if (args->index < 0) {
-      return report(make_error(ErrorCode::kInvalidArgument, "--index", "missing or negative",
-                               "the scan's order in its series: 0, 1, ..."));
-    }
-    auto request = to_request(*args);
-    if (!request) return report(request.error());
-    auto progress = make_console_progress(stderr);
-    auto outcome = scans::import_scan(*request, progress.get());
-    if (!outcome) return report(outcome.error());
-    const auto& s = outcome->stats;
-    if (args->json) {
-      nlohmann::json j = scans::stats_to_json(s);
-      j["cached"] = outcome->cached;
-      j["already_present"] = outcome->already_present;
-      j["cache_key"] = outcome->cache_key;
-      j["content_hash"] = outcome->content_hash;
-      j["scan_id"] = outcome->scan_id;
-      j["state_id"] = outcome->state_id;
-      j["series"] = args->series;
-      j["index"] = args->index;
-      j["seconds"] = outcome->seconds;
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::printf("%s %s #%d: %lld voxels -> %lld kept, %lld triangles, %.2f s%s\n",
-                  outcome->cached ? "cached" : "imported", args->series.c_str(), args->index,
-                  static_cast<long long>(s.input_voxels), static_cast<long long>(s.kept_voxels),
-                  static_cast<long long>(s.mesh_triangles), outcome->seconds,
-                  outcome->already_present ? " (state already present)" : "");
-    }
-    return 0;
-  });
+  registry.add(cmd, [args]() -> int { return run(*args); });
 }
 
 }  // namespace boodle::cli

@@ -1,10 +1,9 @@
 // boodle info: list a project's series and simulation states.
 #include <cstdio>
-#include <iostream>
 
-#include "boodle/scans/scans.hpp"
-#include "boodle/store/project.hpp"
+#include "boodle/app/state.hpp"
 #include "commands.hpp"
+#include "state_args.hpp"
 
 namespace boodle::cli {
 
@@ -22,12 +21,10 @@ void register_info(CLI::App& root, Registry& registry) {
       "  boodle info --project demo/project\n"
       "  boodle info --project demo/project --json | jq '.series[0].states | length'");
   registry.add(cmd, [args]() -> int {
-    auto project = store::Project::open(args->project, store::OpenMode::kOpenExisting);
-    if (!project) return report(project.error());
-    auto catalogue = project->list();
+    auto catalogue = app::project_info(args->project);
     if (!catalogue) return report(catalogue.error());
     if (args->json) {
-      std::cout << store::to_json(*catalogue).dump(2) << "\n";
+      print_json(store::to_json(*catalogue));
       return 0;
     }
     std::printf("project %s (%s), schema v%d\n", catalogue->project_name.c_str(),

@@ -1,11 +1,9 @@
 // boodle landmarks: import, list, edit (with undo/redo across invocations), export and copy the
 // landmark sets of a simulation state.
 #include <cstdio>
-#include <iostream>
-#include <nlohmann/json.hpp>
 
-#include "boodle/landmarks/io.hpp"
-#include "boodle/scans/scans.hpp"
+#include "boodle/app/json.hpp"
+#include "boodle/app/landmarks.hpp"
 #include "commands.hpp"
 #include "state_args.hpp"
 
@@ -26,40 +24,6 @@ struct LandmarksArgs {
 
 constexpr const char* kActions =
     "import, list, add, move, rename, remove, show, hide, export, copy, undo, redo";
-
-// The landmark named by --id or --label.
-Expected<std::uint64_t> resolve_landmark(const lm::LandmarkSet& set, const LandmarksArgs& a) {
-  if (a.id) {
-    if (set.find(*a.id) == nullptr)
-      return make_error(ErrorCode::kNotFound, "--id",
-                        "no landmark with id " + std::to_string(*a.id) + " in set '" + set.name + "'",
-                        "an id from 'boodle landmarks list'");
-    return *a.id;
-  }
-  if (!a.label.empty()) {
-    const auto* l = set.find_label(a.label);
-    if (l == nullptr)
-      return make_error(ErrorCode::kNotFound, "--label",
-                        "no landmark labelled '" + a.label + "' in set '" + set.name + "'",
-                        "a label from 'boodle landmarks list'");
-    return l->id;
-  }
-  return make_error(ErrorCode::kInvalidArgument, a.action, "which landmark?", "--id N or --label L");
-}
-
-// Warns about landmarks outside the state's volume; they are kept.
-void warn_outside(const OpenState& s, const StateArgs& a, const lm::LandmarkSet& set) {
-  auto scan = scans::load_scan(s.project, a.series, a.index);
-  if (!scan) {
-    std::fprintf(stderr, "boodle: warning: cannot check landmarks against the volume: %s\n",
-                 scan.error().message().c_str());
-    return;
-  }
-  for (const auto& w : lm::check_inside(set, lm::bounds_of(scan->grey.geometry)))
-    std::fprintf(stderr, "boodle: warning: %s, set '%s', landmark %llu '%s': %s\n",
-                 s.name.c_str(), set.name.c_str(), static_cast<unsigned long long>(w.landmark_id),
-                 w.label.c_str(), w.message.c_str());
-}
 
 Expected<lm::ReadOptions> read_options(const LandmarksArgs& a) {
   lm::ReadOptions o;
@@ -87,7 +51,7 @@ Expected<lm::ReadOptions> read_options(const LandmarksArgs& a) {
 
 void print_set(const lm::LandmarkSet& set, bool json) {
   if (json) {
-    std::cout << lm::to_json(set).dump(2) << "\n";
+    print_json(lm::to_json(set));
     return;
   }
   std::printf("set '%s': %zu landmarks (LPS µm)\n", set.name.c_str(), set.size());
@@ -102,171 +66,136 @@ void print_set(const lm::LandmarkSet& set, bool json) {
   }
 }
 
-void print_outcome(const std::string& what, const store::LandmarkEditOutcome& o, bool json) {
+void print_outcome(const std::string& what, const app::LandmarkEditResult& r, bool json) {
   if (json) {
-    nlohmann::json j = {{"set", lm::to_json(o.set)},
-                        {"undo_depth", o.undo_depth},
-                        {"redo_depth", o.redo_depth}};
-    std::cout << j.dump(2) << "\n";
+    print_json(app::to_json(r));
     return;
   }
+  const auto& o = r.outcome;
   std::printf("%s: set '%s' now has %zu landmarks (undo %zu, redo %zu)\n", what.c_str(),
               o.set.name.c_str(), o.set.size(), o.undo_depth, o.redo_depth);
 }
 
-int run(const LandmarksArgs& a) {
-  auto opened = open_state(a.state);
-  if (!opened) return report(opened.error());
-  auto& s = *opened;
-  const std::string& act = a.action;
-
-  if (act == "import") {
-    if (a.file.empty())
-      return report(make_error(ErrorCode::kInvalidArgument, "landmarks import", "no FILE given",
-                               "a .mrk.json, .fcsv, .pts, .tag, .tps or Morphologika .txt file"));
+int import(const LandmarksArgs& a) {
+  app::ImportLandmarksRequest r{state_ref(a.state), a.file, {}, a.set, a.replace};
+  if (!a.file.empty()) {
     auto options = read_options(a);
     if (!options) return report(options.error());
-    auto set = lm::read_landmarks(a.file, *options);
-    if (!set) return report(set.error());
-    if (!a.set.empty()) set->name = a.set;
-    warn_outside(s, a.state, *set);
-    if (auto r = s.project.save_landmark_set(s.state.id, *set, a.replace); !r)
-      return report(r.error());
-    if (a.json) print_set(*set, true);
-    else std::printf("imported %zu landmarks into set '%s' of %s\n", set->size(), set->name.c_str(),
-                     s.name.c_str());
-    return 0;
+    r.read = *options;
   }
-  if (act == "list") {
-    if (a.set.empty()) {
-      auto sets = s.project.list_landmark_sets(s.state.id);
-      if (!sets) return report(sets.error());
-      if (a.json) {
-        nlohmann::json j = nlohmann::json::array();
-        for (const auto& i : *sets)
-          j.push_back({{"name", i.name},
-                       {"landmarks", i.landmark_count},
-                       {"undo_depth", i.undo_depth},
-                       {"redo_depth", i.redo_depth},
-                       {"updated_utc", i.updated_utc}});
-        std::cout << j.dump(2) << "\n";
-      } else {
-        std::printf("landmark sets of %s:\n", s.name.c_str());
-        for (const auto& i : *sets)
-          std::printf("  %-20s %5zu landmarks  undo %zu  redo %zu  %s\n", i.name.c_str(),
-                      i.landmark_count, i.undo_depth, i.redo_depth, i.updated_utc.c_str());
-        if (sets->empty()) std::printf("  (none)\n");
-      }
-      return 0;
-    }
-    auto set = s.project.load_landmark_set(s.state.id, a.set);
+  auto imported = app::import_landmarks(r);
+  if (!imported) return report(imported.error());
+  print_warnings(imported->warnings);
+  if (a.json) print_set(imported->set, true);
+  else std::printf("imported %zu landmarks into set '%s' of %s\n", imported->set.size(),
+                   imported->set.name.c_str(), imported->state_name.c_str());
+  return 0;
+}
+
+int list(const LandmarksArgs& a) {
+  if (!a.set.empty()) {
+    auto set = app::load_landmark_set(state_ref(a.state), a.set);
     if (!set) return report(set.error());
     print_set(*set, a.json);
     return 0;
   }
+  auto list = app::list_landmark_sets(state_ref(a.state));
+  if (!list) return report(list.error());
+  if (a.json) {
+    print_json(app::to_json(*list));
+    return 0;
+  }
+  std::printf("landmark sets of %s:\n", list->state_name.c_str());
+  for (const auto& i : list->sets)
+    std::printf("  %-20s %5zu landmarks  undo %zu  redo %zu  %s\n", i.name.c_str(),
+                i.landmark_count, i.undo_depth, i.redo_depth, i.updated_utc.c_str());
+  if (list->sets.empty()) std::printf("  (none)\n");
+  return 0;
+}
 
-  auto set_name = resolve_set(s, a.set);
-  if (!set_name) return report(set_name.error());
+int export_set(const LandmarksArgs& a) {
+  auto ro = read_options(a);
+  if (!ro) return report(ro.error());
+  app::ExportLandmarksRequest r{state_ref(a.state), a.set, a.file, {}};
+  r.write.format = ro->format;
+  r.write.unit_um = ro->unit_um;
+  r.write.coordinate_system = ro->coordinate_system;
+  auto written = app::export_landmarks(r);
+  if (!written) return report(written.error());
+  std::printf("wrote %zu landmarks of set '%s' to %s\n", written->landmarks, written->set.c_str(),
+              written->file.string().c_str());
+  return 0;
+}
 
+int copy(const LandmarksArgs& a) {
+  app::CopyLandmarksRequest r{state_ref(a.state), a.set, state_ref(a.state), a.to_set, a.replace};
+  r.to.index = a.to_index;
+  if (!a.to_series.empty()) r.to.series = a.to_series;
+  auto copied = app::copy_landmarks(r);
+  if (!copied) return report(copied.error());
+  print_warnings(copied->warnings);
+  std::printf("copied %zu landmarks of set '%s' from %s to %s as '%s'\n", copied->copy.size(),
+              copied->source_set.c_str(), copied->from_name.c_str(), copied->to_name.c_str(),
+              copied->copy.name.c_str());
+  return 0;
+}
+
+// The edit actions and their kinds.
+std::optional<app::LandmarkEditKind> edit_kind(const std::string& action) {
+  using Kind = app::LandmarkEditKind;
+  if (action == "add") return Kind::kAdd;
+  if (action == "move") return Kind::kMove;
+  if (action == "rename") return Kind::kRename;
+  if (action == "remove") return Kind::kRemove;
+  if (action == "show") return Kind::kShow;
+  if (action == "hide") return Kind::kHide;
+  return std::nullopt;
+}
+
+int edit(const LandmarksArgs& a, app::LandmarkEditKind kind) {
+  app::EditLandmarksRequest r;
+  r.state = state_ref(a.state);
+  r.set = a.set;
+  r.kind = kind;
+  r.id = a.id;
+  r.label = a.label;
+  r.all = a.all;
+  r.point = a.point;
+  r.new_label = a.new_label;
+  r.description = a.description;
+  const std::string& point = kind == app::LandmarkEditKind::kAdd ? a.at : a.to;
+  if (!point.empty()) {
+    auto p = parse_point_um(point, kind == app::LandmarkEditKind::kAdd ? "--at" : "--to");
+    if (!p) return report(p.error());
+    r.position_um = *p;
+  }
+  auto edited = app::edit_landmarks(r);
+  if (!edited) return report(edited.error());
+  if (!edited->changed) {
+    std::printf("nothing to change: set '%s' is empty\n", edited->outcome.set.name.c_str());
+    return 0;
+  }
+  print_warnings(edited->warnings);
+  print_outcome(a.action, *edited, a.json);
+  return 0;
+}
+
+int run(const LandmarksArgs& a) {
+  const std::string& act = a.action;
+  if (act == "import") return import(a);
+  if (act == "list") return list(a);
+  if (act == "export") return export_set(a);
+  if (act == "copy") return copy(a);
   if (act == "undo" || act == "redo") {
-    auto o = act == "undo" ? s.project.undo_landmark_edit(s.state.id, *set_name)
-                           : s.project.redo_landmark_edit(s.state.id, *set_name);
+    auto o = act == "undo" ? app::undo_landmark_edit(state_ref(a.state), a.set)
+                           : app::redo_landmark_edit(state_ref(a.state), a.set);
     if (!o) return report(o.error());
     print_outcome(act, *o, a.json);
     return 0;
   }
-  if (act == "export") {
-    if (a.file.empty())
-      return report(make_error(ErrorCode::kInvalidArgument, "landmarks export", "no FILE given",
-                               "an output path such as out.mrk.json or out.fcsv"));
-    auto set = s.project.load_landmark_set(s.state.id, *set_name);
-    if (!set) return report(set.error());
-    auto ro = read_options(a);
-    if (!ro) return report(ro.error());
-    lm::WriteOptions wo;
-    wo.format = ro->format;
-    wo.unit_um = ro->unit_um;
-    wo.coordinate_system = ro->coordinate_system;
-    if (auto r = lm::write_landmarks(*set, a.file, wo); !r) return report(r.error());
-    std::printf("wrote %zu landmarks of set '%s' to %s\n", set->size(), set->name.c_str(),
-                a.file.c_str());
-    return 0;
-  }
-  if (act == "copy") {
-    if (a.to_index < 0)
-      return report(make_error(ErrorCode::kInvalidArgument, "--to-index", "missing",
-                               "the index of the state to copy the set to"));
-    auto set = s.project.load_landmark_set(s.state.id, *set_name);
-    if (!set) return report(set.error());
-    StateArgs target = a.state;
-    target.index = a.to_index;
-    if (!a.to_series.empty()) target.series = a.to_series;
-    auto t = open_state(target);
-    if (!t) return report(t.error());
-    auto copy = lm::copy_landmark_set(*set, a.to_set.empty() ? set->name : a.to_set);
-    warn_outside(*t, target, copy);
-    if (auto r = t->project.save_landmark_set(t->state.id, copy, a.replace); !r)
-      return report(r.error());
-    std::printf("copied %zu landmarks of set '%s' from %s to %s as '%s'\n", copy.size(),
-                set->name.c_str(), s.name.c_str(), t->name.c_str(), copy.name.c_str());
-    return 0;
-  }
-
-  // Edits: build them against the current set, then apply them in one store transaction.
-  auto set = s.project.load_landmark_set(s.state.id, *set_name);
-  if (!set) return report(set.error());
-  std::vector<lm::LandmarkEdit> edits;
-  bool check_volume = false;
-  if (act == "add") {
-    if (a.label.empty() || a.at.empty())
-      return report(make_error(ErrorCode::kInvalidArgument, "landmarks add", "missing --label or --at",
-                               "--label NAME --at x,y,z (LPS; bare numbers µm)"));
-    auto p = parse_point_um(a.at, "--at");
-    if (!p) return report(p.error());
-    auto l = lm::make_point(a.label, *p);
-    if (!a.description.empty()) l.description = a.description;
-    edits.push_back(lm::AddLandmark{l, std::nullopt});
-    check_volume = true;
-  } else if (act == "show" || act == "hide") {
-    if (a.all) {
-      for (const auto& l : set->landmarks) edits.push_back(lm::SetVisibility{l.id, act == "show"});
-    } else {
-      auto id = resolve_landmark(*set, a);
-      if (!id) return report(id.error());
-      edits.push_back(lm::SetVisibility{*id, act == "show"});
-    }
-  } else if (act == "move" || act == "rename" || act == "remove") {
-    auto id = resolve_landmark(*set, a);
-    if (!id) return report(id.error());
-    if (act == "move") {
-      if (a.to.empty())
-        return report(make_error(ErrorCode::kInvalidArgument, "landmarks move", "missing --to",
-                                 "--to x,y,z (LPS; bare numbers µm)"));
-      auto p = parse_point_um(a.to, "--to");
-      if (!p) return report(p.error());
-      edits.push_back(lm::MoveLandmark{*id, *p, a.point});
-      check_volume = true;
-    } else if (act == "rename") {
-      if (a.new_label.empty())
-        return report(make_error(ErrorCode::kInvalidArgument, "landmarks rename",
-                                 "missing --new-label", "--new-label NAME"));
-      edits.push_back(lm::RenameLandmark{*id, a.new_label});
-    } else {
-      edits.push_back(lm::RemoveLandmark{*id});
-    }
-  } else {
-    return report(make_error(ErrorCode::kInvalidArgument, "landmarks",
-                             "unknown action '" + act + "'", std::string("one of: ") + kActions));
-  }
-  if (edits.empty()) {
-    std::printf("nothing to change: set '%s' is empty\n", set->name.c_str());
-    return 0;
-  }
-  auto o = s.project.edit_landmark_set(s.state.id, *set_name, edits);
-  if (!o) return report(o.error());
-  if (check_volume) warn_outside(s, a.state, o->set);
-  print_outcome(act, *o, a.json);
-  return 0;
+  if (auto kind = edit_kind(act)) return edit(a, *kind);
+  return report(make_error(ErrorCode::kInvalidArgument, "landmarks",
+                           "unknown action '" + act + "'", std::string("one of: ") + kActions));
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "boodle/core/units.hpp"
-#include "boodle/phantom/phantom.hpp"
+#include "boodle/app/phantom.hpp"
 #include "commands.hpp"
 
 namespace boodle::cli {
@@ -34,10 +34,8 @@ int run_phantom(const PhantomArgs& args) {
   auto spacing = parse_length_um(args.spacing, "--spacing");
   if (!spacing) return report(spacing.error());
   options.spacing_um = *spacing;
-  if (auto valid = phantom::validate(options); !valid) return report(valid.error());
-
   auto progress = make_console_progress(stderr);
-  auto manifest = phantom::write_phantom(args.out, options, progress.get());
+  auto manifest = app::write_phantom({args.out, options}, progress.get());
   if (!manifest) return report(manifest.error());
 
   std::printf("%-5s  %-6s  %-22s  %16s  %14s\n", "stage", "format", "path", "tissue (µm³)",

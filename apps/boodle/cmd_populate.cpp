@@ -1,11 +1,8 @@
 // boodle populate: fill a stored selection with virtual cells (the paper's algorithm).
 #include <cstdio>
-#include <iostream>
-#include <map>
-#include <nlohmann/json.hpp>
 
-#include "boodle/population/populate.hpp"
-#include "boodle/scans/scans.hpp"
+#include "boodle/app/cells.hpp"
+#include "boodle/app/json.hpp"
 #include "commands.hpp"
 #include "state_args.hpp"
 
@@ -22,69 +19,32 @@ struct PopulateArgs {
 };
 
 int run(const PopulateArgs& a) {
-  if (a.selection.empty())
-    return report(make_error(ErrorCode::kInvalidArgument, "--selection", "missing",
-                             "a stored selection (see boodle select list)"));
-  auto opened = open_state(a.state);
-  if (!opened) return report(opened.error());
-  auto& s = *opened;
-  population::PopulationRules rules;
-  if (!a.rules.empty()) {
-    auto r = population::read_rules(a.rules);
-    if (!r) return report(r.error());
-    rules = std::move(*r);
-  } else {
-    auto r = parse_length_um(a.radius, "--radius");
-    if (!r) return report(r.error());
-    rules = population::single_type_rules(*r, a.type, a.particles);
-    if (auto v = population::validate(rules, "--radius/--type"); !v) return report(v.error());
+  app::PopulateRequest r;
+  r.state = state_ref(a.state);
+  r.selection = a.selection;
+  r.rules_file = a.rules;
+  if (a.rules.empty()) {
+    auto radius = parse_length_um(a.radius, "--radius");
+    if (!radius) return report(radius.error());
+    r.radius_um = *radius;
   }
-  auto sel = s.project.load_selection(s.state.id, a.selection);
-  if (!sel) return report(sel.error());
-  if (sel->result.empty())
-    return report(make_error(ErrorCode::kInvalidArgument,
-                             "selection '" + a.selection + "' of " + s.name,
-                             "the selection is empty, so no cells were placed",
-                             "a selection with at least one voxel"));
-  auto scan = scans::load_scan(s.project, a.state.series, a.state.index);
-  if (!scan) return report(scan.error());
-  population::PopulateOptions options;
-  options.seed = a.seed;
-  options.target_count = a.count;
-  auto result = population::populate(scan->cloud, sel->result, rules, options);
+  r.type = a.type;
+  r.particles = a.particles;
+  r.count = a.count;
+  r.seed = a.seed;
+  r.keep = a.keep;
+  auto result = app::populate_selection(r);
   if (!result) return report(result.error());
-  std::vector<store::StoredCell> cells;
-  std::map<std::string, std::size_t> per_type;
-  for (const auto& c : result->population.cells) {
-    const auto* t = rules.find(c.type);
-    cells.push_back({0, c, t->radius_um, t->particle_count, a.selection});
-    ++per_type[c.type];
-  }
-  // Repopulating a selection replaces its automatic cells, unless --keep.
-  auto ids = s.project.add_cells(s.state.id, rules.cell_types, cells,
-                                 a.keep ? std::nullopt : std::optional<std::string>(a.selection));
-  if (!ids) return report(ids.error());
-  const double voxel_um3 = scan->grey.geometry.voxel_volume_um3();
-  const double expected = population::expected_cell_count(
-      static_cast<double>(sel->result.size()) * voxel_um3, rules.gather_radius());
   if (a.json) {
-    nlohmann::json j = {{"selection", a.selection},
-                        {"cells", cells.size()},
-                        {"per_type", per_type},
-                        {"assigned_voxels", result->assigned_voxels},
-                        {"skipped_voxels", result->skipped_voxels},
-                        {"covered", result->covered},
-                        {"gather_radius_um", rules.gather_radius()},
-                        {"expected_cells", expected},
-                        {"seed", a.seed}};
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::printf("populated selection '%s' of %s: %zu cells (region volume / cell volume: %.0f)\n",
-                a.selection.c_str(), s.name.c_str(), cells.size(), expected);
-    for (const auto& [type, n] : per_type) std::printf("  %-16s %6zu\n", type.c_str(), n);
-    std::printf("  %zu voxels in cells, %zu skipped%s\n", result->assigned_voxels,
-                result->skipped_voxels, result->covered ? "" : " (stopped at --count)");
+    print_json(app::to_json(*result));
+    return 0;
   }
+  std::printf("populated selection '%s' of %s: %zu cells (region volume / cell volume: %.0f)\n",
+              a.selection.c_str(), result->state_name.c_str(), result->ids.size(),
+              result->expected_cells);
+  for (const auto& [type, n] : result->per_type) std::printf("  %-16s %6zu\n", type.c_str(), n);
+  std::printf("  %zu voxels in cells, %zu skipped%s\n", result->assigned_voxels,
+              result->skipped_voxels, result->covered ? "" : " (stopped at --count)");
   return 0;
 }
 

@@ -1,11 +1,9 @@
 // boodle select: voxel selections from landmarks (sphere, k nearest, polygon), their union,
 // intersection and difference, stored by name in the state.
 #include <cstdio>
-#include <iostream>
-#include <nlohmann/json.hpp>
 
-#include "boodle/landmarks/voxel_index.hpp"
-#include "boodle/scans/scans.hpp"
+#include "boodle/app/json.hpp"
+#include "boodle/app/selections.hpp"
 #include "commands.hpp"
 #include "state_args.hpp"
 
@@ -25,78 +23,25 @@ struct SelectArgs {
 
 constexpr const char* kModes = "sphere, knn, polygon, combine, list, show, delete";
 
-// --landmarks "a,b,3": labels or ids, in order.
-Expected<std::vector<std::uint64_t>> landmark_ids(const lm::LandmarkSet& set,
-                                                  const std::string& list) {
-  std::vector<std::uint64_t> ids;
-  for (const auto& item : split_list(list)) {
-    const lm::Landmark* l = set.find_label(item);
-    if (l == nullptr && item.find_first_not_of("0123456789") == std::string::npos)
-      l = set.find(std::stoull(item));
-    if (l == nullptr)
-      return make_error(ErrorCode::kNotFound, "--landmarks",
-                        "no landmark '" + item + "' in set '" + set.name + "'",
-                        "labels or ids from 'boodle landmarks list'");
-    ids.push_back(l->id);
-  }
-  return ids;
+// The mode, with --op for combine; nullopt for an unknown mode.
+Expected<std::optional<Mode>> mode_of(const SelectArgs& a) {
+  if (a.mode == "sphere") return std::optional<Mode>(Mode::kSphere);
+  if (a.mode == "knn") return std::optional<Mode>(Mode::kKnn);
+  if (a.mode == "polygon") return std::optional<Mode>(Mode::kPolygon);
+  if (a.mode != "combine") return std::optional<Mode>();
+  if (a.op == "union") return std::optional<Mode>(Mode::kUnion);
+  if (a.op == "intersection") return std::optional<Mode>(Mode::kIntersection);
+  if (a.op == "difference") return std::optional<Mode>(Mode::kDifference);
+  return make_error(ErrorCode::kInvalidArgument, "--op", "'" + a.op + "' is unknown",
+                    "union, intersection or difference");
 }
 
-Expected<std::optional<double>> optional_length(const std::string& text, std::string_view flag) {
-  if (text.empty()) return std::optional<double>();
-  auto v = parse_length_um(text, flag);
-  if (!v) return v.error();
-  return std::optional<double>(*v);
-}
-
-// The spec for sphere/knn/polygon from the flags.
-Expected<lm::SelectionSpec> spec_from_args(const SelectArgs& a, const lm::LandmarkSet* set) {
-  lm::SelectionSpec spec;
-  if (a.mode == "sphere" || a.mode == "knn") {
-    if (!a.landmarks.empty()) {
-      auto ids = landmark_ids(*set, a.landmarks);
-      if (!ids) return ids.error();
-      spec.landmark_ids = *ids;
-    }
-    if (a.mode == "sphere") {
-      spec.mode = Mode::kSphere;
-      if (a.radius.empty())
-        return make_error(ErrorCode::kInvalidArgument, "--radius", "missing",
-                          "a length such as 0.2mm, 200um or 200 (µm)");
-      auto r = parse_length_um(a.radius, "--radius");
-      if (!r) return r.error();
-      spec.radius_um = *r;
-      auto step = optional_length(a.curve_step, "--curve-step");
-      if (!step) return step.error();
-      spec.curve_step_um = *step;
-    } else {
-      spec.mode = Mode::kKnn;
-      if (a.k == 0)
-        return make_error(ErrorCode::kInvalidArgument, "--k", "missing or 0",
-                          "the number of nearest voxels per landmark, >= 1");
-      spec.k = a.k;
-    }
-    return spec;
-  }
-  spec.mode = Mode::kPolygon;
-  if (!a.pins.empty()) {
-    for (const auto& pin : split_list(a.pins, ';')) {
-      auto p = parse_point_um(pin, "--pins");
-      if (!p) return p.error();
-      spec.pins_um.push_back(*p);
-    }
-  } else if (!a.landmarks.empty() && set != nullptr) {
-    auto ids = landmark_ids(*set, a.landmarks);
-    if (!ids) return ids.error();
-    const lm::Landmark* first = set->find(ids->front());
-    if (ids->size() == 1 && first->kind == lm::LandmarkKind::kClosedCurve) {
-      spec.polygon_landmark = first->id;
-    } else {
-      for (auto id : *ids) spec.pins_um.push_back(set->find(id)->position_um());
-    }
-  } else {
-    return make_error(ErrorCode::kInvalidArgument, "select polygon", "no pins",
-                      "--pins \"x,y,z;x,y,z;x,y,z\" or --landmarks a,b,c (or one closed curve)");
+// The polygon's flags: --pins, --view-dir, --depth, --slice-thickness.
+Expected<void> polygon_flags(const SelectArgs& a, app::SelectRequest& r) {
+  for (const auto& pin : split_list(a.pins, ';')) {
+    auto p = parse_point_um(pin, "--pins");
+    if (!p) return p.error();
+    r.pins_um.push_back(*p);
   }
   if (!a.view_dir.empty()) {
     const auto parts = split_list(a.view_dir);
@@ -109,7 +54,7 @@ Expected<lm::SelectionSpec> spec_from_args(const SelectArgs& a, const lm::Landma
       if (!v) return v.error();
       d[i] = *v;
     }
-    spec.view_dir = d;
+    r.view_dir = d;
   }
   if (!a.depth.empty()) {
     const auto comma = a.depth.find(',');
@@ -120,13 +65,38 @@ Expected<lm::SelectionSpec> spec_from_args(const SelectArgs& a, const lm::Landma
     if (!lo) return lo.error();
     auto hi = optional_length(a.depth.substr(comma + 1), "--depth");
     if (!hi) return hi.error();
-    spec.depth_min_um = *lo;
-    spec.depth_max_um = *hi;
+    r.depth_min_um = *lo;
+    r.depth_max_um = *hi;
   }
   auto t = optional_length(a.slice_thickness, "--slice-thickness");
   if (!t) return t.error();
-  spec.slice_thickness_um = *t;
-  return spec;
+  r.slice_thickness_um = *t;
+  return ok();
+}
+
+// The request from the flags (each mode reads its own).
+Expected<app::SelectRequest> to_request(const SelectArgs& a, Mode mode) {
+  app::SelectRequest r;
+  r.state = state_ref(a.state);
+  r.name = a.name;
+  r.mode = mode;
+  r.set = a.set;
+  r.landmarks = split_list(a.landmarks);
+  r.k = a.k;
+  r.a = a.a;
+  r.b = a.b;
+  r.replace = a.replace;
+  if (mode == Mode::kSphere) {
+    auto radius = optional_length(a.radius, "--radius");
+    if (!radius) return radius.error();
+    r.radius_um = *radius;
+    auto step = optional_length(a.curve_step, "--curve-step");
+    if (!step) return step.error();
+    r.curve_step_um = *step;
+  } else if (mode == Mode::kPolygon) {
+    if (auto p = polygon_flags(a, r); !p) return p.error();
+  }
+  return r;
 }
 
 void print_stats(const std::string& name, const std::string& state,
@@ -138,114 +108,49 @@ void print_stats(const std::string& name, const std::string& state,
                 p.label.c_str(), p.voxel_count);
 }
 
+int list(const SelectArgs& a) {
+  auto list = app::list_selections(state_ref(a.state));
+  if (!list) return report(list.error());
+  if (a.json) {
+    print_json(app::to_json(*list));
+    return 0;
+  }
+  std::printf("selections of %s:\n", list->state_name.c_str());
+  for (const auto& i : list->selections)
+    std::printf("  %-20s %-12s %9zu voxels  mean grey %8.1f  set '%s'\n", i.name.c_str(),
+                lm::to_json(i.spec).value("mode", "").c_str(), i.stats.voxel_count,
+                i.stats.mean_grey, i.landmark_set.c_str());
+  if (list->selections.empty()) std::printf("  (none)\n");
+  return 0;
+}
+
+int show(const SelectArgs& a) {
+  auto sel = app::load_selection(state_ref(a.state), a.name);
+  if (!sel) return report(sel.error());
+  if (a.json) print_json(app::to_json(*sel));
+  else print_stats(sel->selection.name, sel->state_name, sel->selection.stats);
+  return 0;
+}
+
 int run(const SelectArgs& a) {
-  auto opened = open_state(a.state);
-  if (!opened) return report(opened.error());
-  auto& s = *opened;
-
-  if (a.mode == "list") {
-    auto list = s.project.list_selections(s.state.id);
-    if (!list) return report(list.error());
-    if (a.json) {
-      nlohmann::json j = nlohmann::json::array();
-      for (const auto& i : *list) j.push_back(store::to_json(i));
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::printf("selections of %s:\n", s.name.c_str());
-      for (const auto& i : *list)
-        std::printf("  %-20s %-12s %9zu voxels  mean grey %8.1f  set '%s'\n", i.name.c_str(),
-                    lm::to_json(i.spec).value("mode", "").c_str(), i.stats.voxel_count,
-                    i.stats.mean_grey, i.landmark_set.c_str());
-      if (list->empty()) std::printf("  (none)\n");
-    }
-    return 0;
-  }
-  if (a.name.empty())
-    return report(make_error(ErrorCode::kInvalidArgument, "--name", "missing",
-                             "the selection's name, e.g. --name bud"));
-  if (a.mode == "show") {
-    auto sel = s.project.load_selection(s.state.id, a.name);
-    if (!sel) return report(sel.error());
-    if (a.json) {
-      auto j = store::to_json(store::SelectionInfo{sel->name, sel->landmark_set, sel->spec,
-                                                   sel->stats, sel->updated_utc});
-      j["voxels"] = sel->result.voxels;
-      std::cout << j.dump(2) << "\n";
-    } else {
-      print_stats(sel->name, s.name, sel->stats);
-    }
-    return 0;
-  }
+  if (a.mode == "list") return list(a);
+  if (a.mode == "show") return show(a);
   if (a.mode == "delete") {
-    if (auto r = s.project.delete_selection(s.state.id, a.name); !r) return report(r.error());
-    std::printf("deleted selection '%s' of %s\n", a.name.c_str(), s.name.c_str());
+    if (auto r = app::delete_selection(state_ref(a.state), a.name); !r) return report(r.error());
+    std::printf("deleted selection '%s' of %s\n", a.name.c_str(), state_ref(a.state).name().c_str());
     return 0;
   }
-
-  auto scan = scans::load_scan(s.project, a.state.series, a.state.index);
-  if (!scan) return report(scan.error());
-  const auto& cloud = scan->cloud;
-  store::StoredSelection stored;
-  stored.name = a.name;
-  if (a.mode == "combine") {
-    Mode op;
-    if (a.op == "union") op = Mode::kUnion;
-    else if (a.op == "intersection") op = Mode::kIntersection;
-    else if (a.op == "difference") op = Mode::kDifference;
-    else
-      return report(make_error(ErrorCode::kInvalidArgument, "--op", "'" + a.op + "' is unknown",
-                               "union, intersection or difference"));
-    if (a.a.empty() || a.b.empty())
-      return report(make_error(ErrorCode::kInvalidArgument, "select combine", "missing --a or --b",
-                               "--a S1 --b S2: two stored selections"));
-    auto sa = s.project.load_selection(s.state.id, a.a);
-    if (!sa) return report(sa.error());
-    auto sb = s.project.load_selection(s.state.id, a.b);
-    if (!sb) return report(sb.error());
-    stored.spec.mode = op;
-    stored.spec.operands = {sa->spec, sb->spec};
-    stored.landmark_set = sa->landmark_set == sb->landmark_set ? sa->landmark_set : "";
-    stored.result = op == Mode::kUnion          ? lm::selection_union(sa->result, sb->result)
-                    : op == Mode::kIntersection ? lm::selection_intersection(sa->result, sb->result)
-                                                : lm::selection_difference(sa->result, sb->result);
-  } else if (a.mode == "sphere" || a.mode == "knn" || a.mode == "polygon") {
-    std::optional<lm::LandmarkSet> set;
-    const bool needs_set = a.mode != "polygon" || a.pins.empty();
-    if (needs_set) {
-      auto name = resolve_set(s, a.set);
-      if (!name) return report(name.error());
-      auto loaded = s.project.load_landmark_set(s.state.id, *name);
-      if (!loaded) return report(loaded.error());
-      set = std::move(*loaded);
-      stored.landmark_set = set->name;
-    }
-    auto spec = spec_from_args(a, set ? &*set : nullptr);
-    if (!spec) return report(spec.error());
-    stored.spec = *spec;
-    const lm::VoxelIndex index(cloud);
-    auto result = lm::evaluate(stored.spec, index, set ? *set : lm::LandmarkSet{});
-    if (!result) return report(result.error());
-    stored.result = std::move(*result);
-  } else {
+  auto mode = mode_of(a);
+  if (!mode) return report(mode.error());
+  if (!*mode)
     return report(make_error(ErrorCode::kInvalidArgument, "select", "unknown mode '" + a.mode + "'",
                              std::string("one of: ") + kModes));
-  }
-  if (stored.result.empty())
-    return report(make_error(ErrorCode::kInvalidArgument, "selection '" + a.name + "' of " + s.name,
-                             "the selection is empty: no tissue voxel matched, so nothing was "
-                             "stored",
-                             "a larger --radius or --k, or landmarks/pins over the tissue"));
-  stored.stats = lm::selection_stats(stored.result, cloud);
-  if (auto r = s.project.save_selection(s.state.id, stored, a.replace); !r)
-    return report(r.error());
-  if (a.json) {
-    std::cout << store::to_json(store::SelectionInfo{stored.name, stored.landmark_set, stored.spec,
-                                                     stored.stats, {}})
-                     .dump(2)
-              << "\n";
-  } else {
-    print_stats(stored.name, s.name, stored.stats);
-  }
+  auto request = to_request(a, **mode);
+  if (!request) return report(request.error());
+  auto made = app::make_selection(*request);
+  if (!made) return report(made.error());
+  if (a.json) print_json(app::to_json(*made));
+  else print_stats(made->info.name, made->state_name, made->info.stats);
   return 0;
 }
 

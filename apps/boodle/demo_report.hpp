@@ -1,11 +1,24 @@
 #pragma once
-// The counts of the demo project, printed by `boodle demo` and `boodle demo-project`.
+// Shared by `boodle demo` and `boodle demo-project`: their options and the demo project's counts.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 
 #include "boodle/demo/demo.hpp"
 
 namespace boodle::cli {
+
+/// --out, --size, --stages, --seed, --downsample and --threads of the demo project.
+inline void add_demo_options(CLI::App* cmd, demo::DemoOptions& o) {
+  cmd->add_option("--out", o.out, "output folder (phantom/ and project/ inside)")
+      ->capture_default_str();
+  cmd->add_option("--size", o.size, "phantom grid size (voxels per axis)")->capture_default_str();
+  cmd->add_option("--stages", o.stages, "phantom stages")->capture_default_str();
+  cmd->add_option("--seed", o.seed, "phantom noise seed")->capture_default_str();
+  cmd->add_option("--downsample", o.downsample, "down-sampling rate 1.2..2.2")
+      ->capture_default_str();
+  cmd->add_option("--threads", o.threads, "threads (0: all cores)")->capture_default_str();
+}
 
 inline void print_demo_counts(const demo::DemoResult& r) {
   std::printf("\nLandmarks and selections (set '%s', selection '%s': spheres of the landmarks)\n\n",

@@ -1,17 +1,21 @@
 #pragma once
 // Shared by the commands that work on one simulation state (landmarks, select, populate, cells):
-// the state is addressed as in `boodle import`, with --project, --series and --index.
+// the state is addressed as in `boodle import`, with --project, --series and --index. Also the
+// parsers of the flags' text forms (lists, points, lengths) and the printers every command uses.
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "boodle/app/state.hpp"
 #include "boodle/core/error.hpp"
 #include "boodle/core/units.hpp"
-#include "boodle/store/project.hpp"
 
 namespace boodle::cli {
 
@@ -27,29 +31,28 @@ inline void add_state_options(CLI::App* cmd, StateArgs& a) {
   cmd->add_option("--index", a.index, "the state's index in its series");
 }
 
-/// An open project and one of its states.
-struct OpenState {
-  store::Project project;
-  store::StateRecord state;
-  std::string name;  ///< "series #index"
-};
+inline app::StateRef state_ref(const StateArgs& a) { return {a.project, a.series, a.index}; }
 
-inline Expected<OpenState> open_state(const StateArgs& a) {
-  if (a.project.empty())
-    return make_error(ErrorCode::kInvalidArgument, "--project", "missing", "a project folder");
-  if (a.index < 0)
-    return make_error(ErrorCode::kInvalidArgument, "--index", "missing or negative",
-                      "the state's order in its series: 0, 1, ...");
-  auto project = store::Project::open(a.project, store::OpenMode::kOpenExisting);
-  if (!project) return project.error();
-  auto state = project->find_state(a.series, a.index);
-  if (!state) return state.error();
-  if (!*state)
-    return make_error(ErrorCode::kNotFound, a.project,
-                      "no state " + a.series + " #" + std::to_string(a.index),
-                      "a state made by 'boodle import' (see boodle info)");
-  std::string name = a.series + " #" + std::to_string(a.index);
-  return OpenState{std::move(*project), std::move(**state), std::move(name)};
+/// The state the flags name, opened (app::open_state).
+inline Expected<app::OpenState> open_state(const StateArgs& a) {
+  return app::open_state(state_ref(a));
+}
+
+/// Prints a result's JSON (2-space indent) to stdout.
+inline void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
+
+/// Prints each warning as "boodle: warning: ..." to stderr.
+inline void print_warnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) std::fprintf(stderr, "boodle: warning: %s\n", w.c_str());
+}
+
+/// "" → nullopt, else the length in µm; errors name the flag.
+inline Expected<std::optional<double>> optional_length(const std::string& text,
+                                                       std::string_view flag) {
+  if (text.empty()) return std::optional<double>();
+  auto v = parse_length_um(text, flag);
+  if (!v) return v.error();
+  return std::optional<double>(*v);
 }
 
 /// Splits "a,b,c" (or with `sep`) into trimmed, non-empty parts.
@@ -90,20 +93,6 @@ inline Expected<double> parse_number(const std::string& text, std::string_view f
   }
   return make_error(ErrorCode::kInvalidArgument, std::string(flag),
                     "'" + text + "' is not a number", "a number");
-}
-
-/// --set, or the state's only landmark set.
-inline Expected<std::string> resolve_set(const OpenState& s, const std::string& given) {
-  if (!given.empty()) return given;
-  auto sets = s.project.list_landmark_sets(s.state.id);
-  if (!sets) return sets.error();
-  if (sets->size() == 1) return sets->front().name;
-  std::string names;
-  for (const auto& i : *sets) names += (names.empty() ? "" : ", ") + i.name;
-  return make_error(ErrorCode::kInvalidArgument, "--set",
-                    sets->empty() ? "the state " + s.name + " has no landmark sets"
-                                  : "the state " + s.name + " has several landmark sets",
-                    sets->empty() ? "'boodle landmarks import FILE' first" : "--set one of: " + names);
 }
 
 }  // namespace boodle::cli

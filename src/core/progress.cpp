@@ -10,7 +10,8 @@ namespace {
 
 class ConsoleProgress final : public Progress {
  public:
-  explicit ConsoleProgress(std::FILE* out) : out_(out), tty_(isatty(fileno(out)) == 1) {}
+  ConsoleProgress(std::FILE* out, const StopToken* stop)
+      : out_(out), stop_(stop), tty_(isatty(fileno(out)) == 1) {}
 
   void begin(std::string_view stage) override {
     stage_ = std::string(stage);
@@ -52,6 +53,10 @@ class ConsoleProgress final : public Progress {
     std::fflush(out_);
   }
 
+  [[nodiscard]] bool stop_requested() const override {
+    return stop_ != nullptr && stop_->stop_requested();
+  }
+
  private:
   void draw(double fraction) {
     constexpr int kWidth = 30;
@@ -64,6 +69,7 @@ class ConsoleProgress final : public Progress {
   }
 
   std::FILE* out_;
+  const StopToken* stop_;
   bool tty_;
   std::string stage_;
   Stopwatch watch_;
@@ -73,8 +79,8 @@ class ConsoleProgress final : public Progress {
 
 }  // namespace
 
-std::unique_ptr<Progress> make_console_progress(std::FILE* out) {
-  return std::make_unique<ConsoleProgress>(out);
+std::unique_ptr<Progress> make_console_progress(std::FILE* out, const StopToken* stop) {
+  return std::make_unique<ConsoleProgress>(out, stop);
 }
 
 }  // namespace boodle

@@ -76,12 +76,9 @@ struct WrittenBlob {
   std::string media;
 };
 
-}  // namespace
+constexpr std::string_view kImport = "import";
 
-Expected<ImportOutcome> import_scan(const ImportRequest& req, Progress* progress) {
-  NullProgress null_progress;
-  Progress* pr = progress != nullptr ? progress : &null_progress;
-  Stopwatch watch;
+Expected<void> validate_request(const ImportRequest& req) {
   if (auto r = preprocess::validate(req.params); !r) {
     Error e = r.error();
     e.where = "--" + e.where;
@@ -95,6 +92,156 @@ Expected<ImportOutcome> import_scan(const ImportRequest& req, Progress* progress
     return make_error(ErrorCode::kInvalidArgument, "--series", "the series name is empty",
                       "a name such as 'chick'");
   }
+  return ok();
+}
+
+// The state part of the catalogue record; the caller sets its scan (new or existing).
+store::ImportRecord state_record(const ImportRequest& req) {
+  store::ImportRecord record;
+  record.series = req.series;
+  record.index = req.index;
+  record.time_h = req.time_h;
+  record.label = req.label;
+  record.replace = req.replace;
+  return record;
+}
+
+// Cache hits and index conflicts need no processing. Returns whether `out` is complete (served
+// from the cache); an occupied index that would change without --replace is a conflict.
+Expected<bool> serve_from_cache(store::Project& project, const ImportRequest& req,
+                                ImportOutcome& out) {
+  auto state = project.find_state(req.series, req.index);
+  if (!state) return state.error();
+  auto cached = project.find_scan_by_cache_key(out.cache_key);
+  if (!cached) return cached.error();
+  if (*state && !req.replace && (!*cached || (*state)->scan_id != (*cached)->id)) {
+    auto other = project.scan((*state)->scan_id);
+    const std::string key = other ? other->cache_key.substr(0, 8) : std::string("?");
+    return make_error(ErrorCode::kConflict, req.project.string(),
+                      "series '" + req.series + "' already has a state at index " +
+                          std::to_string(req.index) + " (scan " + key + ")",
+                      "another --index, or --replace to re-point it");
+  }
+  if (!*cached) return false;
+  store::ImportRecord record = state_record(req);
+  record.scan = store::ExistingScan{(*cached)->id};
+  auto committed = project.commit_import(record);
+  if (!committed) return committed.error();
+  out.cached = true;
+  out.already_present = committed->already_present;
+  out.scan_id = committed->scan_id;
+  out.state_id = committed->state_id;
+  out.stats = stats_from_json(
+      nlohmann::json::parse((*cached)->stats_json.empty() ? "{}" : (*cached)->stats_json));
+  return true;
+}
+
+// Stages read and preprocess, with a cancellation check before each. The read timing counts
+// from the start of the import (`watch`), as the source inspection and hashing read it too.
+Expected<preprocess::ProcessedScan> read_and_process(const ImportRequest& req,
+                                                     const volume::SourceInfo& source,
+                                                     const Stopwatch& watch, Progress* pr) {
+  if (auto r = check_stop(pr, kImport, "read"); !r) return r.error();
+  pr->begin("read");
+  auto input = volume::read_volume(req.source, req.read, pr);
+  if (!input) return input.error();
+  const double read_s = watch.seconds();
+  const auto& g = input->geometry;
+  pr->end(std::to_string(g.size[0]) + "x" + std::to_string(g.size[1]) + "x" +
+          std::to_string(g.size[2]) + " " + volume::to_string(input->source_pixel_type) + " " +
+          volume::to_string(source.format));
+  if (auto r = check_stop(pr, kImport, "preprocess"); !r) return r.error();
+  auto processed = preprocess::run_pipeline(*input, req.params, pr);
+  if (!processed) return processed.error();
+  processed->stats.timings.insert(processed->stats.timings.begin(), {"read", read_s});
+  return processed;
+}
+
+// The catalogue's stats of a scan: the pipeline's, plus the grid and the source's format.
+std::string scan_stats_json(const preprocess::ProcessedScan& processed,
+                            const volume::SourceInfo& source) {
+  nlohmann::json stats = stats_to_json(processed.stats);
+  const auto& g = processed.grey.geometry;
+  stats["grid"] = {{"size", g.size},
+                   {"spacing_um", {g.spacing_um[0], g.spacing_um[1], g.spacing_um[2]}},
+                   {"origin_um", {g.origin_um[0], g.origin_um[1], g.origin_um[2]}}};
+  stats["source_format"] = volume::to_string(source.format);
+  stats["source_pixel_type"] = volume::to_string(processed.grey.source_pixel_type);
+  return stats.dump();
+}
+
+// Writes the processed grids, mesh and cloud as blobs (temp file, then put_blob). On failure the
+// temp files are removed; blobs already put are unreferenced until a commit names them.
+Expected<std::vector<store::ScanBlob>> store_blobs(store::Project& project,
+                                                   const preprocess::ProcessedScan& processed) {
+  std::vector<WrittenBlob> written;
+  auto cleanup = [&] {
+    for (const auto& w : written) {
+      std::error_code ec;
+      fs::remove(w.temp, ec);
+    }
+  };
+  auto temp = [&](const char* role, const char* ext, const char* media) {
+    written.push_back({role, project.temp_blob_path(ext), ext, media});
+    return written.back().temp;
+  };
+  Expected<void> w = volume::write_volume(processed.grey, temp("grey", ".nrrd", "application/x-nrrd"),
+                                          {volume::Format::kNrrd, volume::PixelType::kFloat32, true});
+  if (w) w = volume::write_labels(processed.labels, temp("labels", ".nrrd", "application/x-nrrd"));
+  if (w) w = io::write_mesh_ply(processed.mesh, temp("mesh", ".ply", "model/ply"));
+  if (w) w = io::write_cloud_ply(processed.cloud, temp("cloud", ".ply", "model/ply"));
+  if (!w) {
+    cleanup();
+    return w.error();
+  }
+  std::vector<store::ScanBlob> blobs;
+  for (const auto& blob : written) {
+    auto ref = project.put_blob(blob.temp, blob.ext, blob.media);
+    if (!ref) {
+      cleanup();
+      return ref.error();
+    }
+    blobs.push_back({blob.role, *ref});
+  }
+  return blobs;
+}
+
+// Stage store: the blobs and one catalogue transaction for the scan and its state.
+Expected<void> store_scan(store::Project& project, const ImportRequest& req,
+                          const volume::SourceInfo& source,
+                          const preprocess::ProcessedScan& processed, ImportOutcome& out,
+                          Progress* pr) {
+  pr->begin("store");
+  auto blobs = store_blobs(project, processed);
+  if (!blobs) return blobs.error();
+  store::ScanRecord scan;
+  scan.blobs = std::move(*blobs);
+  scan.source_path = fs::absolute(req.source).lexically_normal().string();
+  scan.content_hash = out.content_hash;
+  scan.pipeline_params_json = preprocess::to_json(req.params).dump();
+  scan.pipeline_version = preprocess::kPipelineVersion;
+  scan.code_version = std::string(code_version());
+  scan.cache_key = out.cache_key;
+  scan.stats_json = scan_stats_json(processed, source);
+  store::ImportRecord record = state_record(req);
+  record.scan = std::move(scan);
+  auto committed = project.commit_import(record);
+  if (!committed) return committed.error();
+  pr->end("scan " + out.cache_key.substr(0, 8));
+  out.scan_id = committed->scan_id;
+  out.state_id = committed->state_id;
+  out.stats = processed.stats;
+  return ok();
+}
+
+}  // namespace
+
+Expected<ImportOutcome> import_scan(const ImportRequest& req, Progress* progress) {
+  NullProgress null_progress;
+  Progress* pr = progress != nullptr ? progress : &null_progress;
+  Stopwatch watch;
+  if (auto r = validate_request(req); !r) return r.error();
+  if (auto r = check_stop(pr, kImport, "inspecting the source"); !r) return r.error();
   auto source = volume::inspect_source(req.source, req.read);
   if (!source) return source.error();
   auto hash = content_hash_of(*source, req.read);
@@ -104,124 +251,30 @@ Expected<ImportOutcome> import_scan(const ImportRequest& req, Progress* progress
   out.cache_key = cache_key(*hash, req.params);
 
   // Look in the existing project first: cache hits and index conflicts need no processing.
-  const bool exists = fs::exists(req.project / store::kCatalogueFileName);
   std::optional<store::Project> project;
-  if (exists) {
+  if (fs::exists(req.project / store::kCatalogueFileName)) {
     auto p = store::Project::open(req.project, store::OpenMode::kOpenExisting);
     if (!p) return p.error();
     project.emplace(std::move(*p));
-    auto state = project->find_state(req.series, req.index);
-    if (!state) return state.error();
-    auto cached = project->find_scan_by_cache_key(out.cache_key);
-    if (!cached) return cached.error();
-    if (*state && !req.replace && (!*cached || (*state)->scan_id != (*cached)->id)) {
-      auto other = project->scan((*state)->scan_id);
-      const std::string key = other ? other->cache_key.substr(0, 8) : std::string("?");
-      return make_error(ErrorCode::kConflict, req.project.string(),
-                        "series '" + req.series + "' already has a state at index " +
-                            std::to_string(req.index) + " (scan " + key + ")",
-                        "another --index, or --replace to re-point it");
-    }
-    if (*cached) {
-      store::ImportRecord record;
-      record.series = req.series;
-      record.index = req.index;
-      record.time_h = req.time_h;
-      record.label = req.label;
-      record.replace = req.replace;
-      record.scan = store::ExistingScan{(*cached)->id};
-      auto committed = project->commit_import(record);
-      if (!committed) return committed.error();
-      out.cached = true;
-      out.already_present = committed->already_present;
-      out.scan_id = committed->scan_id;
-      out.state_id = committed->state_id;
-      out.stats = stats_from_json(nlohmann::json::parse(
-          (*cached)->stats_json.empty() ? "{}" : (*cached)->stats_json));
+    auto served = serve_from_cache(*project, req, out);
+    if (!served) return served.error();
+    if (*served) {
       out.seconds = watch.seconds();
       pr->note("cache hit: scan " + out.cache_key.substr(0, 8) + " was processed before with " +
                "these parameters; no processing done");
       return out;
     }
   }
-
-  pr->begin("read");
-  auto input = volume::read_volume(req.source, req.read, pr);
-  if (!input) return input.error();
-  const double read_s = watch.seconds();
-  {
-    const auto& g = input->geometry;
-    pr->end(std::to_string(g.size[0]) + "x" + std::to_string(g.size[1]) + "x" +
-            std::to_string(g.size[2]) + " " + volume::to_string(input->source_pixel_type) + " " +
-            volume::to_string(source->format));
-  }
-  auto processed = preprocess::run_pipeline(*input, req.params, pr);
+  auto processed = read_and_process(req, *source, watch, pr);
   if (!processed) return processed.error();
-  processed->stats.timings.insert(processed->stats.timings.begin(), {"read", read_s});
-  input = make_error(ErrorCode::kInternal, "", "released");  // free the raw volume
-
+  // The last chance to stop: after this the project changes (and may be created).
+  if (auto r = check_stop(pr, kImport, "store"); !r) return r.error();
   if (!project) {
     auto p = store::Project::open(req.project, store::OpenMode::kCreateIfMissing);
     if (!p) return p.error();
     project.emplace(std::move(*p));
   }
-  pr->begin("store");
-  std::vector<WrittenBlob> written;
-  auto cleanup = [&] {
-    for (const auto& w : written) {
-      std::error_code ec;
-      fs::remove(w.temp, ec);
-    }
-  };
-  auto temp = [&](const char* role, const char* ext, const char* media) {
-    written.push_back({role, project->temp_blob_path(ext), ext, media});
-    return written.back().temp;
-  };
-  Expected<void> w = volume::write_volume(processed->grey, temp("grey", ".nrrd", "application/x-nrrd"),
-                                          {volume::Format::kNrrd, volume::PixelType::kFloat32, true});
-  if (w) w = volume::write_labels(processed->labels, temp("labels", ".nrrd", "application/x-nrrd"));
-  if (w) w = io::write_mesh_ply(processed->mesh, temp("mesh", ".ply", "model/ply"));
-  if (w) w = io::write_cloud_ply(processed->cloud, temp("cloud", ".ply", "model/ply"));
-  if (!w) {
-    cleanup();
-    return w.error();
-  }
-  store::ScanRecord scan;
-  for (const auto& blob : written) {
-    auto ref = project->put_blob(blob.temp, blob.ext, blob.media);
-    if (!ref) {
-      cleanup();
-      return ref.error();
-    }
-    scan.blobs.push_back({blob.role, *ref});
-  }
-  scan.source_path = fs::absolute(req.source).lexically_normal().string();
-  scan.content_hash = out.content_hash;
-  scan.pipeline_params_json = preprocess::to_json(req.params).dump();
-  scan.pipeline_version = preprocess::kPipelineVersion;
-  scan.code_version = std::string(code_version());
-  scan.cache_key = out.cache_key;
-  nlohmann::json stats = stats_to_json(processed->stats);
-  const auto& g = processed->grey.geometry;
-  stats["grid"] = {{"size", g.size},
-                   {"spacing_um", {g.spacing_um[0], g.spacing_um[1], g.spacing_um[2]}},
-                   {"origin_um", {g.origin_um[0], g.origin_um[1], g.origin_um[2]}}};
-  stats["source_format"] = volume::to_string(source->format);
-  stats["source_pixel_type"] = volume::to_string(processed->grey.source_pixel_type);
-  scan.stats_json = stats.dump();
-  store::ImportRecord record;
-  record.series = req.series;
-  record.index = req.index;
-  record.time_h = req.time_h;
-  record.label = req.label;
-  record.replace = req.replace;
-  record.scan = std::move(scan);
-  auto committed = project->commit_import(record);
-  if (!committed) return committed.error();
-  pr->end("scan " + out.cache_key.substr(0, 8));
-  out.scan_id = committed->scan_id;
-  out.state_id = committed->state_id;
-  out.stats = processed->stats;
+  if (auto r = store_scan(*project, req, *source, *processed, out, pr); !r) return r.error();
   out.seconds = watch.seconds();
   return out;
 }

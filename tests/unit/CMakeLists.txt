@@ -12,3 +12,4 @@ boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_sc
   sim_registry_test.cpp sim_field_test.cpp sim_scene_limits_test.cpp sim_collider_test.cpp sim_order_test.cpp
   LIBS boodle::sim boodle::io)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+boodle_add_test(test_app SOURCES app_test.cpp LIBS boodle::app)

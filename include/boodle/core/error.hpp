@@ -17,6 +17,7 @@ enum class ErrorCode {
   kUnsupported,      ///< valid input that Boodle does not handle (e.g. a 2D image)
   kConflict,         ///< the request clashes with stored state (e.g. a duplicate index)
   kInternal,         ///< a failure inside a dependency that we could not classify
+  kCancelled,        ///< the caller asked a long operation to stop (Progress::stop_requested)
 };
 
 /// One user-facing error: where (a path, path:line or JSON pointer), what is wrong, and what was

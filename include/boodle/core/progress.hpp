@@ -1,11 +1,16 @@
 #pragma once
-/// Progress reporting for long work: a bar on a TTY, plain lines otherwise.
+/// Progress reporting and cancellation for long work: a bar on a TTY, plain lines otherwise, or
+/// events for a server. The caller supplies the Progress; long operations report named stages to
+/// it and ask it, between stages or steps, whether to stop.
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <string_view>
+
+#include "boodle/core/error.hpp"
 
 namespace boodle {
 
@@ -21,7 +26,31 @@ class Progress {
   virtual void end(std::string_view summary) = 0;
   /// A line of information between stages.
   virtual void note(std::string_view line) = 0;
+  /// Whether the caller wants the operation to stop. Long operations ask between stages or steps
+  /// and then return an ErrorCode::kCancelled error, leaving stored data as it was. May be called
+  /// from the operation's thread while another thread asks to stop (use an atomic).
+  [[nodiscard]] virtual bool stop_requested() const { return false; }
 };
+
+/// A stop request that one thread (a server's request handler, a signal) sets and a long
+/// operation reads through its Progress. Lives as long as the operation it may stop.
+class StopToken {
+ public:
+  void request_stop() { stop_.store(true, std::memory_order_relaxed); }
+  [[nodiscard]] bool stop_requested() const { return stop_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<bool> stop_{false};
+};
+
+/// The cancellation check of long operations: a kCancelled error naming `where` (the operation)
+/// and `stage` (where it stopped) when `progress` asks to stop; success otherwise or when null.
+[[nodiscard]] inline Expected<void> check_stop(const Progress* progress, std::string_view where,
+                                               std::string_view stage) {
+  if (progress == nullptr || !progress->stop_requested()) return ok();
+  return make_error(ErrorCode::kCancelled, std::string(where),
+                    "cancelled before " + std::string(stage) + "; nothing was stored");
+}
 
 /// Discards everything.
 class NullProgress final : public Progress {
@@ -33,8 +62,10 @@ class NullProgress final : public Progress {
 };
 
 /// Writes to `out` (stderr by default): an updating bar when `out` is a TTY, otherwise one line
-/// per stage start and end, plus a line every 25 %.
-std::unique_ptr<Progress> make_console_progress(std::FILE* out = stderr);
+/// per stage start and end, plus a line every 25 %. With a `stop` token (not owned; it must
+/// outlive the Progress), stop_requested() reads it.
+std::unique_ptr<Progress> make_console_progress(std::FILE* out = stderr,
+                                                const StopToken* stop = nullptr);
 
 /// Wall-clock stopwatch in seconds.
 class Stopwatch {

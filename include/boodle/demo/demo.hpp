@@ -1,8 +1,9 @@
 #pragma once
 /// The demo project: the phantom series imported as simulation states, with its landmarks, a
 /// selection around them per stage and stage 0 populated with two cell types (about the paper's
-/// 219 cells). `boodle demo-project` and `boodle demo` build it; tests, the mock experiment and
-/// the UI start from it.
+/// 219 cells). This header holds its facts (names, options, rules, result);
+/// app::build_demo_project (boodle/app/demo_project.hpp) builds it, for `boodle demo-project`,
+/// `boodle demo`, the tests, the mock experiment and the UI.
 
 #include <cstddef>
 #include <cstdint>
@@ -12,7 +13,6 @@
 #include <vector>
 
 #include "boodle/core/error.hpp"
-#include "boodle/core/progress.hpp"
 #include "boodle/landmarks/selection.hpp"
 #include "boodle/phantom/phantom.hpp"
 #include "boodle/population/rules.hpp"
@@ -67,12 +67,5 @@ struct DemoResult {
 /// it and tries up to eight steps r·∛(placed/219), keeping the try closest to 219 cells, since a
 /// body a few cells thick holds more cells than the formula (boundary cells claim less).
 [[nodiscard]] double radius_for_cell_count(double tissue_volume_um3, double cells);
-
-/// Writes the phantom to out/phantom (reused when phantom.json matches the options), imports
-/// every stage into out/project (series "phantom", cached on reruns), imports each stage's
-/// landmarks as set "anatomy", stores the selections and populates stage 0. Reruns replace the
-/// landmark sets, selections and automatic cells with identical ones.
-[[nodiscard]] Expected<DemoResult> build_demo_project(const DemoOptions& options,
-                                                      Progress* progress = nullptr);
 
 }  // namespace boodle::demo

@@ -1,0 +1,48 @@
+#pragma once
+/// JSON encoders of the workflow results: what `boodle … --json` prints and what the server's
+/// REST handlers return. One encoder per result, so every front end writes the same JSON.
+
+#include <nlohmann/json.hpp>
+
+#include "boodle/app/cells.hpp"
+#include "boodle/app/landmarks.hpp"
+#include "boodle/app/scans.hpp"
+#include "boodle/app/selections.hpp"
+#include "boodle/demo/demo.hpp"
+
+namespace boodle::app {
+
+/// The scan's stats (scans::stats_to_json) plus "cached", "already_present", "cache_key",
+/// "content_hash", "scan_id", "state_id", "series", "index", "seconds".
+[[nodiscard]] nlohmann::json to_json(const ImportResult& result);
+/// {"files": [paths]}.
+[[nodiscard]] nlohmann::json to_json(const ExportScanResult& result);
+/// {"name", "landmarks", "undo_depth", "redo_depth", "updated_utc"}.
+[[nodiscard]] nlohmann::json to_json(const store::LandmarkSetInfo& info);
+/// An array of the sets.
+[[nodiscard]] nlohmann::json to_json(const LandmarkSetList& list);
+/// The set (landmarks::to_json).
+[[nodiscard]] nlohmann::json to_json(const LandmarkSetResult& result);
+/// {"set", "undo_depth", "redo_depth"}.
+[[nodiscard]] nlohmann::json to_json(const LandmarkEditResult& result);
+/// store::to_json of the selection's info.
+[[nodiscard]] nlohmann::json to_json(const SelectionResult& result);
+/// An array of the selections' infos.
+[[nodiscard]] nlohmann::json to_json(const SelectionList& list);
+/// The info plus "voxels".
+[[nodiscard]] nlohmann::json to_json(const LoadedSelection& loaded);
+/// {"selection", "cells", "per_type", "assigned_voxels", "skipped_voxels", "covered",
+/// "gather_radius_um", "expected_cells", "seed"}.
+[[nodiscard]] nlohmann::json to_json(const PopulateResult& result);
+/// The cell (store::to_json).
+[[nodiscard]] nlohmann::json to_json(const PlaceCellResult& result);
+/// {"removed"}.
+[[nodiscard]] nlohmann::json to_json(const RemoveCellsResult& result);
+/// An array of the cells (store::to_json).
+[[nodiscard]] nlohmann::json to_json(const CellList& list);
+/// An array of {"name", "radius_um", "particle_count", "parameters"}.
+[[nodiscard]] nlohmann::json to_json(const CellTypeList& list);
+/// The demo project's counts: {"project", "phantom", "stages": [...], "cell_radius_um", ...}.
+[[nodiscard]] nlohmann::json to_json(const demo::DemoResult& result);
+
+}  // namespace boodle::app

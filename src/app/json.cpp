@@ -1,0 +1,121 @@
+#include "boodle/app/json.hpp"
+
+namespace boodle::app {
+
+using nlohmann::json;
+
+json to_json(const ImportResult& r) {
+  const auto& o = r.outcome;
+  json j = scans::stats_to_json(o.stats);
+  j["cached"] = o.cached;
+  j["already_present"] = o.already_present;
+  j["cache_key"] = o.cache_key;
+  j["content_hash"] = o.content_hash;
+  j["scan_id"] = o.scan_id;
+  j["state_id"] = o.state_id;
+  j["series"] = r.series;
+  j["index"] = r.index;
+  j["seconds"] = o.seconds;
+  return j;
+}
+
+json to_json(const ExportScanResult& r) {
+  json files = json::array();
+  for (const auto& f : r.files) files.push_back(f.string());
+  return {{"files", files}};
+}
+
+json to_json(const store::LandmarkSetInfo& i) {
+  return {{"name", i.name},
+          {"landmarks", i.landmark_count},
+          {"undo_depth", i.undo_depth},
+          {"redo_depth", i.redo_depth},
+          {"updated_utc", i.updated_utc}};
+}
+
+json to_json(const LandmarkSetList& list) {
+  json j = json::array();
+  for (const auto& i : list.sets) j.push_back(to_json(i));
+  return j;
+}
+
+json to_json(const LandmarkSetResult& r) { return landmarks::to_json(r.set); }
+
+json to_json(const LandmarkEditResult& r) {
+  return {{"set", landmarks::to_json(r.outcome.set)},
+          {"undo_depth", r.outcome.undo_depth},
+          {"redo_depth", r.outcome.redo_depth}};
+}
+
+json to_json(const SelectionResult& r) { return store::to_json(r.info); }
+
+json to_json(const SelectionList& list) {
+  json j = json::array();
+  for (const auto& i : list.selections) j.push_back(store::to_json(i));
+  return j;
+}
+
+json to_json(const LoadedSelection& loaded) {
+  const auto& s = loaded.selection;
+  json j = store::to_json(store::SelectionInfo{s.name, s.landmark_set, s.spec, s.stats,
+                                               s.updated_utc});
+  j["voxels"] = s.result.voxels;
+  return j;
+}
+
+json to_json(const PopulateResult& r) {
+  return {{"selection", r.selection},
+          {"cells", r.ids.size()},
+          {"per_type", r.per_type},
+          {"assigned_voxels", r.assigned_voxels},
+          {"skipped_voxels", r.skipped_voxels},
+          {"covered", r.covered},
+          {"gather_radius_um", r.gather_radius_um},
+          {"expected_cells", r.expected_cells},
+          {"seed", r.seed}};
+}
+
+json to_json(const PlaceCellResult& r) { return store::to_json(r.cell); }
+
+json to_json(const RemoveCellsResult& r) { return {{"removed", r.removed}}; }
+
+json to_json(const CellList& list) {
+  json j = json::array();
+  for (const auto& c : list.cells) j.push_back(store::to_json(c));
+  return j;
+}
+
+json to_json(const CellTypeList& list) {
+  json j = json::array();
+  for (const auto& t : list.types)
+    j.push_back({{"name", t.name},
+                 {"radius_um", t.radius_um},
+                 {"particle_count", t.particle_count},
+                 {"parameters", t.parameters}});
+  return j;
+}
+
+json to_json(const demo::DemoResult& r) {
+  json stages = json::array();
+  for (const auto& s : r.stages)
+    stages.push_back({{"index", s.stage.index},
+                      {"import", to_json(ImportResult{s.import, std::string(demo::kSeries),
+                                                      s.stage.index})},
+                      {"landmarks", s.landmarks},
+                      {"landmark_warnings", s.landmark_warnings},
+                      {"near", store::to_json(s.near)},
+                      {"expected_cells", s.stage.expected_cells},
+                      {"tissue_volume_um3", s.stage.tissue_volume_um3}});
+  return {{"project", r.project_dir.string()},
+          {"phantom", r.phantom_dir.string()},
+          {"phantom_reused", r.phantom_reused},
+          {"stages", stages},
+          {"formula_radius_um", r.formula_radius_um},
+          {"cell_radius_um", r.cell_radius_um},
+          {"expected_cells", r.expected_cells},
+          {"tissue_voxels", r.tissue_voxels},
+          {"cells_per_type", r.cells_per_type},
+          {"cells", r.cells}};
+}
+
+}  // namespace boodle::app

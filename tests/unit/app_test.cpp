@@ -1,0 +1,314 @@
+// The workflow layer without the CLI: import, landmarks edit + undo, a sphere selection,
+// populate into cells, place/remove a cell, and cancellation (which leaves the project as it was).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "boodle/app/cells.hpp"
+#include "boodle/app/demo_project.hpp"
+#include "boodle/app/json.hpp"
+#include "boodle/app/landmarks.hpp"
+#include "boodle/app/phantom.hpp"
+#include "boodle/app/scans.hpp"
+#include "boodle/app/selections.hpp"
+#include "boodle/app/state.hpp"
+#include "test_util.hpp"
+
+namespace boodle {
+namespace {
+
+namespace fs = std::filesystem;
+using boodle::testing::TempDir;
+
+// Asks to stop from its `stop_at`-th stop_requested() call on (0: never), and records stages.
+class StopAt final : public Progress {
+ public:
+  explicit StopAt(int stop_at) : stop_at_(stop_at) {}
+  void begin(std::string_view stage) override { stages.emplace_back(stage); }
+  void update(double) override {}
+  void end(std::string_view) override {}
+  void note(std::string_view) override {}
+  [[nodiscard]] bool stop_requested() const override {
+    return stop_at_ > 0 && ++calls_ >= stop_at_;
+  }
+  [[nodiscard]] int calls() const { return calls_; }
+  std::vector<std::string> stages;
+
+ private:
+  int stop_at_;
+  mutable int calls_ = 0;
+};
+
+// A one-stage 48³ NRRD phantom (fast to import) and a project folder beside it.
+struct Tiny {
+  TempDir dir{"app"};
+  fs::path project = dir / "project";
+  phantom::PhantomManifest manifest;
+
+  Tiny() {
+    app::PhantomRequest request{dir / "phantom", {}};
+    request.options.size = 48;
+    request.options.stages = 1;
+    request.options.format = volume::Format::kNrrd;
+    auto m = app::write_phantom(request);
+    EXPECT_TRUE(m) << m.error().message();
+    manifest = *m;
+  }
+  [[nodiscard]] scans::ImportRequest import_request(int index = 0) const {
+    scans::ImportRequest r;
+    r.source = manifest.root / manifest.stages[0].path;
+    r.project = project;
+    r.series = "ph";
+    r.index = index;
+    r.params.downsample = 1.2;
+    r.params.segment.tissue_classes = 2;
+    r.params.threads = 1;
+    return r;
+  }
+  [[nodiscard]] app::StateRef state(int index = 0) const { return {project, "ph", index}; }
+  [[nodiscard]] fs::path landmarks_file() const {
+    return manifest.root / manifest.stages[0].landmarks_path;
+  }
+  // Imports stage 0 and its landmarks (set "anatomy").
+  void import_with_landmarks() const {
+    auto imported = app::import_scan(import_request());
+    ASSERT_TRUE(imported) << imported.error().message();
+    auto set = app::import_landmarks({state(), landmarks_file(), {}, "anatomy", false});
+    ASSERT_TRUE(set) << set.error().message();
+  }
+};
+
+std::size_t state_count(const fs::path& project) {
+  auto info = app::project_info(project);
+  EXPECT_TRUE(info) << info.error().message();
+  std::size_t n = 0;
+  for (const auto& s : info->series) n += s.states.size();
+  return n;
+}
+
+TEST(AppImport, ImportsOnceThenHitsTheCacheAndEncodesJson) {
+  const Tiny t;
+  StopAt progress(0);
+  auto first = app::import_scan(t.import_request(), &progress);
+  ASSERT_TRUE(first) << first.error().message();
+  EXPECT_FALSE(first->outcome.cached);
+  EXPECT_GT(first->outcome.stats.kept_voxels, 0);
+  EXPECT_NE(std::find(progress.stages.begin(), progress.stages.end(), "store"),
+            progress.stages.end());
+  auto again = app::import_scan(t.import_request());
+  ASSERT_TRUE(again) << again.error().message();
+  EXPECT_TRUE(again->outcome.cached);
+  EXPECT_TRUE(again->outcome.already_present);
+  const auto j = app::to_json(*again);
+  EXPECT_EQ(j["series"], "ph");
+  EXPECT_EQ(j["state_id"], first->outcome.state_id);
+  EXPECT_EQ(j["kept_voxels"], first->outcome.stats.kept_voxels);
+  EXPECT_EQ(state_count(t.project), 1u);
+}
+
+TEST(AppImport, MissingTargetIsRefusedBeforeAnyWork) {
+  auto r = app::import_scan(scans::ImportRequest{});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(r.error().message().find("no PATH given"), std::string::npos);
+}
+
+// Stop checks of import: 1 before inspecting, 2 before read, 3 before preprocess, 4 before store.
+TEST(AppCancel, ImportStoppedAfterPreprocessingCreatesNoProject) {
+  const Tiny t;
+  StopAt progress(4);
+  auto r = app::import_scan(t.import_request(), &progress);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << r.error().message();
+  EXPECT_NE(r.error().message().find("cancelled before store"), std::string::npos);
+  EXPECT_EQ(progress.calls(), 4);
+  EXPECT_FALSE(fs::exists(t.project));
+}
+
+TEST(AppCancel, ImportStoppedMidPipelineLeavesAnExistingProjectUnchanged) {
+  const Tiny t;
+  ASSERT_TRUE(app::import_scan(t.import_request(0)));
+  auto other = t.import_request(1);
+  other.params.downsample = 1.3;  // not in the cache: the pipeline runs
+  for (int stop_at : {1, 2, 3, 4}) {
+    StopAt progress(stop_at);
+    auto r = app::import_scan(other, &progress);
+    ASSERT_FALSE(r) << stop_at;
+    EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << stop_at;
+    EXPECT_EQ(state_count(t.project), 1u) << stop_at;
+  }
+}
+
+TEST(AppCancel, StopTokenStopsThroughTheConsoleProgress) {
+  StopToken token;
+  std::FILE* sink = std::tmpfile();
+  ASSERT_NE(sink, nullptr);
+  auto progress = make_console_progress(sink, &token);
+  EXPECT_TRUE(check_stop(progress.get(), "op", "x"));
+  token.request_stop();
+  auto r = check_stop(progress.get(), "op", "step 2");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled);
+  EXPECT_EQ(r.error().message(), "op: cancelled before step 2; nothing was stored");
+  EXPECT_TRUE(check_stop(nullptr, "op", "x"));
+  std::fclose(sink);
+}
+
+TEST(AppLandmarks, EditUndoRedoAcrossCalls) {
+  const Tiny t;
+  t.import_with_landmarks();
+  auto list = app::list_landmark_sets(t.state());
+  ASSERT_TRUE(list) << list.error().message();
+  ASSERT_EQ(list->sets.size(), 1u);
+  const std::size_t n = list->sets[0].landmark_count;
+  EXPECT_EQ(n, t.manifest.stages[0].landmarks.size());
+
+  app::EditLandmarksRequest add;
+  add.state = t.state();  // the only set: no name needed
+  add.kind = app::LandmarkEditKind::kAdd;
+  add.label = "far";
+  add.position_um = Eigen::Vector3d(5000.0, 0.0, 0.0);  // outside the volume: kept, with a warning
+  auto added = app::edit_landmarks(add);
+  ASSERT_TRUE(added) << added.error().message();
+  EXPECT_EQ(added->outcome.set.size(), n + 1);
+  ASSERT_EQ(added->warnings.size(), 1u);
+  EXPECT_NE(added->warnings[0].find("far"), std::string::npos);
+
+  app::EditLandmarksRequest rename;
+  rename.state = t.state();
+  rename.kind = app::LandmarkEditKind::kRename;
+  rename.label = "far";
+  rename.new_label = "distant";
+  ASSERT_TRUE(app::edit_landmarks(rename));
+  auto undone = app::undo_landmark_edit(t.state(), "");
+  ASSERT_TRUE(undone) << undone.error().message();
+  EXPECT_NE(undone->outcome.set.find_label("far"), nullptr);
+  ASSERT_TRUE(app::undo_landmark_edit(t.state(), "anatomy"));
+  auto loaded = app::load_landmark_set(t.state(), "anatomy");
+  ASSERT_TRUE(loaded);
+  EXPECT_EQ(loaded->size(), n);
+  auto redone = app::redo_landmark_edit(t.state(), "anatomy");
+  ASSERT_TRUE(redone);
+  EXPECT_EQ(redone->outcome.set.size(), n + 1);
+  EXPECT_EQ(app::to_json(*redone)["redo_depth"], 1);
+
+  rename.label = "nope";
+  auto missing = app::edit_landmarks(rename);
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, ErrorCode::kNotFound);
+}
+
+// A sphere about every landmark large enough to hold the whole tissue.
+app::SelectRequest tissue_sphere(const Tiny& t) {
+  app::SelectRequest r;
+  r.state = t.state();
+  r.name = "tissue";
+  r.mode = app::SelectionMode::kSphere;
+  r.radius_um = 400.0;
+  return r;
+}
+
+TEST(AppCells, SphereSelectionPopulatePlaceAndRemove) {
+  const Tiny t;
+  t.import_with_landmarks();
+  auto sel = app::make_selection(tissue_sphere(t));
+  ASSERT_TRUE(sel) << sel.error().message();
+  EXPECT_GT(sel->info.stats.voxel_count, 0u);
+  auto listed = app::list_selections(t.state());
+  ASSERT_TRUE(listed);
+  ASSERT_EQ(listed->selections.size(), 1u);
+
+  app::PopulateRequest pop;
+  pop.state = t.state();
+  pop.selection = "tissue";
+  pop.radius_um = 20.0;
+  pop.seed = 3;
+  auto populated = app::populate_selection(pop);
+  ASSERT_TRUE(populated) << populated.error().message();
+  ASSERT_GT(populated->ids.size(), 0u);
+  EXPECT_EQ(populated->per_type.at("cell"), populated->ids.size());
+  // Repopulating replaces the selection's cells: the same seed gives the same count.
+  auto again = app::populate_selection(pop);
+  ASSERT_TRUE(again);
+  auto cells = app::list_cells({t.state(), ""});
+  ASSERT_TRUE(cells);
+  EXPECT_EQ(cells->cells.size(), populated->ids.size());
+  EXPECT_EQ(app::to_json(*cells).size(), cells->cells.size());
+
+  app::PlaceCellRequest place;
+  place.state = t.state();
+  place.type = "marker";
+  place.radius_um = 5.0;
+  place.voxel = 0;
+  auto placed = app::place_cell(place);
+  ASSERT_TRUE(placed) << placed.error().message();
+  EXPECT_TRUE(placed->cell.cell.manual);
+  auto types = app::list_cell_types(t.state());
+  ASSERT_TRUE(types) << types.error().message();
+  EXPECT_EQ(types->types.size(), 2u);
+  auto markers = app::list_cells({t.state(), "marker"});
+  ASSERT_TRUE(markers);
+  ASSERT_EQ(markers->cells.size(), 1u);
+
+  auto removed = app::remove_cells({t.state(), false, "", {placed->cell.id}});
+  ASSERT_TRUE(removed) << removed.error().message();
+  EXPECT_EQ(removed->removed, 1u);
+  auto by_selection = app::remove_cells({t.state(), false, "tissue", {}});
+  ASSERT_TRUE(by_selection);
+  EXPECT_EQ(by_selection->removed, again->ids.size());
+  auto none = app::remove_cells({t.state(), false, "", {}});
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, ErrorCode::kInvalidArgument);
+}
+
+// Stop checks of populate: 1 before populating, 2 before storing.
+TEST(AppCancel, PopulateStoppedBeforeStoringLeavesTheCellsUnchanged) {
+  const Tiny t;
+  t.import_with_landmarks();
+  ASSERT_TRUE(app::make_selection(tissue_sphere(t)));
+  app::PopulateRequest pop;
+  pop.state = t.state();
+  pop.selection = "tissue";
+  pop.radius_um = 20.0;
+  auto first = app::populate_selection(pop);
+  ASSERT_TRUE(first) << first.error().message();
+  const auto before = app::list_cells({t.state(), ""});
+  ASSERT_TRUE(before);
+  pop.radius_um = 15.0;  // would place other cells
+  for (int stop_at : {1, 2}) {
+    StopAt progress(stop_at);
+    auto r = app::populate_selection(pop, &progress);
+    ASSERT_FALSE(r) << stop_at;
+    EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << stop_at;
+    auto after = app::list_cells({t.state(), ""});
+    ASSERT_TRUE(after);
+    EXPECT_EQ(app::to_json(*after), app::to_json(*before)) << stop_at;
+  }
+}
+
+TEST(AppCancel, DemoProjectStopsBetweenSteps) {
+  const TempDir dir("app-demo");
+  demo::DemoOptions options;
+  options.out = dir.path();
+  options.size = 48;
+  options.stages = 1;
+  options.threads = 1;
+  StopAt first(1);  // before the phantom: nothing written
+  auto r = app::build_demo_project(options, &first);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled);
+  EXPECT_FALSE(fs::exists(dir / "phantom"));
+  // Check 2 is before importing stage 0, 3 inside its import (before inspecting the source).
+  StopAt mid(3);
+  r = app::build_demo_project(options, &mid);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << r.error().message();
+  EXPECT_TRUE(fs::exists(dir / "phantom" / "phantom.json"));
+  EXPECT_FALSE(fs::exists(dir / "project"));
+}
+
+}  // namespace
+}  // namespace boodle
