@@ -18,14 +18,10 @@ struct CellsArgs {
 };
 
 int place(const CellsArgs& a) {
-  app::PlaceCellRequest r;
-  r.state = state_ref(a.state);
-  r.type = a.type;
   auto radius = optional_length(a.radius, "--radius");
   if (!radius) return report(radius.error());
-  r.radius_um = *radius;
-  r.particles = a.particles;
-  r.voxel = a.voxel;
+  app::PlaceCellRequest r{.state = state_ref(a.state), .type = a.type, .at_um = std::nullopt,
+                          .voxel = a.voxel, .radius_um = *radius, .particles = a.particles};
   if (!a.voxel && !a.at.empty()) {
     auto p = parse_point_um(a.at, "--at");
     if (!p) return report(p.error());
@@ -91,9 +87,19 @@ int run(const CellsArgs& a) {
 
 }  // namespace
 
+// The --help footer.
+constexpr const char* kExamples = R"(Examples:
+  boodle cells place --project p --series phantom --index 0 --type epithelium --at 120,90,0.1mm
+  boodle cells place --project p --series phantom --index 0 --type marker --radius 10um --voxel 42
+  boodle cells list --project p --series phantom --index 0 [--type mesenchyme] [--json]
+  boodle cells remove --project p --series phantom --index 0 --id 3,4
+  boodle cells remove --project p --series phantom --index 0 --selection tissue)";
+
 void register_cells(CLI::App& root, Registry& registry) {
   auto args = std::make_shared<CellsArgs>();
-  auto* cmd = root.add_subcommand("cells", "Place cells by hand, list and remove a state's cells.");
+  auto* cmd = add_command(
+      root, registry, args, run, kExamples, "cells",
+      "Place cells by hand, list and remove a state's cells.");
   cmd->add_option("action", args->action, "place, list or remove")->required();
   add_state_options(cmd, args->state);
   cmd->add_option("--type", args->type, "place: the cell type; list: only this type");
@@ -106,14 +112,6 @@ void register_cells(CLI::App& root, Registry& registry) {
   cmd->add_option("--selection", args->selection, "remove: the cells populated from a selection");
   cmd->add_flag("--all", args->all, "remove: every cell of the state");
   cmd->add_flag("--json", args->json, "print JSON");
-  cmd->footer(
-      "Examples:\n"
-      "  boodle cells place --project p --series phantom --index 0 --type epithelium --at 120,90,0.1mm\n"
-      "  boodle cells place --project p --series phantom --index 0 --type marker --radius 10um --voxel 42\n"
-      "  boodle cells list --project p --series phantom --index 0 [--type mesenchyme] [--json]\n"
-      "  boodle cells remove --project p --series phantom --index 0 --id 3,4\n"
-      "  boodle cells remove --project p --series phantom --index 0 --selection tissue");
-  registry.add(cmd, [args]() -> int { return run(*args); });
 }
 
 }  // namespace boodle::cli

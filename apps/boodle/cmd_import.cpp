@@ -106,10 +106,19 @@ int run(const ImportArgs& a) {
 
 }  // namespace
 
+// The --help footer.
+constexpr const char* kExamples = R"(Examples:
+  boodle import --explain
+  boodle import scans/e3_dicom --project chick --series hh18 --index 0 --time-h 0
+  boodle import scans/e4.nii.gz --project chick --series hh18 --index 1 --downsample 2.0
+  boodle import stack.tif --project p --index 0 --spacing 4um --classes 2
+Importing the same file with the same parameters again reuses the cached result.)";
+
 void register_import(CLI::App& root, Registry& registry) {
   auto args = std::make_shared<ImportArgs>();
-  auto* cmd = root.add_subcommand(
-      "import", "Import a CT / micro-CT scan as a simulation state: read, preprocess once, cache.");
+  auto* cmd = add_command(
+      root, registry, args, run, kExamples, "import",
+      "Import a CT / micro-CT scan as a simulation state: read, preprocess once, cache.");
   cmd->add_option("path", args->path,
                   "DICOM series folder, .nrrd/.nhdr, .nii/.nii.gz, .mha/.mhd, .tif stack, or a "
                   "folder of numbered .tif slices");
@@ -148,14 +157,6 @@ void register_import(CLI::App& root, Registry& registry) {
   cmd->add_option("--threads", args->threads, "threads (0: all cores)")->capture_default_str();
   cmd->add_flag("--explain", args->explain, "print the pipeline stages and their defaults");
   cmd->add_flag("--json", args->json, "print the result as JSON");
-  cmd->footer(
-      "Examples:\n"
-      "  boodle import --explain\n"
-      "  boodle import scans/e3_dicom --project chick --series hh18 --index 0 --time-h 0\n"
-      "  boodle import scans/e4.nii.gz --project chick --series hh18 --index 1 --downsample 2.0\n"
-      "  boodle import stack.tif --project p --index 0 --spacing 4um --classes 2\n"
-      "Importing the same file with the same parameters again reuses the cached result.");
-  registry.add(cmd, [args]() -> int { return run(*args); });
 }
 
 }  // namespace boodle::cli

@@ -143,26 +143,19 @@ int copy(const LandmarksArgs& a) {
 // The edit actions and their kinds.
 std::optional<app::LandmarkEditKind> edit_kind(const std::string& action) {
   using Kind = app::LandmarkEditKind;
-  if (action == "add") return Kind::kAdd;
-  if (action == "move") return Kind::kMove;
-  if (action == "rename") return Kind::kRename;
-  if (action == "remove") return Kind::kRemove;
-  if (action == "show") return Kind::kShow;
-  if (action == "hide") return Kind::kHide;
+  static constexpr std::pair<std::string_view, Kind> kKinds[] = {
+      {"add", Kind::kAdd},       {"move", Kind::kMove}, {"rename", Kind::kRename},
+      {"remove", Kind::kRemove}, {"show", Kind::kShow}, {"hide", Kind::kHide}};
+  for (const auto& [name, kind] : kKinds)
+    if (name == action) return kind;
   return std::nullopt;
 }
 
 int edit(const LandmarksArgs& a, app::LandmarkEditKind kind) {
-  app::EditLandmarksRequest r;
-  r.state = state_ref(a.state);
-  r.set = a.set;
-  r.kind = kind;
-  r.id = a.id;
-  r.label = a.label;
-  r.all = a.all;
-  r.point = a.point;
-  r.new_label = a.new_label;
-  r.description = a.description;
+  app::EditLandmarksRequest r{.state = state_ref(a.state), .set = a.set, .kind = kind, .id = a.id,
+                              .label = a.label, .all = a.all, .position_um = std::nullopt,
+                              .point = a.point, .new_label = a.new_label,
+                              .description = a.description};
   const std::string& point = kind == app::LandmarkEditKind::kAdd ? a.at : a.to;
   if (!point.empty()) {
     auto p = parse_point_um(point, kind == app::LandmarkEditKind::kAdd ? "--at" : "--to");
@@ -200,10 +193,25 @@ int run(const LandmarksArgs& a) {
 
 }  // namespace
 
+// The --help footer.
+constexpr const char* kExamples = R"(Examples:
+  boodle landmarks import ph/stage0.mrk.json --project p --series phantom --index 0 --set anatomy
+  boodle landmarks list --project p --series phantom --index 0 [--set anatomy] [--json]
+  boodle landmarks add --project p --series phantom --index 0 --label tip --at 120,80,0.04mm
+  boodle landmarks move --project p --series phantom --index 0 --label tip --to 125,80,40
+  boodle landmarks rename --project p --series phantom --index 0 --id 3 --new-label bud
+  boodle landmarks hide --project p --series phantom --index 0 --all
+  boodle landmarks undo --project p --series phantom --index 0   # works across invocations
+  boodle landmarks export out.fcsv --project p --series phantom --index 0 --coordinate-system ras
+  boodle landmarks copy --project p --series phantom --index 0 --to-index 1
+Positions are LPS micrometres (what Slicer shows in mm, x1000, with RAS x and y negated).
+A landmark outside the state's volume gives a warning and is kept.)";
+
 void register_landmarks(CLI::App& root, Registry& registry) {
   auto args = std::make_shared<LandmarksArgs>();
-  auto* cmd = root.add_subcommand(
-      "landmarks", "Import, list, edit (with undo/redo), export and copy a state's landmark sets.");
+  auto* cmd = add_command(
+      root, registry, args, run, kExamples, "landmarks",
+      "Import, list, edit (with undo/redo), export and copy a state's landmark sets.");
   cmd->add_option("action", args->action, kActions)->required();
   cmd->add_option("file", args->file, "import: the landmark file; export: the output file");
   add_state_options(cmd, args->state);
@@ -227,20 +235,6 @@ void register_landmarks(CLI::App& root, Registry& registry) {
   cmd->add_option("--to-set", args->to_set, "copy: the name in the target (default: the same)");
   cmd->add_flag("--replace", args->replace, "import/copy: overwrite a set of the same name");
   cmd->add_flag("--json", args->json, "print JSON");
-  cmd->footer(
-      "Examples:\n"
-      "  boodle landmarks import ph/stage0.mrk.json --project p --series phantom --index 0 --set anatomy\n"
-      "  boodle landmarks list --project p --series phantom --index 0 [--set anatomy] [--json]\n"
-      "  boodle landmarks add --project p --series phantom --index 0 --label tip --at 120,80,0.04mm\n"
-      "  boodle landmarks move --project p --series phantom --index 0 --label tip --to 125,80,40\n"
-      "  boodle landmarks rename --project p --series phantom --index 0 --id 3 --new-label bud\n"
-      "  boodle landmarks hide --project p --series phantom --index 0 --all\n"
-      "  boodle landmarks undo --project p --series phantom --index 0   # works across invocations\n"
-      "  boodle landmarks export out.fcsv --project p --series phantom --index 0 --coordinate-system ras\n"
-      "  boodle landmarks copy --project p --series phantom --index 0 --to-index 1\n"
-      "Positions are LPS micrometres (what Slicer shows in mm, x1000, with RAS x and y negated).\n"
-      "A landmark outside the state's volume gives a warning and is kept.");
-  registry.add(cmd, [args]() -> int { return run(*args); });
 }
 
 }  // namespace boodle::cli

@@ -19,20 +19,13 @@ struct PopulateArgs {
 };
 
 int run(const PopulateArgs& a) {
-  app::PopulateRequest r;
-  r.state = state_ref(a.state);
-  r.selection = a.selection;
-  r.rules_file = a.rules;
-  if (a.rules.empty()) {
-    auto radius = parse_length_um(a.radius, "--radius");
-    if (!radius) return report(radius.error());
-    r.radius_um = *radius;
-  }
-  r.type = a.type;
-  r.particles = a.particles;
-  r.count = a.count;
-  r.seed = a.seed;
-  r.keep = a.keep;
+  // --radius counts only without --rules.
+  auto radius = a.rules.empty() ? parse_length_um(a.radius, "--radius") : Expected<double>(0.0);
+  if (!radius) return report(radius.error());
+  const app::PopulateRequest r{.state = state_ref(a.state), .selection = a.selection,
+                               .rules = std::nullopt, .rules_file = a.rules, .radius_um = *radius,
+                               .type = a.type, .particles = a.particles, .count = a.count,
+                               .seed = a.seed, .keep = a.keep};
   auto result = app::populate_selection(r);
   if (!result) return report(result.error());
   if (a.json) {
@@ -50,10 +43,20 @@ int run(const PopulateArgs& a) {
 
 }  // namespace
 
+// The --help footer.
+constexpr const char* kExamples = R"(Examples:
+  boodle populate --project p --series phantom --index 0 --selection tissue --radius 18um
+  boodle populate --project p --series phantom --index 0 --selection tissue --rules rules.json --seed 7
+  boodle populate --project p --series phantom --index 0 --selection bud --count 50 --json
+rules.json: {"cell_types": [{"name": "epithelium", "radius_um": 18}, {"name": "mesenchyme",
+  "radius_um": 18}], "ranges": [{"max_grey": 1900, "type": "epithelium"}, {"min_grey": 1900,
+  "type": "mesenchyme"}], "default": "skip"}   (ranges are [min, max); overlaps are an error))";
+
 void register_populate(CLI::App& root, Registry& registry) {
   auto args = std::make_shared<PopulateArgs>();
-  auto* cmd = root.add_subcommand(
-      "populate", "Fill a stored selection with virtual cells (grey-value rules pick the types).");
+  auto* cmd = add_command(
+      root, registry, args, run, kExamples, "populate",
+      "Fill a stored selection with virtual cells (grey-value rules pick the types).");
   add_state_options(cmd, args->state);
   cmd->add_option("--selection", args->selection, "the stored selection to fill");
   cmd->add_option("--rules", args->rules, "population rules JSON (cell types and grey ranges)");
@@ -66,15 +69,6 @@ void register_populate(CLI::App& root, Registry& registry) {
       ->capture_default_str();
   cmd->add_flag("--keep", args->keep, "keep the cells populated from this selection before");
   cmd->add_flag("--json", args->json, "print JSON");
-  cmd->footer(
-      "Examples:\n"
-      "  boodle populate --project p --series phantom --index 0 --selection tissue --radius 18um\n"
-      "  boodle populate --project p --series phantom --index 0 --selection tissue --rules rules.json --seed 7\n"
-      "  boodle populate --project p --series phantom --index 0 --selection bud --count 50 --json\n"
-      "rules.json: {\"cell_types\": [{\"name\": \"epithelium\", \"radius_um\": 18}, {\"name\": \"mesenchyme\",\n"
-      "  \"radius_um\": 18}], \"ranges\": [{\"max_grey\": 1900, \"type\": \"epithelium\"}, {\"min_grey\": 1900,\n"
-      "  \"type\": \"mesenchyme\"}], \"default\": \"skip\"}   (ranges are [min, max); overlaps are an error)");
-  registry.add(cmd, [args]() -> int { return run(*args); });
 }
 
 }  // namespace boodle::cli

@@ -156,10 +156,21 @@ int run(const SelectArgs& a) {
 
 }  // namespace
 
+// The --help footer.
+constexpr const char* kExamples = R"(Examples:
+  boodle select sphere --project p --series phantom --index 0 --radius 0.05mm --name around
+  boodle select knn --project p --series phantom --index 0 --k 500 --landmarks apex,core --name near
+  boodle select polygon --project p --series phantom --index 0 --pins "100,100,128;200,100,128;150,200,128" --view-dir 0,0,1 --name prism
+  boodle select polygon --project p --series phantom --index 0 --landmarks apex,left_bud,right_bud --slice-thickness 20um --name slab
+  boodle select combine --project p --series phantom --index 0 --op difference --a around --b near --name shell
+  boodle select list --project p --series phantom --index 0 --json
+Each selection reports its voxel count, mean grey value and count per source landmark.)";
+
 void register_select(CLI::App& root, Registry& registry) {
   auto args = std::make_shared<SelectArgs>();
-  auto* cmd = root.add_subcommand(
-      "select", "Select voxels from landmarks (sphere, knn, polygon), combine and list selections.");
+  auto* cmd = add_command(
+      root, registry, args, run, kExamples, "select",
+      "Select voxels from landmarks (sphere, knn, polygon), combine and list selections.");
   cmd->add_option("mode", args->mode, kModes)->required();
   add_state_options(cmd, args->state);
   cmd->add_option("--name", args->name, "the selection's name");
@@ -180,16 +191,6 @@ void register_select(CLI::App& root, Registry& registry) {
   cmd->add_option("--b", args->b, "combine: the second selection");
   cmd->add_flag("--replace", args->replace, "overwrite a selection of the same name");
   cmd->add_flag("--json", args->json, "print JSON");
-  cmd->footer(
-      "Examples:\n"
-      "  boodle select sphere --project p --series phantom --index 0 --radius 0.05mm --name around\n"
-      "  boodle select knn --project p --series phantom --index 0 --k 500 --landmarks apex,core --name near\n"
-      "  boodle select polygon --project p --series phantom --index 0 --pins \"100,100,128;200,100,128;150,200,128\" --view-dir 0,0,1 --name prism\n"
-      "  boodle select polygon --project p --series phantom --index 0 --landmarks apex,left_bud,right_bud --slice-thickness 20um --name slab\n"
-      "  boodle select combine --project p --series phantom --index 0 --op difference --a around --b near --name shell\n"
-      "  boodle select list --project p --series phantom --index 0 --json\n"
-      "Each selection reports its voxel count, mean grey value and count per source landmark.");
-  registry.add(cmd, [args]() -> int { return run(*args); });
 }
 
 }  // namespace boodle::cli

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,6 +29,18 @@ class Registry {
  private:
   std::vector<std::pair<CLI::App*, Runner>> commands_;
 };
+
+/// Adds the subcommand `name` with its `help` and `examples` (the --help footer) that runs
+/// `run(*args)` when parsed; returns it for its options. `args` holds the parsed options.
+template <class Args>
+CLI::App* add_command(CLI::App& root, Registry& registry, std::shared_ptr<Args> args,
+                      int (*run)(const Args&), const char* examples, const std::string& name,
+                      const std::string& help) {
+  auto* cmd = root.add_subcommand(name, help);
+  cmd->footer(examples);
+  registry.add(cmd, [args = std::move(args), run] { return run(*args); });
+  return cmd;
+}
 
 /// Prints "boodle: error: <message>" to stderr and returns exit code 1.
 int report(const Error& error);

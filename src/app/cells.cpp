@@ -162,11 +162,8 @@ Expected<CellList> list_cells(const ListCellsRequest& r) {
 }
 
 Expected<CellTypeList> list_cell_types(const StateRef& ref) {
-  auto s = open_state(ref);
-  if (!s) return s.error();
-  auto types = s->project.cell_types(s->state.id);
-  if (!types) return types.error();
-  return CellTypeList{s->name, std::move(*types)};
+  return on_state<CellTypeList>(ref,
+                                [](const OpenState& s) { return s.project.cell_types(s.state.id); });
 }
 
 }  // namespace boodle::app

@@ -86,36 +86,30 @@ json to_json(const CellList& list) {
 }
 
 json to_json(const CellTypeList& list) {
-  json j = json::array();
-  for (const auto& t : list.types)
-    j.push_back({{"name", t.name},
-                 {"radius_um", t.radius_um},
-                 {"particle_count", t.particle_count},
-                 {"parameters", t.parameters}});
-  return j;
+  // The types as the rules file writes them (population owns that encoding).
+  population::PopulationRules rules;
+  rules.cell_types = list.types;
+  return population::to_json(rules)["cell_types"];
 }
 
 json to_json(const demo::DemoResult& r) {
   json stages = json::array();
-  for (const auto& s : r.stages)
-    stages.push_back({{"index", s.stage.index},
-                      {"import", to_json(ImportResult{s.import, std::string(demo::kSeries),
-                                                      s.stage.index})},
-                      {"landmarks", s.landmarks},
-                      {"landmark_warnings", s.landmark_warnings},
-                      {"near", store::to_json(s.near)},
-                      {"expected_cells", s.stage.expected_cells},
-                      {"tissue_volume_um3", s.stage.tissue_volume_um3}});
-  return {{"project", r.project_dir.string()},
-          {"phantom", r.phantom_dir.string()},
-          {"phantom_reused", r.phantom_reused},
-          {"stages", stages},
-          {"formula_radius_um", r.formula_radius_um},
-          {"cell_radius_um", r.cell_radius_um},
-          {"expected_cells", r.expected_cells},
-          {"tissue_voxels", r.tissue_voxels},
-          {"cells_per_type", r.cells_per_type},
-          {"cells", r.cells}};
+  for (const auto& s : r.stages) {
+    json& row = stages.emplace_back(json::object());
+    row["index"] = s.stage.index;
+    row["import"] = to_json(ImportResult{s.import, std::string(demo::kSeries), s.stage.index});
+    row["landmarks"] = s.landmarks;
+    row["landmark_warnings"] = s.landmark_warnings;
+    row["near"] = store::to_json(s.near);
+    row["expected_cells"] = s.stage.expected_cells;
+    row["tissue_volume_um3"] = s.stage.tissue_volume_um3;
+  }
+  json j = {{"project", r.project_dir.string()}, {"phantom", r.phantom_dir.string()},
+            {"phantom_reused", r.phantom_reused}, {"stages", stages},
+            {"formula_radius_um", r.formula_radius_um}, {"cell_radius_um", r.cell_radius_um},
+            {"expected_cells", r.expected_cells}, {"tissue_voxels", r.tissue_voxels},
+            {"cells_per_type", r.cells_per_type}, {"cells", r.cells}};
+  return j;
 }
 
 }  // namespace boodle::app

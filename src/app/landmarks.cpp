@@ -109,11 +109,8 @@ Expected<LandmarkEditResult> undo_or_redo(const StateRef& ref, const std::string
 }  // namespace
 
 Expected<LandmarkSetList> list_landmark_sets(const StateRef& ref) {
-  auto s = open_state(ref);
-  if (!s) return s.error();
-  auto sets = s->project.list_landmark_sets(s->state.id);
-  if (!sets) return sets.error();
-  return LandmarkSetList{s->name, std::move(*sets)};
+  return on_state<LandmarkSetList>(
+      ref, [](const OpenState& s) { return s.project.list_landmark_sets(s.state.id); });
 }
 
 Expected<lm::LandmarkSet> load_landmark_set(const StateRef& ref, const std::string& set) {

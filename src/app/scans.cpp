@@ -22,19 +22,17 @@ Expected<ImportResult> import_scan(const scans::ImportRequest& request, Progress
 }
 
 Expected<preprocess::NoiseFilter> parse_noise_filter(std::string_view name) {
-  if (name == "median") return preprocess::NoiseFilter::kMedian;
-  if (name == "curvature-flow") return preprocess::NoiseFilter::kCurvatureFlow;
-  if (name == "none") return preprocess::NoiseFilter::kNone;
-  return make_error(ErrorCode::kInvalidArgument, "--filter",
-                    "unknown filter '" + std::string(name) + "'", "median, curvature-flow or none");
+  using F = preprocess::NoiseFilter;
+  return parse_choice<F>(name, "--filter", "filter",
+                         {{"median", F::kMedian}, {"curvature-flow", F::kCurvatureFlow},
+                          {"none", F::kNone}});
 }
 
 Expected<preprocess::CloudOutlierMethod> parse_outlier_method(std::string_view name) {
-  if (name == "radius") return preprocess::CloudOutlierMethod::kRadius;
-  if (name == "statistical") return preprocess::CloudOutlierMethod::kStatistical;
-  if (name == "none") return preprocess::CloudOutlierMethod::kNone;
-  return make_error(ErrorCode::kInvalidArgument, "--outliers",
-                    "unknown method '" + std::string(name) + "'", "radius, statistical or none");
+  using M = preprocess::CloudOutlierMethod;
+  return parse_choice<M>(name, "--outliers", "method",
+                         {{"radius", M::kRadius}, {"statistical", M::kStatistical},
+                          {"none", M::kNone}});
 }
 
 Expected<ExportScanResult> export_scan(const ExportScanRequest& request) {
@@ -47,11 +45,9 @@ Expected<ExportScanResult> export_scan(const ExportScanRequest& request) {
 }
 
 Expected<scans::ExportFormat> parse_export_format(std::string_view name) {
-  if (name == "ply") return scans::ExportFormat::kPly;
-  if (name == "vtp") return scans::ExportFormat::kVtp;
-  if (name == "both") return scans::ExportFormat::kBoth;
-  return make_error(ErrorCode::kInvalidArgument, "--format",
-                    "unknown format '" + std::string(name) + "'", "ply, vtp or both");
+  using F = scans::ExportFormat;
+  return parse_choice<F>(name, "--format", "format",
+                         {{"ply", F::kPly}, {"vtp", F::kVtp}, {"both", F::kBoth}});
 }
 
 }  // namespace boodle::app

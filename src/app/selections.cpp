@@ -151,20 +151,15 @@ Expected<SelectionResult> make_selection(const SelectRequest& r) {
 }
 
 Expected<SelectionList> list_selections(const StateRef& ref) {
-  auto s = open_state(ref);
-  if (!s) return s.error();
-  auto list = s->project.list_selections(s->state.id);
-  if (!list) return list.error();
-  return SelectionList{s->name, std::move(*list)};
+  return on_state<SelectionList>(
+      ref, [](const OpenState& s) { return s.project.list_selections(s.state.id); });
 }
 
 Expected<LoadedSelection> load_selection(const StateRef& ref, const std::string& name) {
-  auto s = open_state(ref);
-  if (!s) return s.error();
-  if (auto n = require_name(name); !n) return n.error();
-  auto sel = s->project.load_selection(s->state.id, name);
-  if (!sel) return sel.error();
-  return LoadedSelection{s->name, std::move(*sel)};
+  return on_state<LoadedSelection>(ref, [&](const OpenState& s) -> Expected<store::StoredSelection> {
+    if (auto n = require_name(name); !n) return n.error();
+    return s.project.load_selection(s.state.id, name);
+  });
 }
 
 Expected<void> delete_selection(const StateRef& ref, const std::string& name) {

@@ -97,13 +97,7 @@ Expected<void> validate_request(const ImportRequest& req) {
 
 // The state part of the catalogue record; the caller sets its scan (new or existing).
 store::ImportRecord state_record(const ImportRequest& req) {
-  store::ImportRecord record;
-  record.series = req.series;
-  record.index = req.index;
-  record.time_h = req.time_h;
-  record.label = req.label;
-  record.replace = req.replace;
-  return record;
+  return {req.series, req.index, req.time_h, req.label, req.replace, {}};
 }
 
 // Cache hits and index conflicts need no processing. Returns whether `out` is complete (served

@@ -2,6 +2,8 @@
 /// Workflow operations on scans: import (with progress and cancellation) and export.
 
 #include <filesystem>
+#include <initializer_list>
+#include <utility>
 #include <nlohmann/json.hpp>
 #include <string_view>
 #include <vector>
@@ -27,6 +29,24 @@ struct ImportResult {
 /// kCancelled and the project is left as it was (not even created).
 [[nodiscard]] Expected<ImportResult> import_scan(const scans::ImportRequest& request,
                                                  Progress* progress = nullptr);
+
+/// The value named `name` among `choices` (name, value); else an error at `flag`: "unknown
+/// <what> 'name'", expecting "a, b or c".
+template <class T>
+[[nodiscard]] Expected<T> parse_choice(std::string_view name, std::string_view flag,
+                                       std::string_view what,
+                                       std::initializer_list<std::pair<std::string_view, T>> choices) {
+  std::string names;
+  std::size_t i = 0;
+  for (const auto& [n, value] : choices) {
+    if (n == name) return value;
+    if (i > 0) names += i + 1 == choices.size() ? " or " : ", ";
+    names += n;
+    ++i;
+  }
+  return make_error(ErrorCode::kInvalidArgument, std::string(flag),
+                    "unknown " + std::string(what) + " '" + std::string(name) + "'", names);
+}
 
 /// "median", "curvature-flow" or "none"; errors name --filter.
 [[nodiscard]] Expected<preprocess::NoiseFilter> parse_noise_filter(std::string_view name);

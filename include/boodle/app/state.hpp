@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "boodle/core/error.hpp"
 #include "boodle/store/project.hpp"
@@ -30,6 +31,17 @@ struct OpenState {
 
 /// Opens an existing project and finds the state; errors name --project / --index.
 [[nodiscard]] Expected<OpenState> open_state(const StateRef& ref);
+
+/// Opens the state, runs `read(open_state)` (returning Expected<T>) and wraps its value with the
+/// state's name as `Result{name, value}`: the shape of every listing of a state.
+template <class Result, class Read>
+[[nodiscard]] Expected<Result> on_state(const StateRef& ref, Read&& read) {
+  auto s = open_state(ref);
+  if (!s) return s.error();
+  auto value = read(*s);
+  if (!value) return value.error();
+  return Result{s->name, std::move(*value)};
+}
 
 /// `given`, or the state's only landmark set when `given` is empty (an error names the choices).
 [[nodiscard]] Expected<std::string> resolve_set(const OpenState& state, const std::string& given);
