@@ -152,7 +152,7 @@ TEST(AppCancel, StopTokenStopsThroughTheConsoleProgress) {
   auto r = check_stop(progress.get(), "op", "step 2");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::kCancelled);
-  EXPECT_EQ(r.error().message(), "op: cancelled before step 2; nothing was stored");
+  EXPECT_EQ(r.error().message(), "op: cancelled before step 2");
   EXPECT_TRUE(check_stop(nullptr, "op", "x"));
   std::fclose(sink);
 }

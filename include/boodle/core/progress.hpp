@@ -44,12 +44,14 @@ class StopToken {
 };
 
 /// The cancellation check of long operations: a kCancelled error naming `where` (the operation)
-/// and `stage` (where it stopped) when `progress` asks to stop; success otherwise or when null.
+/// and `stage` (the step it did not start) when `progress` asks to stop; success otherwise or
+/// when null. Steps that finished before stay done (each stores atomically); the stopped step and
+/// those after it store nothing.
 [[nodiscard]] inline Expected<void> check_stop(const Progress* progress, std::string_view where,
                                                std::string_view stage) {
   if (progress == nullptr || !progress->stop_requested()) return ok();
   return make_error(ErrorCode::kCancelled, std::string(where),
-                    "cancelled before " + std::string(stage) + "; nothing was stored");
+                    "cancelled before " + std::string(stage));
 }
 
 /// Discards everything.
