@@ -77,7 +77,7 @@ Expected<sim::Model> load_model(const SimulateArgs& args) {
                       "cells placed with 'boodle populate' or 'boodle cells add'");
   std::vector<sim::StateCellType> types;
   for (const population::CellType& t : *stored_types)
-    types.push_back({t.name, t.radius_um, t.particle_count, t.parameters});
+    types.push_back({t.name, t.radius_um, t.particles, t.parameters});
   std::vector<sim::StateCell> cells;
   for (const store::StoredCell& c : *stored) {
     const Eigen::Vector3d& p = c.cell.position_um;

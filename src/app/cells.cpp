@@ -50,7 +50,7 @@ Expected<StoredPopulation> store_population(store::Project& project, std::int64_
   cells.reserve(population.cells.size());
   for (const auto& c : population.cells) {
     const auto* t = rules.find(c.type);
-    cells.push_back({0, c, t->radius_um, t->particle_count, selection});
+    cells.push_back({0, c, t->radius_um, t->particles, selection});
     ++out.per_type[c.type];
   }
   auto ids = project.add_cells(state_id, rules.cell_types, cells,
@@ -121,7 +121,7 @@ Expected<PlaceCellResult> place_cell(const PlaceCellRequest& r) {
   }
   if (!cell) return cell.error();
   const auto& t = rules->cell_types.front();
-  store::StoredCell stored{0, *cell, t.radius_um, t.particle_count, ""};
+  store::StoredCell stored{0, *cell, t.radius_um, t.particles, ""};
   auto ids = s->project.add_cells(s->state.id, rules->cell_types, {stored});
   if (!ids) return ids.error();
   stored.id = ids->front();

@@ -35,9 +35,9 @@ double PopulationRules::gather_radius() const {
 }
 
 PopulationRules single_type_rules(double radius_um, std::string name,
-                                  std::uint32_t particle_count) {
+                                  std::uint32_t particles) {
   PopulationRules rules;
-  rules.cell_types.push_back({name, radius_um, particle_count, json::object()});
+  rules.cell_types.push_back({name, radius_um, particles, json::object()});
   rules.default_type = std::move(name);
   return rules;
 }
@@ -58,8 +58,8 @@ Expected<void> validate(const PopulationRules& rules, std::string_view where) {
     if (!(t.radius_um > 0.0) || !std::isfinite(t.radius_um))
       return dj::json_error(where, ptr + "/radius_um", fmt::format("radius {}", t.radius_um),
                             "a radius > 0 µm");
-    if (t.particle_count == 0)
-      return dj::json_error(where, ptr + "/particle_count", "0 particles", "an integer >= 1");
+    if (t.particles == 0)
+      return dj::json_error(where, ptr + "/particles", "0 particles", "an integer >= 1");
     if (!t.parameters.is_object())
       return dj::json_error(where, ptr + "/parameters", "not an object", "a JSON object");
   }
@@ -101,13 +101,16 @@ namespace {
 json grey_bound(double v) { return std::isinf(v) ? json(nullptr) : json(v); }
 }  // namespace
 
+json to_json(const CellType& t) {
+  return {{"name", t.name},
+          {"radius_um", t.radius_um},
+          {"particles", t.particles},
+          {"parameters", t.parameters}};
+}
+
 json to_json(const PopulationRules& rules) {
   json types = json::array();
-  for (const auto& t : rules.cell_types)
-    types.push_back({{"name", t.name},
-                     {"radius_um", t.radius_um},
-                     {"particle_count", t.particle_count},
-                     {"parameters", t.parameters}});
+  for (const auto& t : rules.cell_types) types.push_back(to_json(t));
   json ranges = json::array();
   for (const auto& r : rules.ranges) {
     json j = {{"type", r.type}};
@@ -124,9 +127,16 @@ json to_json(const PopulationRules& rules) {
 
 namespace {
 Expected<CellType> cell_type_at(const json& t, std::string_view where, const std::string& ptr) {
-  if (auto k = dj::only_keys(t, {"name", "radius_um", "particle_count", "parameters"}, where, ptr);
+  if (auto k = dj::only_keys(t, {"name", "radius_um", "particles", "particle_count", "parameters"},
+                             where, ptr);
       !k)
     return k.error();
+  // "particles" is the scene's name for it; "particle_count" is the name older rules files and
+  // projects wrote, still read.
+  if (dj::member(t, "particles") && dj::member(t, "particle_count"))
+    return dj::json_error(where, ptr + "/particle_count", "given with particles",
+                          "one of particles, particle_count");
+  const char* particles_key = dj::member(t, "particle_count") ? "particle_count" : "particles";
   CellType type;
   auto n = dj::read_required(t, "name", where, ptr, dj::string, "a type name");
   if (!n) return n.error();
@@ -134,13 +144,13 @@ Expected<CellType> cell_type_at(const json& t, std::string_view where, const std
   auto r = dj::read_required(t, "radius_um", where, ptr, dj::number, "a radius > 0 µm");
   if (!r) return r.error();
   type.radius_um = *r;
-  if (const json* pc = dj::member(t, "particle_count")) {
-    auto c = dj::unsigned_integer(*pc, where, ptr + "/particle_count");
+  if (const json* pc = dj::member(t, particles_key)) {
+    const std::string at = ptr + "/" + particles_key;
+    auto c = dj::unsigned_integer(*pc, where, at);
     if (!c) return c.error();
     if (*c > 1000000)
-      return dj::json_error(where, ptr + "/particle_count", "too many particles",
-                            "an integer in 1..1000000");
-    type.particle_count = static_cast<std::uint32_t>(*c);
+      return dj::json_error(where, at, "too many particles", "an integer in 1..1000000");
+    type.particles = static_cast<std::uint32_t>(*c);
   }
   if (const json* p = dj::member(t, "parameters")) type.parameters = *p;
   return type;

@@ -476,7 +476,11 @@ class PipelineRun {
   using Stage = Expected<std::string> (PipelineRun::*)();
 
   /// Runs one stage between the progress report's begin and end, and records its time.
+  /// Stops before the stage when the caller asked to (check_stop: kCancelled naming it).
   Expected<void> timed(const char* name, Stage stage) {
+    if (auto r = check_stop(ctx_.progress, "preprocess", std::string("the ") + name + " stage");
+        !r)
+      return r.error();
     ctx_.progress->begin(name);
     Stopwatch watch;
     auto summary = (this->*stage)();

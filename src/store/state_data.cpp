@@ -269,12 +269,6 @@ Expected<std::vector<landmarks::AppliedEdit>> step_from_json(const json& j,
   return out;
 }
 
-json cell_type_json(const population::CellType& t) {
-  return {{"name", t.name},
-          {"radius_um", t.radius_um},
-          {"particle_count", t.particle_count},
-          {"parameters", t.parameters}};
-}
 
 Expected<population::CellType> cell_type_from_json(const json& j, const std::string& where) {
   json rules = {{"cell_types", json::array({j})}};
@@ -346,10 +340,10 @@ Expected<void> check_new_cell(const StoredCell& c, const std::vector<std::string
   if (std::find(known_types.begin(), known_types.end(), c.cell.type) == known_types.end())
     return make_error(ErrorCode::kNotFound, where, "unknown cell type " + in_quotes(c.cell.type),
                       "a type given with the cells or stored before");
-  if (!c.cell.position_um.allFinite() || !(c.radius_um > 0.0) || c.particle_count == 0)
+  if (!c.cell.position_um.allFinite() || !(c.radius_um > 0.0) || c.particles == 0)
     return make_error(ErrorCode::kInvalidArgument, where,
                       "a cell has a non-finite position, a radius <= 0 or no particles",
-                      "finite positions, radius > 0, particle_count > 0");
+                      "finite positions, radius > 0, particles > 0");
   return ok();
 }
 
@@ -362,7 +356,7 @@ Expected<void> upsert_cell_types(const StateScope& state,
                         "invalid cell type", "a non-empty name other than 'skip' and a radius > 0");
     if (auto r = state.run("INSERT INTO cell_types (state_id, name, body) VALUES (?1, ?2, ?3) "
                            "ON CONFLICT (state_id, name) DO UPDATE SET body = excluded.body",
-                           where, t.name, cell_type_json(t).dump());
+                           where, t.name, population::to_json(t).dump());
         !r)
       return r;
   }
@@ -392,7 +386,7 @@ json to_json(const StoredCell& c) {
           {"type", c.cell.type},
           {"position_um", {c.cell.position_um.x(), c.cell.position_um.y(), c.cell.position_um.z()}},
           {"radius_um", c.radius_um},
-          {"particle_count", c.particle_count},
+          {"particles", c.particles},
           {"mean_grey", c.cell.mean_grey},
           {"voxel_count", c.cell.voxel_count},
           {"seed_voxel", c.cell.seed_voxel ? json(*c.cell.seed_voxel) : json(nullptr)},
@@ -700,7 +694,7 @@ Expected<std::vector<std::int64_t>> Project::add_cells(
       insert->reset();
       insert->bind_all(state.id, c.cell.type, c.cell.position_um.x(), c.cell.position_um.y(),
                        c.cell.position_um.z(), c.radius_um,
-                       static_cast<std::int64_t>(c.particle_count), c.cell.mean_grey,
+                       static_cast<std::int64_t>(c.particles), c.cell.mean_grey,
                        static_cast<std::int64_t>(c.cell.voxel_count));
       if (c.cell.seed_voxel)
         insert->bind(10, static_cast<std::int64_t>(*c.cell.seed_voxel));
@@ -727,7 +721,7 @@ Expected<std::vector<StoredCell>> Project::load_cells(std::int64_t state_id) con
           c.cell.type = row.column_text(1);
           c.cell.position_um = {row.column_double(2), row.column_double(3), row.column_double(4)};
           c.radius_um = row.column_double(5);
-          c.particle_count = static_cast<std::uint32_t>(row.column_int64(6));
+          c.particles = static_cast<std::uint32_t>(row.column_int64(6));
           c.cell.mean_grey = row.column_double(7);
           c.cell.voxel_count = static_cast<std::uint32_t>(row.column_int64(8));
           if (!row.column_is_null(9))

@@ -32,7 +32,8 @@ class StopAt final : public Progress {
   void end(std::string_view) override {}
   void note(std::string_view) override {}
   [[nodiscard]] bool stop_requested() const override {
-    return stop_at_ > 0 && ++calls_ >= stop_at_;
+    ++calls_;
+    return stop_at_ > 0 && calls_ >= stop_at_;
   }
   [[nodiscard]] int calls() const { return calls_; }
   std::vector<std::string> stages;
@@ -116,15 +117,42 @@ TEST(AppImport, MissingTargetIsRefusedBeforeAnyWork) {
   EXPECT_NE(r.error().message().find("no PATH given"), std::string::npos);
 }
 
-// Stop checks of import: 1 before inspecting, 2 before read, 3 before preprocess, 4 before store.
+// Stop checks of import: 1 before inspecting, 2 before read, 3 before preprocess, then one
+// before each pipeline stage (filter, segment, components, downsample, outliers, mesh), and the
+// last before store.
+int import_stop_checks(const scans::ImportRequest& request) {
+  StopAt counting(0);
+  EXPECT_TRUE(app::import_scan(request, &counting));
+  return counting.calls();
+}
+
 TEST(AppCancel, ImportStoppedAfterPreprocessingCreatesNoProject) {
   const Tiny t;
-  StopAt progress(4);
+  auto probe = t.import_request();
+  probe.project = t.dir / "probe";
+  const int checks = import_stop_checks(probe);
+  EXPECT_EQ(checks, 10);
+  StopAt progress(checks);
   auto r = app::import_scan(t.import_request(), &progress);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << r.error().message();
   EXPECT_NE(r.error().message().find("cancelled before store"), std::string::npos);
-  EXPECT_EQ(progress.calls(), 4);
+  EXPECT_EQ(progress.calls(), checks);
+  EXPECT_FALSE(fs::exists(t.project));
+}
+
+TEST(AppCancel, ImportStopsBetweenPipelineStages) {
+  const Tiny t;
+  StopAt progress(5);  // the 2nd pipeline stage
+  auto r = app::import_scan(t.import_request(), &progress);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << r.error().message();
+  EXPECT_NE(r.error().message().find("cancelled before the segment stage"), std::string::npos)
+      << r.error().message();
+  EXPECT_NE(std::find(progress.stages.begin(), progress.stages.end(), "filter"),
+            progress.stages.end());
+  EXPECT_EQ(std::find(progress.stages.begin(), progress.stages.end(), "segment"),
+            progress.stages.end());
   EXPECT_FALSE(fs::exists(t.project));
 }
 
@@ -133,7 +161,7 @@ TEST(AppCancel, ImportStoppedMidPipelineLeavesAnExistingProjectUnchanged) {
   ASSERT_TRUE(app::import_scan(t.import_request(0)));
   auto other = t.import_request(1);
   other.params.downsample = 1.3;  // not in the cache: the pipeline runs
-  for (int stop_at : {1, 2, 3, 4}) {
+  for (int stop_at = 1; stop_at <= 10; ++stop_at) {
     StopAt progress(stop_at);
     auto r = app::import_scan(other, &progress);
     ASSERT_FALSE(r) << stop_at;

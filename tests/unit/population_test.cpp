@@ -226,12 +226,33 @@ TEST(Populate, PerTypeRadius) {
   EXPECT_GT(mean_b / nb, 3.0 * mean_a / na);
 }
 
+// "particles" is the key (the scene's name); "particle_count", which older rules files and
+// projects wrote, is still read; both at once is an error naming the old key.
+TEST(Rules, ParticlesKeyAndItsOldName) {
+  auto read = [](const char* type) {
+    return rules_from_json(nlohmann::json::parse(std::string(R"({"cell_types": [)") + type +
+                                                 R"(], "default": "A"})"),
+                           "rules");
+  };
+  auto now = read(R"({"name": "A", "radius_um": 5, "particles": 12})");
+  ASSERT_TRUE(now) << now.error().message();
+  EXPECT_EQ(now->cell_types[0].particles, 12u);
+  EXPECT_EQ(to_json(now->cell_types[0])["particles"], 12);
+  auto old = read(R"({"name": "A", "radius_um": 5, "particle_count": 12})");
+  ASSERT_TRUE(old) << old.error().message();
+  EXPECT_EQ(old->cell_types[0].particles, 12u);
+  auto both = read(R"({"name": "A", "radius_um": 5, "particles": 12, "particle_count": 12})");
+  ASSERT_FALSE(both);
+  EXPECT_NE(both.error().where.find("/cell_types/0/particle_count"), std::string::npos)
+      << both.error().where;
+}
+
 TEST(Rules, JsonValidation) {
   const auto ok = two_type_rules(10);
   EXPECT_EQ(ok.classify(0)->name, "A");
   EXPECT_EQ(ok.classify(129.9)->name, "A");
   EXPECT_EQ(ok.classify(130)->name, "B");
-  EXPECT_EQ(ok.cell_types[1].particle_count, 32u);
+  EXPECT_EQ(ok.cell_types[1].particles, 32u);
   EXPECT_EQ(ok.cell_types[1].parameters["stiffness"], 0.5);
   auto back = rules_from_json(to_json(ok), "rt");
   ASSERT_TRUE(back) << back.error().message();

@@ -223,7 +223,7 @@ TEST_F(StateDataTest, CellsAddListRemoveAndReplaceBySelection) {
   EXPECT_EQ((*cells)[0].cell.seed_voxel, std::optional<std::uint32_t>(7));
   EXPECT_FALSE((*cells)[2].cell.seed_voxel);
   EXPECT_TRUE((*cells)[2].cell.manual);
-  EXPECT_EQ((*cells)[1].particle_count, 32u);
+  EXPECT_EQ((*cells)[1].particles, 32u);
   auto types = project_->cell_types(state_[0]);
   ASSERT_TRUE(types);
   ASSERT_EQ(types->size(), 2u);

@@ -40,7 +40,7 @@ namespace boodle::app {
 [[nodiscard]] nlohmann::json to_json(const RemoveCellsResult& result);
 /// An array of the cells (store::to_json).
 [[nodiscard]] nlohmann::json to_json(const CellList& list);
-/// An array of {"name", "radius_um", "particle_count", "parameters"}.
+/// An array of {"name", "radius_um", "particles", "parameters"}.
 [[nodiscard]] nlohmann::json to_json(const CellTypeList& list);
 /// The demo project's counts: {"project", "phantom", "stages": [...], "cell_radius_um", ...}.
 [[nodiscard]] nlohmann::json to_json(const demo::DemoResult& result);

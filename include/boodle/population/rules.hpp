@@ -2,7 +2,7 @@
 /// Population rules as data: cell types and the grey-value thresholds that choose among them.
 /// JSON now (a node graph in a later issue):
 ///   {
-///     "cell_types": [{"name": "mesenchyme", "radius_um": 20, "particle_count": 64,
+///     "cell_types": [{"name": "mesenchyme", "radius_um": 20, "particles": 64,
 ///                     "parameters": {...}}, ...],
 ///     "ranges": [{"min_grey": 0, "max_grey": 120, "type": "mesenchyme"},
 ///                {"min_grey": 120, "type": "epithelium"}],     // half-open [min, max)
@@ -29,11 +29,13 @@ namespace boodle::population {
 /// The name reserved for "place no cell".
 inline constexpr std::string_view kSkip = "skip";
 
-/// A kind of virtual cell.
+/// A kind of virtual cell, as a project stores it: the one description of a stored cell type,
+/// shared by population, the store and the simulation's stored-state path (which reads
+/// `parameters` as the keys of a scene's cell_types entry, sim::read_cell_type_spec).
 struct CellType {
   std::string name;
-  double radius_um = 0.0;             ///< the cell's radius: the paper's "cell radius parameter"
-  std::uint32_t particle_count = 64;  ///< shell particles per cell in the simulation
+  double radius_um = 0.0;        ///< the cell's radius: the paper's "cell radius parameter"
+  std::uint32_t particles = 64;  ///< shell particles per cell in the simulation (scene "particles")
   nlohmann::json parameters = nlohmann::json::object();  ///< behaviour parameters (opaque here)
 };
 
@@ -61,12 +63,15 @@ struct PopulationRules {
 
 /// One cell type, every voxel → it (what `boodle populate` uses without --rules).
 [[nodiscard]] PopulationRules single_type_rules(double radius_um, std::string name = "cell",
-                                                std::uint32_t particle_count = 64);
+                                                std::uint32_t particles = 64);
 
 /// Checks the invariants listed above; `where` names the source in errors.
 [[nodiscard]] Expected<void> validate(const PopulationRules& rules, std::string_view where);
 
 [[nodiscard]] nlohmann::json to_json(const PopulationRules& rules);
+/// {"name", "radius_um", "particles", "parameters"}: a rules file's cell_types entry, and how a
+/// project stores a type.
+[[nodiscard]] nlohmann::json to_json(const CellType& type);
 [[nodiscard]] Expected<PopulationRules> rules_from_json(const nlohmann::json& j,
                                                         std::string_view where);
 /// Reads a rules file (JSON; syntax errors give the line).

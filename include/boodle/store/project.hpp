@@ -196,7 +196,7 @@ struct StoredCell {
   std::int64_t id = 0;  ///< set by the store
   population::PlacedCell cell;
   double radius_um = 0.0;
-  std::uint32_t particle_count = 64;
+  std::uint32_t particles = 64;  ///< its type's shell particles when it was stored
   std::string selection;  ///< the selection it was populated from ("" for manual cells)
 };
 
@@ -204,7 +204,7 @@ struct StoredCell {
 /// "per_source": [{"landmark_id", "label", "voxel_count"}]}, "updated_utc"}.
 [[nodiscard]] nlohmann::json to_json(const SelectionInfo& info);
 [[nodiscard]] nlohmann::json to_json(const landmarks::SelectionStats& stats);
-/// {"id", "type", "position_um", "radius_um", "particle_count", "mean_grey", "voxel_count",
+/// {"id", "type", "position_um", "radius_um", "particles", "mean_grey", "voxel_count",
 /// "seed_voxel" (or null), "manual", "selection"}.
 [[nodiscard]] nlohmann::json to_json(const StoredCell& cell);
 
