@@ -5,10 +5,10 @@
 
 #include "boodle/core/parallel.hpp"
 #include "boodle/app/demo_project.hpp"
+#include "boodle/app/simulate.hpp"
 #include "boodle/sim/scene.hpp"
 #include "boodle/sim/step.hpp"
 #include "commands.hpp"
-#include "mesh_loader.hpp"
 #include "demo_report.hpp"
 
 namespace boodle::cli {
@@ -24,7 +24,7 @@ int run_scene_briefly(const fs::path& path, int steps, int threads) {
     return 0;
   }
   sim::SceneOptions options;
-  options.mesh_loader = ply_mesh_loader();
+  options.mesh_loader = app::ply_mesh_loader();
   auto model = sim::load_scene(path, options);
   if (!model) return report(model.error());
   auto world = sim::make_world(*model, model->seed);

@@ -1,23 +1,12 @@
 /// `boodle simulate`: runs a scene and writes stats.csv plus a ParaView .pvd/.vtp series.
 
-#include <fmt/format.h>
-
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
-#include <optional>
 #include <string>
 
-#include "boodle/core/fs.hpp"
+#include "boodle/app/simulate.hpp"
 #include "boodle/core/progress.hpp"
-#include "boodle/scans/scans.hpp"
-#include "boodle/sim/scene.hpp"
-#include "boodle/sim/state_cells.hpp"
-#include "boodle/sim/step.hpp"
-#include "boodle/sim/vtk_writer.hpp"
 #include "commands.hpp"
-#include "mesh_loader.hpp"
 #include "state_args.hpp"
 
 namespace boodle::cli {
@@ -37,145 +26,45 @@ struct SimulateArgs {
   bool tissue_collider = false;  ///< keep the cells inside the state's tissue surface
 };
 
-/// The state's tissue surface (its display mesh), to keep the cells inside it.
-Expected<sim::MeshFile> tissue_surface(const SimulateArgs& args) {
-  auto project = store::Project::open(args.state.project, store::OpenMode::kOpenExisting);
-  if (!project) return project.error();
-  auto scan = scans::load_scan(*project, args.state.series, args.state.index);
-  if (!scan) return scan.error();
-  return sim::MeshFile{{scan->mesh.vertices_um.begin(), scan->mesh.vertices_um.end()},
-                       scan->mesh.triangles};
-}
-
-/// The scene, with the stored state's cells when --project is given.
+/// The model, reporting where its cells came from as before.
 Expected<sim::Model> load_model(const SimulateArgs& args) {
-  sim::SceneOptions options;
-  options.mesh_loader = ply_mesh_loader();
-  if (args.state.project.empty()) {
-    if (args.tissue_collider)
-      return make_error(ErrorCode::kInvalidArgument, "--tissue-collider", "needs a stored state",
-                        "--project, --series and --index");
-    return sim::load_scene(args.scene, options);
-  }
-  auto text = read_file(args.scene);
-  if (!text) return text.error();
-  nlohmann::json scene;
-  try {
-    scene = nlohmann::json::parse(*text);
-  } catch (const nlohmann::json::parse_error& e) {
-    return make_error(ErrorCode::kFormat, args.scene + ":byte " + std::to_string(e.byte),
-                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
-  }
-  auto s = open_state(args.state);
-  if (!s) return s.error();
-  auto stored_types = s->project.cell_types(s->state.id);
-  if (!stored_types) return stored_types.error();
-  auto stored = s->project.load_cells(s->state.id);
-  if (!stored) return stored.error();
-  if (stored->empty())
-    return make_error(ErrorCode::kNotFound, args.state.project, "state " + s->name + " has no cells",
-                      "cells placed with 'boodle populate' or 'boodle cells add'");
-  std::vector<sim::StateCellType> types;
-  for (const population::CellType& t : *stored_types)
-    types.push_back({t.name, t.radius_um, t.particle_count, t.parameters});
-  std::vector<sim::StateCell> cells;
-  for (const store::StoredCell& c : *stored) {
-    const Eigen::Vector3d& p = c.cell.position_um;
-    cells.push_back({c.cell.type,
-                     {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())},
-                     static_cast<float>(c.radius_um)});
-  }
-  std::fprintf(stderr, "simulate: %zu cells of %zu types from %s, state %s\n", cells.size(),
-               types.size(), args.state.project.c_str(), s->name.c_str());
-  auto spec = sim::read_scene_spec(scene, args.scene + " + " + s->name);
-  if (!spec) return spec.error();
-  std::optional<sim::MeshFile> tissue;
-  if (args.tissue_collider) {
-    auto surface = tissue_surface(args);
-    if (!surface) return surface.error();
-    tissue = std::move(*surface);
-  }
-  options.base_dir = std::filesystem::path(args.scene).parent_path();
-  auto model = sim::compile_with_state(std::move(*spec), types, cells,
-                                       args.state.project + ", state " + s->name, std::move(tissue),
-                                       options);
-  if (model && args.tissue_collider)
+  app::ModelRequest request;
+  request.scene = args.scene;
+  if (!args.state.project.empty()) request.state = state_ref(args.state);
+  request.tissue_collider = args.tissue_collider;
+  auto built = app::build_model(request);
+  if (!built) return built.error();
+  if (request.state)
+    std::fprintf(stderr, "simulate: %zu cells of %zu types from %s, state %s\n",
+                 built->state_cells, built->state_types, args.state.project.c_str(),
+                 built->state_name.c_str());
+  if (args.tissue_collider)
     std::fprintf(stderr, "simulate: tissue surface collider, %zu triangles, %.3g um^3 enclosed\n",
-                 model->meshes.back().triangles(), model->meshes.back().enclosed_volume_um3);
-  return model;
-}
-
-std::string stats_header(const sim::Model& model) {
-  std::string h =
-      "step,time_s,cells,particles,mean_stress,max_stress,total_volume_um3,bonds,divisions,"
-      "deaths,kinetic_energy,elastic_energy";
-  for (std::size_t f = 0; f < model.fields.size(); ++f)
-    h += ",field_" + model.fields[f].name + "_total";
-  return h + "\n";
-}
-
-std::string stats_row(const sim::Model& model, const sim::World& world) {
-  const sim::StepStats s = sim::compute_stats(model, world);
-  std::string row =
-      fmt::format("{},{:.6f},{},{},{:.6f},{:.6f},{:.3f},{},{},{},{:.6g},{:.6g}", s.step, s.time_s,
-                  s.cells, s.particles, s.mean_stress, s.max_stress, s.total_volume_um3, s.bonds,
-                  world.divisions, world.deaths, s.kinetic_energy, s.elastic_energy);
-  for (std::size_t f = 0; f < model.fields.size(); ++f)
-    row += fmt::format(",{:.6g}", s.field_total[f]);
-  return row + "\n";
+                 built->tissue_triangles, built->tissue_volume_um3);
+  return std::move(built->model);
 }
 
 int run_simulate(const SimulateArgs& args) {
   auto model = load_model(args);
   if (!model) return report(model.error());
-  long long steps = args.steps;
-  if (args.until_s >= 0)
-    steps = static_cast<long long>(std::ceil(args.until_s / model->dt_s - 1e-9));
-  if (steps < 0) steps = 600;
-  const std::uint64_t seed = args.seed >= 0 ? static_cast<std::uint64_t>(args.seed) : model->seed;
-  const std::filesystem::path out(args.out);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec)
-    return report(make_error(ErrorCode::kIo, out.string(),
-                             "cannot create the output folder: " + ec.message()));
-
-  sim::World world = sim::make_world(*model, seed);
-  ParallelFor pool(args.threads);
-  sim::StepContext ctx{&pool};
-  sim::VtkSeriesWriter frames(out, "sim");
-  std::string stats = stats_header(*model);
-  stats += stats_row(*model, world);
-  if (!args.no_frames) {
-    if (auto r = frames.write_frame(*model, world); !r) return report(r.error());
-  }
+  app::SimulateRequest request;
+  request.out = args.out;
+  if (args.steps >= 0) request.steps = args.steps;
+  if (args.until_s >= 0) request.until_s = args.until_s;
+  request.threads = args.threads;
+  if (args.seed >= 0) request.seed = static_cast<std::uint64_t>(args.seed);
+  request.every = args.every;
+  request.frames = !args.no_frames;
   auto progress = make_console_progress(stderr);
-  progress->begin(fmt::format("simulate {} steps ({} cells, {} particles, {} threads)", steps,
-                              world.cells.size(), world.particles.size(), pool.threads()));
-  Stopwatch watch;
-  double physics_s = 0;
-  for (long long s = 1; s <= steps; ++s) {
-    Stopwatch step_watch;
-    sim::step(*model, world, ctx);
-    physics_s += step_watch.seconds();
-    stats += stats_row(*model, world);
-    if (!args.no_frames && (s % args.every == 0 || s == steps)) {
-      if (auto r = frames.write_frame(*model, world); !r) return report(r.error());
-    }
-    if (s % 10 == 0 || s == steps)
-      progress->update(static_cast<double>(s) / static_cast<double>(steps));
-  }
-  progress->end(fmt::format("{} cells, {} bonds, {} divisions, {} deaths", world.cells.size(),
-                            world.bonds.size(), world.divisions, world.deaths));
-  if (auto r = write_file_atomic(out / "stats.csv", stats); !r) return report(r.error());
-  const double sps = physics_s > 0 ? static_cast<double>(steps) / physics_s : 0;
-  std::printf("%lld steps in %.2f s (%.1f steps/s of physics, %.3g particle-substeps/s)\n", steps,
-              watch.seconds(), sps,
-              sps * static_cast<double>(world.particles.size()) * model->substeps);
-  std::printf("final: %zu cells, %zu particles, %zu bonds; state hash %s\n", world.cells.size(),
-              world.particles.size(), world.bonds.size(), sim::state_hash(world).hex().c_str());
-  std::printf("wrote %s and %s\n", (out / "stats.csv").string().c_str(),
-              args.no_frames ? "no frames" : (out / "sim.pvd").string().c_str());
+  auto r = app::simulate(*model, request, progress.get());
+  if (!r) return report(r.error());
+  std::printf("%lld steps in %.2f s (%.1f steps/s of physics, %.3g particle-substeps/s)\n",
+              static_cast<long long>(r->steps), r->wall_s, r->steps_per_s,
+              r->particle_substeps_per_s);
+  std::printf("final: %zu cells, %zu particles, %zu bonds; state hash %s\n", r->cells,
+              r->particles, r->bonds, r->state_hash.c_str());
+  std::printf("wrote %s and %s\n", r->stats_csv.string().c_str(),
+              r->pvd ? r->pvd->string().c_str() : "no frames");
   return 0;
 }
 

@@ -33,11 +33,6 @@ inline void add_state_options(CLI::App* cmd, StateArgs& a) {
 
 inline app::StateRef state_ref(const StateArgs& a) { return {a.project, a.series, a.index}; }
 
-/// The state the flags name, opened (app::open_state).
-inline Expected<app::OpenState> open_state(const StateArgs& a) {
-  return app::open_state(state_ref(a));
-}
-
 /// Prints a result's JSON (2-space indent) to stdout.
 inline void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
 

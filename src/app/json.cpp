@@ -112,4 +112,20 @@ json to_json(const demo::DemoResult& r) {
   return j;
 }
 
+json to_json(const SimulateResult& r) {
+  return {{"steps", r.steps},
+          {"wall_s", r.wall_s},
+          {"physics_s", r.physics_s},
+          {"steps_per_s", r.steps_per_s},
+          {"particle_substeps_per_s", r.particle_substeps_per_s},
+          {"cells", r.cells},
+          {"particles", r.particles},
+          {"bonds", r.bonds},
+          {"divisions", r.divisions},
+          {"deaths", r.deaths},
+          {"state_hash", r.state_hash},
+          {"stats_csv", r.stats_csv.string()},
+          {"pvd", r.pvd ? json(r.pvd->string()) : json(nullptr)}};
+}
+
 }  // namespace boodle::app

@@ -1,9 +1,11 @@
 // The workflow layer without the CLI: import, landmarks edit + undo, a sphere selection,
-// populate into cells, place/remove a cell, and cancellation (which leaves the project as it was).
+// populate into cells, place/remove a cell, simulate (from a scene and from a stored state), and
+// cancellation (which leaves the project as it was).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -14,7 +16,10 @@
 #include "boodle/app/phantom.hpp"
 #include "boodle/app/scans.hpp"
 #include "boodle/app/selections.hpp"
+#include "boodle/app/simulate.hpp"
 #include "boodle/app/state.hpp"
+#include "boodle/core/parallel.hpp"
+#include "boodle/sim/scene.hpp"
 #include "test_util.hpp"
 
 namespace boodle {
@@ -308,6 +313,161 @@ TEST(AppCancel, DemoProjectStopsBetweenSteps) {
   EXPECT_EQ(r.error().code, ErrorCode::kCancelled) << r.error().message();
   EXPECT_TRUE(fs::exists(dir / "phantom" / "phantom.json"));
   EXPECT_FALSE(fs::exists(dir / "project"));
+}
+
+// Nine one-particle cells on a dish with six fields: more than the old four-field stats cap.
+constexpr const char* kFieldScene = R"({"boodle_scene": 1, "dt_s": 0.02, "substeps": 4, "seed": 5,
+  "damping_per_s": 3, "gravity_um_per_s2": [0, 0, -50],
+  "fields": [{"name": "f0"}, {"name": "f1"}, {"name": "f2"}, {"name": "f3"}, {"name": "f4"},
+             {"name": "f5"}],
+  "cell_types": [{"name": "c", "particles": 1, "radius_um": 5, "emission_rate": 2}],
+  "populate": [{"type": "c", "shape": "grid", "origin_um": [-10, -10, 5], "spacing_um": 10,
+                "counts": [3, 3, 1]}],
+  "colliders": [{"type": "plane", "normal": [0, 0, 1], "offset_um": 0}]})";
+
+std::vector<std::string> lines_of(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::size_t columns(const std::string& line) {
+  return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+}
+
+app::ModelRequest field_scene(const TempDir& dir) {
+  const fs::path scene = dir / "fields.json";
+  std::ofstream(scene) << kFieldScene;
+  app::ModelRequest r;
+  r.scene = scene;
+  return r;
+}
+
+TEST(AppSimulate, RunsLikeSteppingByHandAndWritesEveryField) {
+  const TempDir dir("app-sim");
+  auto built = app::build_model(field_scene(dir));
+  ASSERT_TRUE(built) << built.error().message();
+  const sim::Model& model = built->model;
+  ASSERT_EQ(model.fields.size(), 6u);
+  app::SimulateRequest request;
+  request.out = dir / "out";
+  request.steps = 5;
+  request.threads = 1;
+  request.every = 2;
+  std::size_t calls = 0;
+  request.on_step = [&calls](const sim::Model&, const sim::World&) { ++calls; };
+  auto r = app::simulate(model, request);
+  ASSERT_TRUE(r) << r.error().message();
+  EXPECT_EQ(r->steps, 5);
+  EXPECT_EQ(calls, 6u);  // step 0 and each step
+
+  sim::World world = sim::make_world(model, model.seed);
+  const ParallelFor pool(1);
+  sim::StepContext ctx{&pool};
+  for (int s = 0; s < 5; ++s) sim::step(model, world, ctx);
+  EXPECT_EQ(r->state_hash, sim::state_hash(world).hex());
+  EXPECT_EQ(r->cells, 9u);
+
+  const auto lines = lines_of(r->stats_csv);
+  ASSERT_EQ(lines.size(), 1u + 6u);  // the header, then steps 0..5
+  EXPECT_EQ(columns(lines[0]), 12u + 6u);
+  EXPECT_NE(lines[0].find("field_f5_total"), std::string::npos) << lines[0];
+  for (const auto& line : lines) EXPECT_EQ(columns(line), 18u) << line;
+  ASSERT_TRUE(r->pvd);
+  EXPECT_TRUE(fs::exists(*r->pvd));
+  EXPECT_EQ(app::to_json(*r)["state_hash"], r->state_hash);
+
+  // An edited spec in memory, with another seed: a different run, the same shape.
+  auto spec = sim::read_scene_spec(nlohmann::json::parse(kFieldScene), "edited");
+  ASSERT_TRUE(spec) << spec.error().message();
+  app::ModelRequest edited;
+  edited.spec = *spec;
+  auto from_spec = app::build_model(edited);
+  ASSERT_TRUE(from_spec) << from_spec.error().message();
+  request.frames = false;
+  request.on_step = nullptr;
+  auto same = app::simulate(from_spec->model, request);
+  ASSERT_TRUE(same) << same.error().message();
+  EXPECT_EQ(same->state_hash, r->state_hash);
+  EXPECT_FALSE(same->pvd);
+  EXPECT_TRUE(app::to_json(*same)["pvd"].is_null());
+}
+
+// Check k is before step k: stopping at the third leaves steps 0..2 in stats.csv.
+TEST(AppCancel, SimulateStopsBetweenStepsAndKeepsTheStepsRun) {
+  const TempDir dir("app-sim-stop");
+  auto built = app::build_model(field_scene(dir));
+  ASSERT_TRUE(built) << built.error().message();
+  app::SimulateRequest request;
+  request.out = dir / "out";
+  request.steps = 10;
+  request.threads = 1;
+  request.frames = false;
+  StopAt third(3);
+  auto r = app::simulate(built->model, request, &third);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kCancelled);
+  EXPECT_NE(r.error().message().find("step 3"), std::string::npos) << r.error().message();
+  EXPECT_EQ(lines_of(dir / "out" / "stats.csv").size(), 1u + 3u);
+}
+
+TEST(AppSimulate, StoredTypesAreReadAsSceneCellTypes) {
+  population::CellType t;
+  t.name = "stored";
+  t.radius_um = 3;
+  t.parameters = {{"stiffness", 0.2}};
+  auto ok = app::stored_type_spec(t, "p, state s");
+  ASSERT_TRUE(ok) << ok.error().message();
+  EXPECT_DOUBLE_EQ(ok->radius_um, 3);
+  EXPECT_DOUBLE_EQ(ok->stiffness, 0.2);
+  t.parameters = {{"stifness", 0.2}};
+  auto typo = app::stored_type_spec(t, "p, state s");
+  ASSERT_FALSE(typo);
+  EXPECT_EQ(typo.error().where, "p, state s, cell type 'stored'#/stifness");
+  t.parameters = {{"radius_um", 4}};
+  auto clash = app::stored_type_spec(t, "p, state s");
+  ASSERT_FALSE(clash);
+  EXPECT_NE(clash.error().what.find("redefines"), std::string::npos) << clash.error().message();
+  t.parameters = nlohmann::json::array();
+  EXPECT_FALSE(app::stored_type_spec(t, "p, state s"));
+}
+
+TEST(AppSimulate, AStoredStateJoinsTheSceneWithItsTissueCollider) {
+  const Tiny t;
+  t.import_with_landmarks();
+  const TempDir dir("app-sim-state");
+  app::ModelRequest request = field_scene(dir);
+  request.tissue_collider = true;
+  auto lonely = app::build_model(request);
+  ASSERT_FALSE(lonely);
+  EXPECT_EQ(lonely.error().code, ErrorCode::kInvalidArgument);
+  request.state = t.state();
+  auto empty = app::build_model(request);
+  ASSERT_FALSE(empty);
+  EXPECT_EQ(empty.error().code, ErrorCode::kNotFound);
+  EXPECT_NE(empty.error().what.find("has no cells"), std::string::npos);
+
+  ASSERT_TRUE(app::make_selection(tissue_sphere(t)));
+  app::PopulateRequest pop;
+  pop.state = t.state();
+  pop.selection = "tissue";
+  pop.radius_um = 20.0;
+  pop.particles = 1;
+  pop.seed = 3;
+  auto populated = app::populate_selection(pop);
+  ASSERT_TRUE(populated) << populated.error().message();
+  auto walled = app::build_model(request);
+  ASSERT_TRUE(walled) << walled.error().message();
+  request.tissue_collider = false;
+  auto open = app::build_model(request);
+  ASSERT_TRUE(open) << open.error().message();
+  EXPECT_EQ(walled->model.colliders.size(), open->model.colliders.size() + 1);
+  EXPECT_TRUE(walled->model.colliders.back().inside);
+  EXPECT_GT(walled->tissue_triangles, 0u);
+  EXPECT_EQ(walled->state_cells, populated->ids.size());
+  EXPECT_EQ(walled->state_name, "ph #0");
+  EXPECT_EQ(walled->model.cells.size(), 9u + populated->ids.size());
 }
 
 }  // namespace

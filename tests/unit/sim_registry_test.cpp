@@ -213,17 +213,30 @@ TEST(SimMigration, NeedsDamping) {
 }
 
 // Stored cells join a scene: known types keep the scene's definition, unknown ones come from the
-// store with their parameters; errors name the state.
+// store with their parameters (read as cell_types entries; app::stored_type_spec builds them and
+// app_test checks its errors); errors name the state.
 TEST(SimStateCells, StoredCellsJoinTheScene) {
   const nlohmann::json base = nlohmann::json::parse(R"({"boodle_scene": 1, "fields": [{"name": "m"}],
     "cell_types": [{"name": "epi", "particles": 1, "radius_um": 4}]})");
-  const std::vector<StateCellType> types = {
-      {"epi", 9, 64, nlohmann::json::object()},
-      {"mes", 6, 32, nlohmann::json::parse(R"({"emission_rate": 5, "stiffness": 0.2})")}};
-  const std::vector<StateCell> cells = {{"epi", {0, 0, 0}, 9}, {"mes", {30, 0, 0}, 7}};
-  auto merged = scene_with_state(base, types, cells, "p, state s #0");
+  auto spec = read_scene_spec(base, "merged");
+  ASSERT_TRUE(spec.has_value()) << spec.error().message();
+  std::vector<CellTypeSpec> types;
+  for (const char* entry : {R"({"name": "epi", "radius_um": 9, "particles": 64})",
+                            R"({"name": "mes", "radius_um": 6, "particles": 32,
+                                "emission_rate": 5, "stiffness": 0.2})"}) {
+    auto t = read_cell_type_spec(nlohmann::json::parse(entry), "p, state s #0");
+    ASSERT_TRUE(t.has_value()) << t.error().message();
+    types.push_back(std::move(*t));
+  }
+  std::vector<CellSpec> cells(2);
+  cells[0].type = "epi";
+  cells[0].radius_um = 9;
+  cells[1].type = "mes";
+  cells[1].position_um = {30, 0, 0};
+  cells[1].radius_um = 7;
+  auto merged = spec_with_state(*spec, types, cells, "p, state s #0");
   ASSERT_TRUE(merged.has_value()) << merged.error().message();
-  auto m = compile_scene(*merged, "merged");
+  auto m = compile(*merged);
   ASSERT_TRUE(m.has_value()) << m.error().message();
   ASSERT_EQ(m->types.size(), 2u);
   EXPECT_EQ(m->types[0].particles, 1);  // the scene's definition wins
@@ -235,13 +248,11 @@ TEST(SimStateCells, StoredCellsJoinTheScene) {
   EXPECT_FLOAT_EQ(m->cells[0].radius_um, 0);  // the scene's type radius (4 um)
   EXPECT_FLOAT_EQ(m->cells[1].radius_um, 7);  // a stored type: the stored radius
 
-  const std::vector<StateCell> stray = {{"nope", {0, 0, 0}, 0}};
-  auto bad = scene_with_state(base, types, stray, "p, state s #0");
+  std::vector<CellSpec> stray(1);
+  stray[0].type = "nope";
+  auto bad = spec_with_state(*spec, types, stray, "p, state s #0");
   ASSERT_FALSE(bad.has_value());
   EXPECT_NE(bad.error().message().find("p, state s #0, cell 0"), std::string::npos);
-  const std::vector<StateCellType> clash = {
-      {"x", 6, 64, nlohmann::json::parse(R"({"radius_um": 3})")}};
-  EXPECT_FALSE(scene_with_state(base, clash, {}, "p").has_value());
 }
 
 }  // namespace

@@ -285,8 +285,19 @@ TEST(SimSpec, AStoredStateWithItsTissueColliderCompilesThroughTheSpec) {
       "cell_types": [{"name": "a", "particles": 1, "radius_um": 4}]})");
   auto spec = read_scene_spec(scene, "scene.json");
   ASSERT_TRUE(spec.has_value());
-  const std::vector<StateCellType> types = {{"stored", 3, 1, json{{"stiffness", 0.2}}}};
-  const std::vector<StateCell> cells = {{"a", {1, 0, 0}, 9}, {"stored", {-5, 0, 0}, 2.5f}};
+  // A stored type as app::stored_type_spec reads it, and two stored cells.
+  const json stored_type = {{"name", "stored"}, {"particles", 1}, {"radius_um", 3},
+                            {"stiffness", 0.2}};
+  auto type = read_cell_type_spec(stored_type, "p, state s, cell type 'stored'");
+  ASSERT_TRUE(type.has_value()) << type.error().message();
+  const std::vector<CellTypeSpec> types = {*type};
+  std::vector<CellSpec> cells(2);
+  cells[0].type = "a";
+  cells[0].position_um = {1, 0, 0};
+  cells[0].radius_um = 9;
+  cells[1].type = "stored";
+  cells[1].position_um = {-5, 0, 0};
+  cells[1].radius_um = 2.5;
   auto model = compile_with_state(*spec, types, cells, "p, state s", cube(30));
   ASSERT_TRUE(model.has_value()) << model.error().message();
   ASSERT_EQ(model->colliders.size(), 1u);
@@ -297,9 +308,13 @@ TEST(SimSpec, AStoredStateWithItsTissueColliderCompilesThroughTheSpec) {
   EXPECT_EQ(model->cells[0].radius_um, 0);     // a scene type keeps the scene's radius
   EXPECT_EQ(model->cells[1].radius_um, 2.5f);  // a stored type its stored one
 
-  // The same as the JSON merge plus an inline mesh collider.
-  auto merged = scene_with_state(scene, types, cells, "p, state s");
-  ASSERT_TRUE(merged.has_value());
+  // The same as the scene written out with the stored type, the cells (a scene type's cell
+  // without its stored radius) and an inline mesh collider.
+  json merged = scene;
+  merged["cell_types"].push_back(stored_type);
+  merged["cells"] = json::array(
+      {{{"type", "a"}, {"position_um", {1, 0, 0}}},
+       {{"type", "stored"}, {"position_um", {-5, 0, 0}}, {"radius_um", 2.5}}});
   const MeshFile c = cube(30);
   json tissue = {{"type", "mesh"},
                  {"inside", true},
@@ -307,8 +322,8 @@ TEST(SimSpec, AStoredStateWithItsTissueColliderCompilesThroughTheSpec) {
                  {"triangles", json::array()}};
   for (const Vec3f& v : c.vertices_um) tissue["vertices_um"].push_back({v[0], v[1], v[2]});
   for (const auto& t : c.triangles) tissue["triangles"].push_back({t[0], t[1], t[2]});
-  (*merged)["colliders"] = json::array({tissue});
-  auto reference = compile_scene(*merged, "scene.json");
+  merged["colliders"] = json::array({tissue});
+  auto reference = compile_scene(merged, "scene.json");
   ASSERT_TRUE(reference.has_value()) << reference.error().message();
   EXPECT_EQ(hash_after(*model, 4).hex(), hash_after(*reference, 4).hex());
 
@@ -327,11 +342,6 @@ TEST(SimSpec, AStoredStateWithItsTissueColliderCompilesThroughTheSpec) {
   auto over = compile_with_state(full, types, cells, "p, state s", cube(30));
   ASSERT_FALSE(over.has_value());
   EXPECT_EQ(over.error().where, "scene.json#/colliders");
-  // A stored type's parameters go through the cell-type reader.
-  const std::vector<StateCellType> typo = {{"stored", 3, 1, json{{"stifness", 0.2}}}};
-  auto unknown = spec_with_state(*spec, typo, {}, "p, state s");
-  ASSERT_FALSE(unknown.has_value());
-  EXPECT_EQ(unknown.error().where, "p, state s, cell type 'stored'#/stifness");
 }
 
 TEST(SimSpec, StatsTotalEveryField) {

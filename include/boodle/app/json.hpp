@@ -8,6 +8,7 @@
 #include "boodle/app/landmarks.hpp"
 #include "boodle/app/scans.hpp"
 #include "boodle/app/selections.hpp"
+#include "boodle/app/simulate.hpp"
 #include "boodle/demo/demo.hpp"
 
 namespace boodle::app {
@@ -42,6 +43,10 @@ namespace boodle::app {
 [[nodiscard]] nlohmann::json to_json(const CellList& list);
 /// An array of {"name", "radius_um", "particle_count", "parameters"}.
 [[nodiscard]] nlohmann::json to_json(const CellTypeList& list);
+/// {"steps", "wall_s", "physics_s", "steps_per_s", "particle_substeps_per_s", "cells",
+/// "particles", "bonds", "divisions", "deaths", "state_hash", "stats_csv", "pvd" (null without
+/// frames)}.
+[[nodiscard]] nlohmann::json to_json(const SimulateResult& result);
 /// The demo project's counts: {"project", "phantom", "stages": [...], "cell_radius_um", ...}.
 [[nodiscard]] nlohmann::json to_json(const demo::DemoResult& result);
 

@@ -35,7 +35,7 @@ struct MeshFile {
   std::vector<std::array<std::uint32_t, 3>> triangles;
 };
 /// Reads the mesh file of a mesh collider's "path". The engine reads no file formats itself; the
-/// CLI passes a PLY reader (boodle::io::read_mesh_ply), see apps/boodle/mesh_loader.hpp.
+/// workflow passes a PLY reader (boodle::io::read_mesh_ply), see app::ply_mesh_loader.
 using MeshLoader = std::function<Expected<MeshFile>(const std::filesystem::path&)>;
 
 /// How a spec is compiled.
