@@ -44,6 +44,16 @@ Expected<sim::Model> load_model(const SimulateArgs& args) {
   return std::move(built->model);
 }
 
+/// The run's summary on stdout (scripts and tests read it).
+void print_simulated(const app::SimulateResult& r) {
+  std::printf("%lld steps in %.2f s (%.1f steps/s of physics, %.3g particle-substeps/s)\n",
+              static_cast<long long>(r.steps), r.wall_s, r.steps_per_s, r.particle_substeps_per_s);
+  std::printf("final: %zu cells, %zu particles, %zu bonds; state hash %s\n", r.cells, r.particles,
+              r.bonds, r.state_hash.c_str());
+  std::printf("wrote %s and %s\n", r.stats_csv.string().c_str(),
+              r.pvd ? r.pvd->string().c_str() : "no frames");
+}
+
 int run_simulate(const SimulateArgs& args) {
   auto model = load_model(args);
   if (!model) return report(model.error());
@@ -58,22 +68,24 @@ int run_simulate(const SimulateArgs& args) {
   auto progress = make_console_progress(stderr);
   auto r = app::simulate(*model, request, progress.get());
   if (!r) return report(r.error());
-  std::printf("%lld steps in %.2f s (%.1f steps/s of physics, %.3g particle-substeps/s)\n",
-              static_cast<long long>(r->steps), r->wall_s, r->steps_per_s,
-              r->particle_substeps_per_s);
-  std::printf("final: %zu cells, %zu particles, %zu bonds; state hash %s\n", r->cells,
-              r->particles, r->bonds, r->state_hash.c_str());
-  std::printf("wrote %s and %s\n", r->stats_csv.string().c_str(),
-              r->pvd ? r->pvd->string().c_str() : "no frames");
+  print_simulated(*r);
   return 0;
 }
 
 }  // namespace
 
+constexpr const char* kExamples =
+    "Examples:\n"
+    "  boodle simulate scenes/fig3-growing-sphere.json --steps 600 --out out/fig3\n"
+    "  boodle simulate scenes/nine-cells.json --until-s 5 --threads 2 --seed 7 --out out/nine\n"
+    "  boodle simulate scenes/tissue.json --project demo-out/project --series phantom --index 0 \\\n"
+    "      --tissue-collider --out out/t0\n"
+    "Open out/fig3/sim.pvd in ParaView; colour the cells by tensile_stress.";
+
 void register_simulate(CLI::App& root, Registry& registry) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* sub = root.add_subcommand(
-      "simulate",
+  auto* sub = add_command(
+      root, registry, args, run_simulate, kExamples, "simulate",
       "Run a cell scene (JSON, see docs/model.md): XPBD multi-particle cells, cohesion, division, "
       "fields. Writes stats.csv (one row per step) and a ParaView series (sim.pvd: particles and "
       "cells with centre, volume, stress, type, and the bonds).");
@@ -100,14 +112,6 @@ void register_simulate(CLI::App& root, Registry& registry) {
   sub->add_option("--index", args->state.index, "The state's index in its series");
   sub->add_flag("--tissue-collider", args->tissue_collider,
                 "Keep the cells inside the state's tissue surface (its imported mesh)");
-  sub->footer(
-      "Examples:\n"
-      "  boodle simulate scenes/fig3-growing-sphere.json --steps 600 --out out/fig3\n"
-      "  boodle simulate scenes/nine-cells.json --until-s 5 --threads 2 --seed 7 --out out/nine\n"
-      "  boodle simulate scenes/tissue.json --project demo-out/project --series phantom --index 0 \\\n"
-      "      --tissue-collider --out out/t0\n"
-      "Open out/fig3/sim.pvd in ParaView; colour the cells by tensile_stress.");
-  registry.add(sub, [args] { return run_simulate(*args); });
 }
 
 }  // namespace boodle::cli
