@@ -3,10 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "boodle/core/parallel.hpp"
 #include "boodle/app/demo_project.hpp"
 #include "boodle/app/simulate.hpp"
-#include "boodle/sim/scene.hpp"
 #include "boodle/sim/step.hpp"
 #include "commands.hpp"
 #include "demo_report.hpp"
@@ -16,41 +14,37 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The paper's Fig. 3 in brief: cells on a growing sphere divide under tensile stress.
-int run_scene_briefly(const fs::path& path, int steps, int threads) {
+// The paper's Fig. 3 in brief: cells on a growing sphere divide under tensile stress. The run
+// is app::simulate's (stats.csv in `out`, no frames); this only prints a row each quarter.
+int run_scene_briefly(const fs::path& path, int steps, int threads, const fs::path& out) {
   if (!fs::exists(path)) {
     std::printf("\n(scene %s not found: run the demo from the repository root to include it)\n",
                 path.string().c_str());
     return 0;
   }
-  sim::SceneOptions options;
-  options.mesh_loader = app::ply_mesh_loader();
-  auto model = sim::load_scene(path, options);
-  if (!model) return report(model.error());
-  auto world = sim::make_world(*model, model->seed);
-  const ParallelFor pool(threads);
-  sim::StepContext ctx;
-  ctx.pool = &pool;
+  auto built = app::build_model({.scene = path});
+  if (!built) return report(built.error());
+  const sim::Model& model = built->model;
   std::printf("\nCell engine: %s, %d steps of %.3g s\n\n", path.filename().string().c_str(),
-              steps, model->dt_s);
+              steps, model.dt_s);
   std::printf("%6s %8s %7s %11s %11s %7s\n", "step", "time s", "cells", "mean stress",
               "max stress", "bonds");
-  Stopwatch watch;
-  int first_division = -1;
-  for (int s = 0; s <= steps; ++s) {
-    if (s > 0) {
-      sim::step(*model, world, ctx);
-      if (first_division < 0 && ctx.divisions > 0) first_division = s;
-    }
-    if (s % (steps / 4 > 0 ? steps / 4 : 1) == 0) {
-      const auto st = sim::compute_stats(*model, world);
-      std::printf("%6d %8.2f %7u %11.3f %11.3f %7llu\n", s, st.time_s, st.cells, st.mean_stress,
-                  st.max_stress, static_cast<unsigned long long>(st.bonds));
-    }
-  }
-  std::printf("first division at step %d; %.1f steps/s. Full run with ParaView output: boodle "
+  long long first_division = -1;
+  const long long every = steps / 4 > 0 ? steps / 4 : 1;
+  app::SimulateRequest request{.out = out, .steps = steps, .threads = threads, .frames = false};
+  request.on_step = [&](const sim::Model& m, const sim::World& world) {
+    const auto st = sim::compute_stats(m, world);
+    if (first_division < 0 && world.divisions > 0) first_division = static_cast<long long>(st.step);
+    if (st.step % static_cast<std::uint64_t>(every) != 0) return;
+    std::printf("%6llu %8.2f %7u %11.3f %11.3f %7llu\n",
+                static_cast<unsigned long long>(st.step), st.time_s, st.cells, st.mean_stress,
+                st.max_stress, static_cast<unsigned long long>(st.bonds));
+  };
+  auto run = app::simulate(model, request);
+  if (!run) return report(run.error());
+  std::printf("first division at step %lld; %.1f steps/s. Full run with ParaView output: boodle "
               "simulate %s --steps 600 --out out/fig3\n",
-              first_division, steps / watch.seconds(), path.string().c_str());
+              first_division, run->steps_per_s, path.string().c_str());
   return 0;
 }
 
@@ -96,7 +90,9 @@ void register_demo(CLI::App& root, Registry& registry) {
                 "paper's cell counts the stages are sized for.\n");
     print_demo_counts(*result);
     if (*scene_steps > 0) {
-      if (int rc = run_scene_briefly(*scene, *scene_steps, args->threads); rc != 0) return rc;
+      if (int rc = run_scene_briefly(*scene, *scene_steps, args->threads, out / "fig3");
+          rc != 0)
+        return rc;
     }
     std::printf("Next: boodle info --project %s   |   boodle export-scan --project %s --series "
                 "phantom --index 0 --out %s\n",
