@@ -87,9 +87,9 @@ json to_json(const CellList& list) {
 
 json to_json(const CellTypeList& list) {
   // The types as the rules file writes them (population owns that encoding).
-  population::PopulationRules rules;
-  rules.cell_types = list.types;
-  return population::to_json(rules)["cell_types"];
+  json j = json::array();
+  for (const auto& t : list.types) j.push_back(population::to_json(t));
+  return j;
 }
 
 json to_json(const demo::DemoResult& r) {

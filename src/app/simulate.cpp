@@ -24,8 +24,8 @@ sim::MeshLoader ply_mesh_loader() {
   };
 }
 
-// The one place that reads a stored type's fields for the engine (the store's particle count
-// field is read here and in stored_cell_spec only).
+// The one place that turns a stored type (population::CellType, shared by population and the
+// store) into the engine's cell-type spec.
 Expected<sim::CellTypeSpec> stored_type_spec(const population::CellType& t,
                                              std::string_view where) {
   const std::string at = std::string(where) + ", cell type '" + t.name + "'";
