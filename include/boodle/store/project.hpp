@@ -24,6 +24,7 @@
 #include "boodle/landmarks/selection.hpp"
 #include "boodle/population/populate.hpp"
 #include "boodle/population/rules.hpp"
+#include "boodle/store/runs.hpp"
 
 struct sqlite3;
 
@@ -339,6 +340,30 @@ class Project {
   /// Removes every cell of the state, or those populated from `selection`. Returns how many.
   [[nodiscard]] Expected<std::size_t> clear_cells(
       std::int64_t state_id, const std::optional<std::string>& selection = std::nullopt);
+
+  // ---- optimisation runs (schema v3, runs.hpp) -------------------------------------------------
+  /// Creates a run with no generations (status from `run`). kConflict when the name is taken,
+  /// kInvalidArgument for an empty name or JSON texts that are not objects.
+  [[nodiscard]] Expected<void> create_run(const RunRecord& run);
+  /// Stores generation `generation` of run `name` and replaces its checkpoint, in one
+  /// transaction. `generation` must be the run's generations_done (kConflict otherwise: a
+  /// generation is never stored twice or out of order).
+  [[nodiscard]] Expected<void> append_generation(std::string_view name,
+                                                 const GenerationRecord& generation,
+                                                 std::string_view checkpoint_json);
+  [[nodiscard]] Expected<void> set_run_status(std::string_view name, std::string_view status);
+  [[nodiscard]] Expected<std::optional<RunRecord>> find_run(std::string_view name) const;
+  /// The run; kNotFound naming the project's runs when absent.
+  [[nodiscard]] Expected<RunRecord> load_run(std::string_view name) const;
+  /// Runs in creation order.
+  [[nodiscard]] Expected<std::vector<RunRecord>> list_runs() const;
+  /// The run's generations in order.
+  [[nodiscard]] Expected<std::vector<GenerationRecord>> run_generations(
+      std::string_view name) const;
+  /// The checkpoint stored with the last generation ("" when the run has none yet).
+  [[nodiscard]] Expected<std::string> run_checkpoint(std::string_view name) const;
+  /// Removes the run and its generations (kNotFound when absent).
+  [[nodiscard]] Expected<void> delete_run(std::string_view name);
 
  private:
   struct DbCloser {

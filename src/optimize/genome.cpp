@@ -1,0 +1,1 @@
+#include "boodle/optimize/genome.hpp"

@@ -1,0 +1,3 @@
+#include "boodle/optimize/fitness.hpp"
+
+#include <gtest/gtest.h>

@@ -1,0 +1,3 @@
+#include "boodle/optimize/ga.hpp"
+
+#include <gtest/gtest.h>

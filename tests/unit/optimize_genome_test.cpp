@@ -1,0 +1,3 @@
+#include "boodle/optimize/genome.hpp"
+
+#include <gtest/gtest.h>
