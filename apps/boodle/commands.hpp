@@ -56,5 +56,7 @@ void register_populate(CLI::App& root, Registry& registry);
 void register_cells(CLI::App& root, Registry& registry);
 void register_demo_project(CLI::App& root, Registry& registry);
 void register_simulate(CLI::App& root, Registry& registry);
+void register_optimise(CLI::App& root, Registry& registry);
+void register_runs(CLI::App& root, Registry& registry);
 
 }  // namespace boodle::cli

@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   register_cells(app, registry);
   register_demo_project(app, registry);
   register_simulate(app, registry);
+  register_optimise(app, registry);
+  register_runs(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();
 }

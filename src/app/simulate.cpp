@@ -57,24 +57,6 @@ sim::CellSpec stored_cell_spec(const store::StoredCell& c) {
 
 namespace {
 
-/// The scene file read into a spec; JSON errors at `path`:byte, spec errors at `where`.
-Expected<sim::SceneSpec> read_scene_file(const std::filesystem::path& path,
-                                         std::string_view where) {
-  auto text = read_file(path);
-  if (!text) return text.error();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(*text);
-  } catch (const nlohmann::json::parse_error& e) {
-    return make_error(ErrorCode::kFormat, path.string() + ":byte " + std::to_string(e.byte),
-                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
-  } catch (const nlohmann::json::exception& e) {
-    return make_error(ErrorCode::kFormat, path.string(), "invalid JSON: " + std::string(e.what()),
-                      "a JSON scene document");
-  }
-  return sim::read_scene_spec(j, where);
-}
-
 /// The state's types the scene lacks and its cells, as the engine reads them.
 struct StateCells {
   std::vector<sim::CellTypeSpec> types;
@@ -107,22 +89,19 @@ Expected<StateCells> read_state_cells(const OpenState& s, const StateRef& ref,
 
 }  // namespace
 
-Expected<BuiltModel> build_model(const ModelRequest& r) {
-  sim::CompileOptions options;
-  options.mesh_loader = ply_mesh_loader();
-  options.base_dir = r.scene.parent_path();
+Expected<BuiltSpec> build_spec(const ModelRequest& r) {
+  BuiltSpec built;
+  built.options.mesh_loader = ply_mesh_loader();
+  built.options.base_dir = r.scene.parent_path();
   if (!r.state && r.tissue_collider)
     return make_error(ErrorCode::kInvalidArgument, "--tissue-collider", "needs a stored state",
                       "--project, --series and --index");
   const std::string where =
       r.scene.string() + (r.state ? " + " + r.state->name() : std::string());
-  auto spec = r.spec ? Expected<sim::SceneSpec>(*r.spec) : read_scene_file(r.scene, where);
+  auto spec = r.spec ? Expected<sim::SceneSpec>(*r.spec) : sim::read_scene_spec_file(r.scene, where);
   if (!spec) return spec.error();
-  BuiltModel built;
   if (!r.state) {
-    auto model = sim::compile(*spec, options);
-    if (!model) return model.error();
-    built.model = std::move(*model);
+    built.spec = std::move(*spec);
     return built;
   }
   auto s = open_state(*r.state);
@@ -137,14 +116,28 @@ Expected<BuiltModel> build_model(const ModelRequest& r) {
     tissue = sim::MeshFile{{scan->mesh.vertices_um.begin(), scan->mesh.vertices_um.end()},
                            scan->mesh.triangles};
   }
-  auto model = sim::compile_with_state(std::move(*spec), cells->types, cells->cells, state_where,
-                                       std::move(tissue), options);
-  if (!model) return model.error();
-  built.model = std::move(*model);
+  auto merged = sim::spec_with_state_and_tissue(std::move(*spec), cells->types, cells->cells,
+                                                state_where, std::move(tissue));
+  if (!merged) return merged.error();
+  built.spec = std::move(*merged);
   built.state_name = s->name;
   built.state_cells = cells->cells.size();
   built.state_types = cells->stored_types;
-  if (r.tissue_collider) {
+  built.tissue_collider = r.tissue_collider;
+  return built;
+}
+
+Expected<BuiltModel> build_model(const ModelRequest& r) {
+  auto spec = build_spec(r);
+  if (!spec) return spec.error();
+  auto model = sim::compile_state_spec(spec->spec, spec->tissue_collider, spec->options);
+  if (!model) return model.error();
+  BuiltModel built;
+  built.model = std::move(*model);
+  built.state_name = spec->state_name;
+  built.state_cells = spec->state_cells;
+  built.state_types = spec->state_types;
+  if (spec->tissue_collider) {
     built.tissue_triangles = built.model.meshes.back().triangles();
     built.tissue_volume_um3 = built.model.meshes.back().enclosed_volume_um3;
   }

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "boodle/core/fs.hpp"
+#include "boodle/core/json_reader.hpp"
 #include "spec_check.hpp"
 
 namespace boodle::sim {
@@ -20,150 +21,7 @@ namespace {
 using json = nlohmann::json;
 using detail::escape_pointer;
 
-/// Reads one JSON object, remembering the first error and the keys it consumed. Each reader
-/// writes its target only when the key is there with the right type, so the spec's defaults
-/// are the scene's defaults.
-class Reader {
- public:
-  Reader(const json& j, std::string pointer, std::string_view where, std::optional<Error>& error)
-      : j_(j), ptr_(std::move(pointer)), where_(where), error_(error) {
-    if (!j_.is_object()) fail(ptr_, "not an object", "a JSON object");
-  }
-  /// A reader of member `key` (an object) of this one.
-  Reader child(const json& j, const std::string& pointer) const {
-    return Reader(j, pointer, where_, error_);
-  }
-
-  [[nodiscard]] std::string at(const std::string& key) const {
-    return ptr_ + "/" + escape_pointer(key);
-  }
-
-  void fail(const std::string& pointer, std::string what, std::string expected) {
-    if (!error_) {
-      error_ = make_error(ErrorCode::kInvalidArgument,
-                          std::string(where_) + "#" + (pointer.empty() ? "/" : pointer),
-                          std::move(what), std::move(expected));
-    }
-  }
-
-  const json* get(const std::string& key) {
-    seen_.insert(key);
-    if (!j_.is_object()) return nullptr;
-    auto it = j_.find(key);
-    return it == j_.end() ? nullptr : &*it;
-  }
-  bool has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
-
-  /// The value at `key` when it is there and `ok` accepts it; else an error (`expected`), or
-  /// "missing" when `required`.
-  template <typename Ok>
-  const json* typed(const std::string& key, bool required, const char* expected, Ok ok) {
-    const json* v = get(key);
-    if (!v) {
-      if (required) fail(at(key), "missing", expected);
-      return nullptr;
-    }
-    if (!ok(*v)) {
-      fail(at(key), "is " + std::string(v->type_name()), expected);
-      return nullptr;
-    }
-    return v;
-  }
-
-  void number(const std::string& key, double& out, bool required = false) {
-    if (auto* v = typed(key, required, "a number", [](const json& x) { return x.is_number(); }))
-      out = v->get<double>();
-  }
-  void number(const std::string& key, float& out) {
-    double x = out;
-    number(key, x);
-    out = detail::to_float(x);
-  }
-  void number(const std::string& key, std::optional<double>& out) {
-    if (!has(key)) return;
-    double x = 0;
-    number(key, x);
-    out = x;
-  }
-  void integer(const std::string& key, std::int64_t& out) {
-    if (auto* v =
-            typed(key, false, "an integer", [](const json& x) { return x.is_number_integer(); }))
-      out = v->get<long long>();
-  }
-  void boolean(const std::string& key, bool& out) {
-    if (auto* v = typed(key, false, "true or false", [](const json& x) { return x.is_boolean(); }))
-      out = v->get<bool>();
-  }
-  void string(const std::string& key, std::string& out, bool required = false) {
-    if (auto* v = typed(key, required, "a string", [](const json& x) { return x.is_string(); }))
-      out = v->get<std::string>();
-  }
-  void string(const std::string& key, std::optional<std::string>& out) {
-    if (!has(key)) return;
-    std::string s;
-    string(key, s);
-    out = s;
-  }
-  void vec3(const std::string& key, Vec3d& out, bool required = false) {
-    auto three = [](const json& v) {
-      return v.is_array() && v.size() == 3 && v[0].is_number() && v[1].is_number() &&
-             v[2].is_number();
-    };
-    const json* v = get(key);
-    if (!v) {
-      if (required) fail(at(key), "missing", "an array of 3 numbers");
-      return;
-    }
-    if (!three(*v)) return fail(at(key), "is not an array of 3 numbers", "an array of 3 numbers");
-    out = {(*v)[0].get<double>(), (*v)[1].get<double>(), (*v)[2].get<double>()};
-  }
-  const json* array(const std::string& key, bool required = false) {
-    return typed(key, required, "an array", [](const json& x) { return x.is_array(); });
-  }
-  /// Reads every element of array `key` (each a JSON object) with `read_one(reader)`.
-  template <typename ReadOne>
-  void each(const std::string& key, bool required, ReadOne read_one) {
-    const json* list = array(key, required);
-    if (!list) return;
-    for (std::size_t i = 0; i < list->size(); ++i) {
-      Reader r = child((*list)[i], at(key) + "/" + std::to_string(i));
-      read_one(r);
-    }
-  }
-  /// A string that must be one of `names` (`expected` lists them); its index, or nullopt.
-  std::optional<std::size_t> choice(const std::string& key,
-                                    std::initializer_list<const char*> names, const char* expected,
-                                    bool required = false) {
-    std::string s;
-    const bool there = has(key);
-    string(key, s, required);
-    if (!there || error_) return std::nullopt;
-    std::size_t k = 0;
-    for (const char* n : names) {
-      if (s == n) return k;
-      ++k;
-    }
-    fail(at(key), "'" + s + "'", expected);
-    return std::nullopt;
-  }
-
-  /// Call after reading every key: anything not read is an unknown key.
-  void finish(const std::string& known) {
-    if (!j_.is_object()) return;
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (!seen_.count(it.key()))
-        fail(at(it.key()), "unknown key '" + it.key() + "'", "one of: " + known);
-    }
-  }
-  [[nodiscard]] bool failed() const { return error_.has_value(); }
-
- private:
-  const json& j_;
-  std::string ptr_;
-  std::string_view where_;
-  std::optional<Error>& error_;
-  std::set<std::string> seen_;
-};
+using Reader = JsonReader;
 
 constexpr const char* kTopKeys =
     "boodle_scene, name, description, scene_unit_um, dt_s, substeps, seed, gravity_um_per_s2, "
@@ -505,18 +363,19 @@ Expected<Model> compile_scene(const json& scene, std::string_view where,
 
 Expected<Model> parse_scene(std::string_view text, std::string_view where,
                             const SceneOptions& options) {
-  json j;
-  try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    return make_error(ErrorCode::kFormat, std::string(where) + ":byte " + std::to_string(e.byte),
-                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
-  } catch (const json::exception& e) {
-    // e.g. out_of_range 406: a number literal beyond double ("1e999").
-    return make_error(ErrorCode::kFormat, std::string(where),
-                      "invalid JSON: " + std::string(e.what()), "a JSON scene document");
-  }
-  return compile_scene(j, where, options);
+  auto j = parse_json(text, where, "a JSON scene document");
+  if (!j) return j.error();
+  return compile_scene(*j, where, options);
+}
+
+Expected<SceneSpec> read_scene_spec_file(const std::filesystem::path& path, std::string_view where,
+                                         const BehaviourRegistry* behaviours) {
+  auto text = read_file(path);
+  if (!text) return text.error();
+  auto j = parse_json(*text, path.string(), "a JSON scene document");
+  if (!j) return j.error();
+  const std::string origin = where.empty() ? path.string() : std::string(where);
+  return read_scene_spec(*j, origin, behaviours);
 }
 
 Expected<Model> load_scene(const std::filesystem::path& path, const SceneOptions& options) {

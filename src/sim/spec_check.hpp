@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string>
 
+#include "boodle/core/json_reader.hpp"
+
 namespace boodle::sim::detail {
 
 /// A number as errors print it ("1e+09", "0.5").
@@ -17,28 +19,9 @@ inline std::string fmt_num(double v) {
   return o.str();
 }
 
-/// A key as a JSON pointer token (RFC 6901: "~" -> "~0", "/" -> "~1").
-inline std::string escape_pointer(const std::string& key) {
-  std::string out;
-  for (char ch : key) {
-    if (ch == '~')
-      out += "~0";
-    else if (ch == '/')
-      out += "~1";
-    else
-      out += ch;
-  }
-  return out;
-}
-
-/// A double as a float without undefined behaviour: beyond float's range it is +-infinity (which
-/// compile's range checks then refuse).
-inline float to_float(double x) {
-  constexpr double kMax = std::numeric_limits<float>::max();
-  if (std::abs(x) > kMax)
-    return x > 0 ? std::numeric_limits<float>::infinity() : -std::numeric_limits<float>::infinity();
-  return static_cast<float>(x);
-}
+// One home for these: the JSON reader's (boodle/core/json_reader.hpp).
+using json_detail::escape_pointer;
+using json_detail::to_float;
 
 /// Most voxels of one field (2 x 8 bytes each: 4 GiB at the limit).
 inline constexpr std::size_t kMaxFieldVoxels = std::size_t{1} << 28;

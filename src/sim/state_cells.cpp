@@ -44,22 +44,38 @@ void add_surface_collider(SceneSpec& scene, MeshFile surface) {
   scene.colliders.push_back(std::move(c));
 }
 
-Expected<Model> compile_with_state(SceneSpec scene, std::span<const CellTypeSpec> types,
-                                   std::span<const CellSpec> cells, std::string_view where,
-                                   std::optional<MeshFile> tissue, const CompileOptions& options) {
+Expected<SceneSpec> spec_with_state_and_tissue(SceneSpec scene,
+                                               std::span<const CellTypeSpec> types,
+                                               std::span<const CellSpec> cells,
+                                               std::string_view where,
+                                               std::optional<MeshFile> tissue) {
   auto spec = spec_with_state(std::move(scene), types, cells, where);
   if (!spec) return spec.error();
-  const std::string tissue_at =
-      spec->origin + "#/colliders/" + std::to_string(spec->colliders.size());
   if (tissue) add_surface_collider(*spec, std::move(*tissue));
-  auto model = compile(*spec, options);
-  if (!model && tissue) {
+  return spec;
+}
+
+Expected<Model> compile_state_spec(const SceneSpec& spec, bool tissue,
+                                   const CompileOptions& options) {
+  auto model = compile(spec, options);
+  if (!model && tissue && !spec.colliders.empty()) {
+    const std::string tissue_at =
+        spec.origin + "#/colliders/" + std::to_string(spec.colliders.size() - 1);
     Error e = model.error();
-    if (e.where.rfind(tissue_at, 0) == 0 || e.where == spec->origin + "#/colliders")
+    if (e.where.rfind(tissue_at, 0) == 0 || e.where == spec.origin + "#/colliders")
       e.what = "the tissue surface collider: " + e.what;
     return e;
   }
   return model;
+}
+
+Expected<Model> compile_with_state(SceneSpec scene, std::span<const CellTypeSpec> types,
+                                   std::span<const CellSpec> cells, std::string_view where,
+                                   std::optional<MeshFile> tissue, const CompileOptions& options) {
+  const bool has_tissue = tissue.has_value();
+  auto spec = spec_with_state_and_tissue(std::move(scene), types, cells, where, std::move(tissue));
+  if (!spec) return spec.error();
+  return compile_state_spec(*spec, has_tissue, options);
 }
 
 }  // namespace boodle::sim

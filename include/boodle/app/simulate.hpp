@@ -56,7 +56,18 @@ struct BuiltModel {
   double tissue_volume_um3 = 0;      ///< enclosed by the tissue collider
 };
 
-/// Builds the model. Errors: the scene's (file, JSON, spec, compile), a missing state, a state
+/// The scene a request describes, before compile: the scene, plus the state's cells and its
+/// tissue collider (the spec's last collider) when asked. The optimiser edits it per genome.
+struct BuiltSpec {
+  sim::SceneSpec spec;
+  sim::CompileOptions options;  ///< the mesh loader and the scene's folder
+  std::string state_name;
+  std::size_t state_cells = 0, state_types = 0;
+  bool tissue_collider = false;
+};
+[[nodiscard]] Expected<BuiltSpec> build_spec(const ModelRequest& request);
+
+/// Builds the model (build_spec, then compile). Errors: the scene's (file, JSON, spec, compile), a missing state, a state
 /// with no cells (kNotFound), `tissue_collider` without a state (kInvalidArgument), the scan's.
 [[nodiscard]] Expected<BuiltModel> build_model(const ModelRequest& request);
 

@@ -21,6 +21,11 @@ using SceneOptions = CompileOptions;
 [[nodiscard]] Expected<SceneSpec> read_scene_spec(const nlohmann::json& scene,
                                                   std::string_view where,
                                                   const BehaviourRegistry* behaviours = nullptr);
+/// Reads a scene file into a spec: JSON errors at `path`:byte, spec errors at `where` (empty:
+/// the file name).
+[[nodiscard]] Expected<SceneSpec> read_scene_spec_file(const std::filesystem::path& path,
+                                                       std::string_view where = {},
+                                                       const BehaviourRegistry* behaviours = nullptr);
 /// Reads one cell_types entry (errors at `where` + "#/<key>").
 [[nodiscard]] Expected<CellTypeSpec> read_cell_type_spec(
     const nlohmann::json& entry, std::string_view where,

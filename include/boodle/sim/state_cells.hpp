@@ -31,6 +31,19 @@ namespace boodle::sim {
 /// (a closed surface, the collider limit) and builds.
 void add_surface_collider(SceneSpec& scene, MeshFile surface);
 
+/// spec_with_state, plus the tissue surface as an inside mesh collider (the spec's last) when
+/// `tissue` is given: the spec compile_with_state compiles, for callers that edit it first (the
+/// optimiser writes each genome into it).
+[[nodiscard]] Expected<SceneSpec> spec_with_state_and_tissue(SceneSpec scene,
+                                                             std::span<const CellTypeSpec> types,
+                                                             std::span<const CellSpec> cells,
+                                                             std::string_view where,
+                                                             std::optional<MeshFile> tissue);
+/// compile; with `tissue` (the spec's last collider is the tissue surface), an error of that
+/// collider says so.
+[[nodiscard]] Expected<Model> compile_state_spec(const SceneSpec& spec, bool tissue,
+                                                 const CompileOptions& options = {});
+
 /// A stored state's world description: spec_with_state, plus the tissue surface as an inside
 /// mesh collider when `tissue` is given, then compile. An error of the tissue collider says so.
 [[nodiscard]] Expected<Model> compile_with_state(

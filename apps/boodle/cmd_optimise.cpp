@@ -1,0 +1,170 @@
+/// `boodle optimise` (a GA run of an experiment on a project) and `boodle runs list|show`.
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "boodle/app/optimise.hpp"
+#include "boodle/core/progress.hpp"
+#include "commands.hpp"
+#include "state_args.hpp"
+
+namespace boodle::cli {
+
+namespace {
+
+struct OptimiseArgs {
+  std::string experiment;
+  std::string project;
+  std::string run;
+  std::string resume;
+  int generations = -1, population = -1, threads = 0;
+  long long seed = -1, particles = -1;
+};
+
+/// One row of the generation table: generation, best and mean F, the best genome's cells at each
+/// target, genomes per second.
+void print_generation(const optimize::GenerationReport& r, const app::PreparedExperiment& p) {
+  if (r.generation == 0 || r.evaluations.empty()) {
+    std::printf("%4s %8s %8s", "gen", "best", "mean");
+    for (const auto& t : p.setup.targets) std::printf(" %9s", ("cells@" + std::to_string(static_cast<int>(t.time_s)) + "s").c_str());
+    std::printf(" %9s %10s\n", "genomes/s", "diverged");
+  }
+  const optimize::Evaluation& best = r.evaluations[r.best];
+  std::printf("%4lld %8.4f %8.4f", static_cast<long long>(r.generation), r.best_fitness,
+              r.mean_fitness);
+  for (const auto& t : best.targets) std::printf(" %9lld", static_cast<long long>(t.cells));
+  std::size_t diverged = 0;
+  for (const auto& e : r.evaluations) diverged += e.diverged.empty() ? 0 : 1;
+  std::printf(" %9.2f %6zu/%zu\n", static_cast<double>(r.genomes.size()) / std::max(r.wall_s, 1e-9),
+              diverged, r.genomes.size());
+  std::fflush(stdout);
+}
+
+int run_optimise(const OptimiseArgs& a) {
+  app::OptimiseRequest request;
+  request.resume = !a.resume.empty();
+  if (!request.resume && a.experiment.empty())
+    return report(make_error(ErrorCode::kInvalidArgument, "optimise", "no experiment file",
+                             "boodle optimise EXPERIMENT --project DIR, or --resume NAME"));
+  request.experiment = a.experiment;
+  request.project = a.project;
+  request.run = request.resume ? a.resume : a.run;
+  if (a.generations >= 0) request.overrides.generations = a.generations;
+  if (a.population >= 0) request.overrides.population = a.population;
+  if (a.seed >= 0) request.overrides.seed = static_cast<std::uint64_t>(a.seed);
+  if (a.particles >= 0) request.overrides.particles = a.particles;
+  request.threads = a.threads;
+  request.on_generation = print_generation;
+  auto progress = make_console_progress(stderr);
+  auto r = app::optimise(request, progress.get());
+  if (!r) return report(r.error());
+  std::printf("run %s: %lld generations (%lld evaluated now) in %.1f s; best F %.4f\n",
+              r->run.c_str(), static_cast<long long>(r->generations),
+              static_cast<long long>(r->evaluated), r->wall_s, r->best_fitness);
+  std::printf("show it: boodle runs show %s --project %s\n", r->run.c_str(), a.project.c_str());
+  return 0;
+}
+
+struct RunsArgs {
+  std::string project, name;
+  bool json = false;
+};
+
+int run_runs_list(const RunsArgs& a) {
+  auto runs = app::list_runs(a.project);
+  if (!runs) return report(runs.error());
+  if (a.json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& r : *runs) list.push_back(store::to_json(r));
+    print_json(list);
+    return 0;
+  }
+  if (runs->empty()) std::printf("no runs in %s\n", a.project.c_str());
+  for (const auto& r : *runs)
+    std::printf("%-24s %-9s %4lld generations  updated %s\n", r.name.c_str(), r.status.c_str(),
+                static_cast<long long>(r.generations_done), r.updated_utc.c_str());
+  return 0;
+}
+
+int run_runs_show(const RunsArgs& a) {
+  auto run = app::show_run(a.project, a.name);
+  if (!run) return report(run.error());
+  if (a.json) {
+    print_json(*run);
+    return 0;
+  }
+  std::printf("run %s (%s), %lld generations\n", a.name.c_str(),
+              (*run)["status"].get<std::string>().c_str(),
+              static_cast<long long>((*run)["generations_done"].get<std::int64_t>()));
+  std::printf("%4s %8s %8s  best genome\n", "gen", "best", "mean");
+  for (const auto& g : (*run)["generations"]) {
+    const auto& best = g["genomes"][g["best"].get<std::size_t>()];
+    std::printf("%4lld %8.4f %8.4f  %s\n", static_cast<long long>(g["generation"].get<std::int64_t>()),
+                g["best_fitness"].get<double>(), g["mean_fitness"].get<double>(),
+                best["bits"].get<std::string>().c_str());
+  }
+  return 0;
+}
+
+constexpr const char* kOptimiseExamples =
+    "Examples:\n"
+    "  boodle demo-project --out demo-out\n"
+    "  boodle optimise scenes/mock-experiment.json --project demo-out/project --run quick \\\n"
+    "      --generations 3 --population 8 --particles 1\n"
+    "  boodle optimise --resume quick --project demo-out/project\n"
+    "  boodle runs show quick --project demo-out/project --json\n"
+    "Each generation is stored (with the GA's checkpoint) as soon as it is evaluated: a run that\n"
+    "was stopped or killed continues with --resume, to the same result.";
+
+constexpr const char* kRunsExamples =
+    "Examples:\n"
+    "  boodle runs list --project demo-out/project\n"
+    "  boodle runs show quick --project demo-out/project --json";
+
+}  // namespace
+
+void register_optimise(CLI::App& root, Registry& registry) {
+  auto args = std::make_shared<OptimiseArgs>();
+  auto* sub = add_command(
+      root, registry, args, run_optimise, kOptimiseExamples, "optimise",
+      "Fit cell parameters to target states with the paper's time-dependent genetic algorithm "
+      "(experiment JSON, see docs/optimise.md): each genome runs from the initial state through "
+      "the target times and is scored by convex-hull distance.");
+  sub->add_option("experiment", args->experiment, "Experiment file, e.g. scenes/mock-experiment.json");
+  sub->add_option("--project", args->project, "Project folder")->required();
+  sub->add_option("--run", args->run, "Name of the run (default: the experiment's name)");
+  sub->add_option("--resume", args->resume, "Continue this run from its last stored generation");
+  sub->add_option("--generations", args->generations, "Generations (default: the experiment's)")
+      ->check(CLI::Range(1, 1000000));
+  sub->add_option("--population", args->population, "Genomes per generation")
+      ->check(CLI::Range(2, 1000000));
+  sub->add_option("--threads", args->threads, "Genomes evaluated at once (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1024));
+  sub->add_option("--seed", args->seed, "Seed of the GA and the worlds")
+      ->check(CLI::Range(0LL, 1LL << 62));
+  sub->add_option("--particles", args->particles,
+                  "Particles per cell of every type (1: fast centre-based screening)")
+      ->check(CLI::Range(1LL, 1024LL));
+}
+
+void register_runs(CLI::App& root, Registry& registry) {
+  auto* runs = root.add_subcommand("runs", "List and show the project's optimisation runs");
+  runs->require_subcommand(1);
+  auto list_args = std::make_shared<RunsArgs>();
+  auto* list = add_command(*runs, registry, list_args, run_runs_list, kRunsExamples, "list",
+                           "List the runs: name, status, generations");
+  list->add_option("--project", list_args->project, "Project folder")->required();
+  list->add_flag("--json", list_args->json, "Print JSON");
+  auto show_args = std::make_shared<RunsArgs>();
+  auto* show = add_command(*runs, registry, show_args, run_runs_show, kRunsExamples, "show",
+                           "Show a run: its generations (best and mean fitness, every genome)");
+  show->add_option("name", show_args->name, "The run")->required();
+  show->add_option("--project", show_args->project, "Project folder")->required();
+  show->add_flag("--json", show_args->json,
+                 "Print JSON: the run, its experiment and \"generations\" (every genome's bits and "
+                 "fitness terms per target)");
+}
+
+}  // namespace boodle::cli
