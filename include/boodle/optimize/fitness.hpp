@@ -5,8 +5,10 @@
 /// the target's size L: F = 1 / (1 + d / L), in (0, 1], higher is better.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "boodle/core/error.hpp"
@@ -25,7 +27,11 @@ struct Hull {
 
 /// The convex hull of `points` (qhull "Qt": triangulated facets). Errors (kInvalidArgument): fewer
 /// than 4 points, non-finite coordinates, or points that span no volume (all on a plane, a line
-/// or one point), naming `where`.
+/// or one point), naming `where`; the message carries qhull's exit code and first line. Any other
+/// qhull failure (out of memory, an internal error) is kInternal. Vertices are only the hull's
+/// own, numbered in input order; triangles are sorted, so the result does not depend on qhull's
+/// facet order. Nothing is printed: qhull's messages are kept in memory. Thread-safe (one qhull
+/// state per call).
 [[nodiscard]] Expected<Hull> convex_hull(std::span<const Point3> points, std::string_view where);
 
 /// `count` points on the hull's surface, uniform by area: a triangle chosen with probability
