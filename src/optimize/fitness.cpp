@@ -196,7 +196,8 @@ using SampleTree =
     nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SampleCloud>,
                                         SampleCloud, 3, std::uint32_t>;
 
-/// A KD-tree leaf of this size gave the fastest build + 2 000 queries (bench_optimize).
+/// nanoflann's default leaf size; at M = 2 000 both trees and all queries take about a
+/// millisecond (bench_optimize BM_Compare), so it is not worth tuning.
 constexpr std::size_t kLeafSize = 10;
 
 struct Nearest {

@@ -151,6 +151,7 @@ TEST(FitnessHull, DegenerateInputsAreRefusedQuietlyNamingWhere) {
     EXPECT_EQ(hull.error().code, ErrorCode::kInvalidArgument);
     EXPECT_EQ(hull.error().where, "targets/1");
   }
+  EXPECT_TRUE(convex_hull(sphere_points(100, 1.0), "fine").has_value());  // quiet when it works too
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
   const auto flat = convex_hull(coplanar, "w");
