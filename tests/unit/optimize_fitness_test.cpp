@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <thread>
 #include <utility>
 
 #include "boodle/core/rng.hpp"
@@ -157,6 +158,22 @@ TEST(FitnessHull, DegenerateInputsAreRefusedQuietlyNamingWhere) {
   const auto flat = convex_hull(coplanar, "w");
   EXPECT_NE(flat.error().message().find("qhull exit code"), std::string::npos)
       << flat.error().message();
+}
+
+TEST(FitnessHull, ThreadsEachWithTheirOwnQhullAgreeWithOneThread) {
+  const auto points = sphere_points(3000, 4.0);
+  const Hull alone = hull_of(points);
+  std::vector<Hull> hulls(4);
+  std::vector<std::thread> threads;
+  for (auto& h : hulls) {
+    threads.emplace_back([&points, &h] { h = *convex_hull(points, "thread"); });
+  }
+  for (auto& t : threads) t.join();
+  for (const auto& h : hulls) {
+    EXPECT_EQ(h.vertices, alone.vertices);
+    EXPECT_EQ(h.triangles, alone.triangles);
+    EXPECT_EQ(h.volume_um3, alone.volume_um3);
+  }
 }
 
 TEST(FitnessSample, PointsLieOnTheHull) {
