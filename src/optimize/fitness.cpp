@@ -127,9 +127,10 @@ void read_triangles(qhT* qh, std::span<const Point3> points, Hull& hull) {
     std::array<std::uint32_t, 3> tri{};
     int k = 0;
     FOREACHvertex_(facet->vertices) {
-      assert(k < 3);  // "Qt" makes every facet a triangle
-      tri[k++] = static_cast<std::uint32_t>(qh_pointid(qh, vertex->point));
+      if (k < 3) tri[k] = static_cast<std::uint32_t>(qh_pointid(qh, vertex->point));
+      ++k;
     }
+    assert(k == 3);  // "Qt" makes every facet a triangle
     if (k != 3) continue;
     const Point3 normal{facet->normal[0], facet->normal[1], facet->normal[2]};
     const Point3 n =
