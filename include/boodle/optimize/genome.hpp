@@ -25,7 +25,7 @@ struct Gene {
   std::string path;  ///< "cell_types/<type>/<key>" or ".../behaviours/<behaviour>/<param>"
   sim::SpecParameterKind kind = sim::SpecParameterKind::kReal;
   double min = 0, max = 1;
-  int bits = 1;                 ///< 1..32; 0 when frozen
+  int bits = 1;                 ///< 1..32; make_genotype sets a frozen gene's to 0
   std::optional<double> frozen;  ///< the fixed value of a frozen gene
   int offset = 0;               ///< first bit in the genome (set by make_genotype)
 };
@@ -54,10 +54,12 @@ class Genotype {
 };
 
 /// Checks `genes` and lays out their bits in order. `where` names the source in errors (an
-/// experiment file's JSON pointer prefix, "exp.json#/genome"); each error names the gene by its
-/// index and path. Errors (kInvalidArgument): bits outside 1..32 for a free gene; a switch or
+/// experiment file's JSON pointer prefix, "exp.json#/genome"); each error is at where +
+/// "/genes/<index>" and names the gene's path, what it held and what was expected. Errors (kInvalidArgument): bits outside 1..32 for a free gene; a switch or
 /// choice with bits != 1; an integer range with more values than 2^bits ("does not fit its
-/// bits"); min > max or a non-finite bound; a frozen value outside [min, max]; a duplicate path.
+/// bits"); min > max or a non-finite bound; a frozen value outside [min, max]; a duplicate path;
+/// an empty path; a switch or choice whose range is not [0, 1]; an integer gene with fractional
+/// bounds, or a frozen integer, switch or choice that is not a whole number.
 [[nodiscard]] Expected<Genotype> make_genotype(std::vector<Gene> genes, std::string_view where);
 
 /// Table 1's genes for one cell type, in the paper's order with its ranges and the 40-bit layout
