@@ -16,7 +16,11 @@
 
 namespace boodle::optimize {
 
+/// kTournament: tournament_size contestants drawn with replacement, the fittest wins. kRank:
+/// linear ranking (Baker 1985), the genome at rank r (0 = best) of m has weight m - r.
 enum class Selection : std::uint8_t { kTournament, kRank };
+/// kOnePoint: the tails after one cut are swapped; kTwoPoint: one segment is swapped; kUniform:
+/// each bit is swapped with chance 1/2.
 enum class Crossover : std::uint8_t { kOnePoint, kTwoPoint, kUniform };
 
 struct GaSettings {
@@ -39,7 +43,8 @@ struct GaSettings {
 
 /// The next generation from `population` (generation `generation`) and its scalar fitness (one
 /// per genome, higher is better; ties broken by index). The elite come first, best first, then
-/// the offspring. Deterministic in all arguments.
+/// the offspring, `settings.population` genomes in all (NaN fitness ranks last). Deterministic
+/// in all arguments.
 [[nodiscard]] std::vector<Bits> next_generation(const GaSettings& settings,
                                                 std::int64_t generation,
                                                 std::span<const Bits> population,
