@@ -123,10 +123,35 @@ CREATE TABLE cells (
 CREATE INDEX cells_state ON cells(state_id, selection);
 )sql";
 
+// v3: optimisation runs (boodle/store/runs.hpp). One row per run with its latest GA checkpoint,
+// one per evaluated generation; a generation and the checkpoint that follows it are written in
+// one transaction, so generations_done always equals the run's generation rows.
+constexpr std::string_view kV3Runs = R"sql(
+CREATE TABLE runs (
+  id               INTEGER PRIMARY KEY,
+  name             TEXT NOT NULL UNIQUE CHECK (name <> ''),
+  experiment       TEXT NOT NULL CHECK (json_valid(experiment) AND json_type(experiment) = 'object'),
+  experiment_hash  TEXT NOT NULL,
+  settings         TEXT NOT NULL CHECK (json_valid(settings) AND json_type(settings) = 'object'),
+  status           TEXT NOT NULL CHECK (status IN ('running', 'finished', 'cancelled', 'failed')),
+  generations_done INTEGER NOT NULL DEFAULT 0 CHECK (generations_done >= 0),
+  checkpoint       TEXT NOT NULL DEFAULT '' CHECK (checkpoint = '' OR json_valid(checkpoint)),
+  created_utc      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+  updated_utc      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
+);
+CREATE TABLE run_generations (
+  run_id     INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  generation INTEGER NOT NULL CHECK (generation >= 0),
+  history    TEXT NOT NULL CHECK (json_valid(history)),  -- the generation's entry of runs show
+  PRIMARY KEY (run_id, generation)
+);
+)sql";
+
 // Append new migrations here, one line each; versions count up from 1.
 constexpr Migration kMigrations[] = {
     {1, "catalogue: project, series, states, scans, blobs", kV1Catalogue},
     {2, "state data: landmark sets, edit log, selections, cell types, cells", kV2StateData},
+    {3, "optimisation runs: runs, run generations", kV3Runs},
 };
 
 }  // namespace

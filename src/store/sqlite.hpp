@@ -148,4 +148,18 @@ class Transaction {
   std::string where_;
 };
 
+/// Runs `body()` (returning an Expected) in one transaction of `kind`: a write commits only when
+/// the body succeeded, and on any error the transaction's destructor rolls back, so a body may
+/// return at its first error without undoing anything. A read has nothing to commit.
+template <class Body>
+[[nodiscard]] auto in_transaction(sqlite3* db, Transaction::Kind kind, const std::string& where,
+                                  Body&& body) -> std::invoke_result_t<Body&> {
+  auto tx = Transaction::begin(db, kind, where);
+  if (!tx) return tx.error();
+  auto result = body();
+  if (!result || kind == Transaction::Kind::kRead) return result;
+  if (auto r = tx->commit(); !r) return r.error();
+  return result;
+}
+
 }  // namespace boodle::store::sql

@@ -79,24 +79,19 @@ struct StateScope {
   [[nodiscard]] int changes() const { return sqlite3_changes(db); }
 };
 
-// Runs `body(StateScope&)` in one transaction on state `state_id`: the transaction opens, the
-// state is looked up (kNotFound, the same from every method, when absent), the body runs, and a
-// write transaction commits only when the body succeeded. On any error the destructor of the
-// transaction rolls back, so a body may return at its first error without undoing anything.
+// Runs `body(StateScope&)` in one transaction on state `state_id` (sql::in_transaction): the
+// state is looked up first (kNotFound, the same from every method, when absent).
 template <class Body>
 auto with_state(const Project& project, std::int64_t state_id, Transaction::Kind kind, Body&& body)
     -> std::invoke_result_t<Body&, StateScope&> {
   sqlite3* db = ProjectAccess::db(project);
   const std::string base = project.catalogue_path().string();
-  auto tx = Transaction::begin(db, kind, base);
-  if (!tx) return tx.error();
-  auto state = state_name(db, state_id, base);
-  if (!state) return state.error();
-  StateScope scope{db, state_id, std::move(*state)};
-  auto result = body(scope);
-  if (!result || kind == Transaction::Kind::kRead) return result;  // a read has nothing to commit
-  if (auto r = tx->commit(); !r) return r.error();
-  return result;
+  return sql::in_transaction(db, kind, base, [&]() -> std::invoke_result_t<Body&, StateScope&> {
+    auto state = state_name(db, state_id, base);
+    if (!state) return state.error();
+    StateScope scope{db, state_id, std::move(*state)};
+    return body(scope);
+  });
 }
 
 constexpr auto kRead = Transaction::Kind::kRead;

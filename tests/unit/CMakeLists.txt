@@ -1,6 +1,7 @@
 # One test executable per module.
 boodle_add_test(test_core SOURCES core_test.cpp LIBS boodle::core)
-boodle_add_test(test_store SOURCES store_test.cpp store_state_data_test.cpp LIBS boodle::store)
+boodle_add_test(test_store SOURCES store_test.cpp store_state_data_test.cpp store_runs_test.cpp
+  LIBS boodle::store)
 boodle_add_test(test_volume SOURCES volume_test.cpp LIBS boodle::volume TIFF::TIFF)
 boodle_add_test(test_preprocess SOURCES preprocess_test.cpp preprocess_median_test.cpp
   LIBS boodle::preprocess boodle_itk)

@@ -67,7 +67,7 @@ class StateDataTest : public ::testing::Test {
 };
 
 TEST_F(StateDataTest, SchemaIsVersionTwoWithStateTables) {
-  EXPECT_EQ(project_->schema_version(), 2);
+  EXPECT_GE(project_->schema_version(), 2);  // later versions (v3: runs) keep the v2 tables
   for (const char* table : {"landmark_sets", "landmark_edits", "selections", "cell_types", "cells"}) {
     auto r = detail::query_text(
         *project_, std::string("SELECT name FROM sqlite_master WHERE name = '") + table + "'");
