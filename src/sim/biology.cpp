@@ -118,7 +118,10 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
   const auto dense_b = static_cast<std::uint32_t>(c.size());
   const auto begin_b = static_cast<std::uint32_t>(p.size());
   if (n == 1) {
-    const float off = 0.5f * scale;
+    // The daughters (radius r_d = scale) just touch: placed closer, their overlap would be
+    // resolved by the contact projection within one substep, and v = (x - p) / h would turn
+    // that jump into a speed of r_d / h (thousands of um/s), scattering the tissue.
+    const float off = scale;
     push_particle(world, cx - a[0] * off, cy - a[1] * off, cz - a[2] * off, p.vx[b], p.vy[b],
                   p.vz[b], p.inv_mass[b] * 2.0f, radius, dense_b);
     p.x[b] = cx + a[0] * off;
@@ -153,8 +156,7 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
   }
   // Centres of the daughters (the next step recomputes them exactly), from the mother's volume.
   const float shift =
-      n == 1 ? 0.5f * scale
-             : 0.5f * static_cast<float>(std::cbrt(c.volume_um3[cell] / t.volume_unit));
+      n == 1 ? scale : 0.5f * static_cast<float>(std::cbrt(c.volume_um3[cell] / t.volume_unit));
   push_cell_record(model, world, type_index, slot, begin_b, n, scale, rest_volume);
   split_cell_columns(c, cell, dense_b);
   split_attributes(model, world, cell, dense_b);

@@ -26,7 +26,7 @@ using Reader = JsonReader;
 constexpr const char* kTopKeys =
     "boodle_scene, name, description, scene_unit_um, dt_s, substeps, seed, gravity_um_per_s2, "
     "damping_per_s, max_edge_stiffness_pg_per_s2, volume_compliance, cohesion_compliance, "
-    "contact_margin_um, max_cells, sort_every_steps, cell_types, cells, populate, colliders, "
+    "contact_margin_um, max_depenetration_um_per_s, max_cells, sort_every_steps, cell_types, cells, populate, colliders, "
     "fields, reactions";
 constexpr const char* kTypeKeys =
     "name, particles, radius_um, density_pg_per_um3, cohesion_distance, cohesion_threshold, "
@@ -319,6 +319,7 @@ void read_top(Reader& top, SceneSpec& s) {
   top.number("volume_compliance", s.volume_compliance);
   top.number("cohesion_compliance", s.cohesion_compliance);
   top.number("contact_margin_um", s.contact_margin_um);
+  top.number("max_depenetration_um_per_s", s.max_depenetration_um_per_s);
   top.integer("max_cells", s.max_cells);
   top.integer("sort_every_steps", s.sort_every_steps);
 }

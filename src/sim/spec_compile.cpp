@@ -107,6 +107,8 @@ void compile_top(Checker& c, const SceneSpec& s, Model& m) {
   m.volume_compliance = c.real("/volume_compliance", s.volume_compliance, 0, 1e6);
   m.cohesion_compliance = c.real("/cohesion_compliance", s.cohesion_compliance, 0, 1e6);
   m.contact_margin_um = c.real("/contact_margin_um", s.contact_margin_um, 0, 1e3);
+  m.max_depenetration_um_per_s =
+      c.real("/max_depenetration_um_per_s", s.max_depenetration_um_per_s, 0, 1e9);
   m.max_cells = static_cast<std::uint32_t>(c.integer("/max_cells", s.max_cells, 1, 10000000));
   m.sort_every_steps =
       static_cast<std::uint32_t>(c.integer("/sort_every_steps", s.sort_every_steps, 0, 1000000));

@@ -262,7 +262,7 @@ void solve_bonds(const Model& model, World& world, float h) {
 /// Stage: Jacobi contacts, then colliders and the velocity update, per particle. Rigid-body
 /// corrections go to per-chunk slots of scratch.body_sums; returns the chunk count.
 /// record_force: keep each particle's collider force (the last substep).
-std::size_t solve_contacts_and_finish(World& world, float h, float damp,
+std::size_t solve_contacts_and_finish(World& world, float h, float damp, float max_push,
                                       const kernels::ColliderNow* colliders, std::size_t ncol,
                                       bool record_force, const ParallelFor& pool) {
   Particles& p = world.particles;
@@ -275,7 +275,7 @@ std::size_t solve_contacts_and_finish(World& world, float h, float damp,
   const kernels::ParticleView view = view_of(p);
   const kernels::ContactView contacts{s.nbr_start.data(),   s.nbr.data(), s.active_prev.data(),
                                       s.active_next.data(), s.dx.data(),  s.dy.data(),
-                                      s.dz.data()};
+                                      s.dz.data(),        max_push};
   parallel(pool, p.size(), kParticleGrain,
            [&](std::size_t b, std::size_t e) { kernels::gather_contacts(b, e, view, contacts); });
   std::swap(s.active_prev, s.active_next);
@@ -397,6 +397,9 @@ void step(const Model& model, World& world, StepContext& ctx) {
   const int substeps = std::max(1, model.substeps);
   const float h = static_cast<float>(model.dt_s / substeps);
   const float damp = std::exp(-model.damping_per_s * h);
+  const float max_push = model.max_depenetration_um_per_s > 0
+                             ? model.max_depenetration_um_per_s * h
+                             : std::numeric_limits<float>::infinity();
 
   // Every sort_every_steps steps, large worlds are re-sorted in space (memory locality).
   if (model.sort_every_steps > 0 && world.step_index % model.sort_every_steps == 0 &&
@@ -416,7 +419,7 @@ void step(const Model& model, World& world, StepContext& ctx) {
     predict_and_solve_shells(model, world, h, last, pool);             // shape
     solve_bonds(model, world, h);                                      // adhesion
     const std::size_t chunks =                                         // no overlap, rigid
-        solve_contacts_and_finish(world, h, damp, colliders, ncol, last, pool);
+        solve_contacts_and_finish(world, h, damp, max_push, colliders, ncol, last, pool);
     finish_bodies(model, world, chunks, h, damp, colliders, ncol);     // bodies take the rest
   }
   update_centres(model, world, pool);

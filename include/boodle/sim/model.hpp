@@ -185,6 +185,12 @@ struct Model {
   float volume_compliance = 0;        ///< um^3/(pg um s^-2): 0 = incompressible cytoplasm
   float cohesion_compliance = 1e-7f;  ///< XPBD alpha of a bond, um / (pg um s^-2)
   float contact_margin_um = 0.5f;     ///< contact candidates are gathered once per step with it
+  /// Largest speed a contact correction may give a particle in one substep (um/s; 0: no
+  /// limit). The contact projection removes an overlap in one substep and v = (x - p)/h turns
+  /// the jump into a speed, so deeply overlapping cells (centre-based cells placed at a spacing
+  /// below their diameter) would otherwise fly apart; with a limit they separate over several
+  /// substeps (as PhysX's max depenetration velocity).
+  float max_depenetration_um_per_s = 0;
   /// Capacity reserved up front (no allocation while stepping).
   std::uint32_t max_cells = kDefaultModelMaxCells;
   /// Every this many steps (0: never) the cells are re-sorted by type, then in space (row-major

@@ -177,6 +177,7 @@ struct SceneSpec {
   double volume_compliance = 0;
   double cohesion_compliance = 1e-7;
   double contact_margin_um = 0.5;
+  double max_depenetration_um_per_s = 0;  ///< 0: no limit (Model::max_depenetration_um_per_s)
   std::int64_t max_cells = kDefaultMaxCells;
   std::int64_t sort_every_steps = 16;
   std::vector<CellTypeSpec> cell_types;

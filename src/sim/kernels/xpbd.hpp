@@ -43,6 +43,9 @@ struct ContactView {
   const std::uint16_t* __restrict active_prev;
   std::uint16_t* __restrict active_next;
   float* __restrict dx, * __restrict dy, * __restrict dz;
+  /// Largest correction of one contact per substep (Model::max_depenetration_um_per_s times h;
+  /// +inf: none). Both particles of a contact clamp the same overlap, so momentum is kept.
+  float max_push_um;
 };
 
 /// [Small] Alg. 1 lines 4-6: p = x, v += h g, x += h v. Static particles (inv_mass 0) keep v.
@@ -233,7 +236,7 @@ inline void gather_contacts(std::size_t begin, std::size_t end, ParticleView p, 
       const float d = std::sqrt(d2);
       const std::uint16_t nj = active_prev[j];
       const float avg = 1.0f / static_cast<float>(std::max<std::uint16_t>(1, std::max(ni, nj)));
-      const float s = avg * (wi / wsum) * (rr - d) / d;
+      const float s = avg * (wi / wsum) * std::min(rr - d, c.max_push_um) / d;
       sx += s * ex;
       sy += s * ey;
       sz += s * ez;
