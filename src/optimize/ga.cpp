@@ -91,7 +91,8 @@ class ParentPicker {
     }
     // Tournament: k contestants drawn with replacement; the best ranked wins.
     std::size_t best_rank = m;
-    for (int k = 0; k < settings_.tournament_size; ++k)
+    const int contestants = std::max(settings_.tournament_size, 1);  // check() asks for >= 2
+    for (int k = 0; k < contestants; ++k)
       best_rank = std::min(best_rank, rank_of_[rng.below(m)]);
     return order_[best_rank];
   }

@@ -343,17 +343,20 @@ class Project {
 
   // ---- optimisation runs (schema v3, runs.hpp) -------------------------------------------------
   /// Creates a run with no generations (status from `run`). kConflict when the name is taken,
-  /// kInvalidArgument for an empty name or JSON texts that are not objects.
+  /// kInvalidArgument for an empty name, JSON texts that are not objects or an unknown status.
+  /// Errors name the run and the project.
   [[nodiscard]] Expected<void> create_run(const RunRecord& run);
   /// Stores generation `generation` of run `name` and replaces its checkpoint, in one
   /// transaction. `generation` must be the run's generations_done (kConflict otherwise: a
-  /// generation is never stored twice or out of order).
+  /// generation is never stored twice or out of order); kInvalidArgument when the history or the
+  /// checkpoint is not a JSON object; kNotFound for an unknown run. On error nothing changes.
   [[nodiscard]] Expected<void> append_generation(std::string_view name,
                                                  const GenerationRecord& generation,
                                                  std::string_view checkpoint_json);
+  /// Sets the status ("running", "finished", "cancelled" or "failed"; else kInvalidArgument).
   [[nodiscard]] Expected<void> set_run_status(std::string_view name, std::string_view status);
   [[nodiscard]] Expected<std::optional<RunRecord>> find_run(std::string_view name) const;
-  /// The run; kNotFound naming the project's runs when absent.
+  /// The run; kNotFound naming the project's runs when absent (as every run method does).
   [[nodiscard]] Expected<RunRecord> load_run(std::string_view name) const;
   /// Runs in creation order.
   [[nodiscard]] Expected<std::vector<RunRecord>> list_runs() const;
