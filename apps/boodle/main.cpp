@@ -1,4 +1,7 @@
 #include <cstdio>
+#include <exception>
+#include <new>
+#include <string>
 
 #include "commands.hpp"
 
@@ -7,10 +10,16 @@ int report(const Error& error) {
   std::fprintf(stderr, "boodle: error: %s\n", error.message().c_str());
   return 1;
 }
-}  // namespace boodle::cli
 
-int main(int argc, char** argv) {
-  using namespace boodle::cli;
+namespace {
+/// An exception's text as one line: a dependency's message may span several.
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+int run(int argc, char** argv) {
   CLI::App app{
       "Boodle: a biologist-in-the-loop environment for developmental biology.\n"
       "Import CT scans of embryos, mark landmarks, populate them with cells, simulate and fit.",
@@ -37,4 +46,27 @@ int main(int argc, char** argv) {
   register_simulate(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();
+}
+}  // namespace
+}  // namespace boodle::cli
+
+// The last resort, not the fix: every expected failure is an Error that a command reports
+// itself. An exception that still gets here (a dependency's bug, an allocation that fails) ends
+// the program with the same one line and exit code 1 rather than std::terminate's abort.
+int main(int argc, char** argv) {
+  using namespace boodle;
+  try {
+    return cli::run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    return cli::report(make_error(ErrorCode::kInternal, "", "out of memory",
+                                  "an input that fits in memory (see --max-memory of import)"));
+  } catch (const std::exception& e) {
+    return cli::report(make_error(ErrorCode::kInternal, "",
+                                  "internal error: " + cli::one_line(e.what()),
+                                  "no exception; please report this with the command"));
+  } catch (...) {
+    return cli::report(make_error(ErrorCode::kInternal, "",
+                                  "internal error: an unknown exception",
+                                  "no exception; please report this with the command"));
+  }
 }
