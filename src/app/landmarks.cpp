@@ -125,10 +125,11 @@ Expected<LandmarkSetResult> import_landmarks(const ImportLandmarksRequest& r) {
   if (r.file.empty())
     return make_error(ErrorCode::kInvalidArgument, "landmarks import", "no FILE given",
                       "a .mrk.json, .fcsv, .pts, .tag, .tps or Morphologika .txt file");
-  auto set = lm::read_landmarks(r.file, r.read);
+  std::vector<std::string> warnings;
+  auto set = lm::read_landmarks(r.file, r.read, &warnings);
   if (!set) return set.error();
   if (!r.set.empty()) set->name = r.set;
-  auto warnings = outside_warnings(*s, r.state, *set);
+  for (auto& w : outside_warnings(*s, r.state, *set)) warnings.push_back(std::move(w));
   if (auto saved = s->project.save_landmark_set(s->state.id, *set, r.replace); !saved)
     return saved.error();
   return LandmarkSetResult{s->name, std::move(*set), std::move(warnings)};

@@ -219,10 +219,16 @@ CoordinateSystem default_coordinate_system(LandmarkFormat format) {
 Expected<std::vector<LandmarkSet>> parse_landmark_specimens(std::string_view text,
                                                             LandmarkFormat format,
                                                             std::string_view source,
-                                                            const ReadOptions& options) {
+                                                            const ReadOptions& options,
+                                                            std::vector<std::string>* warnings) {
   if (options.unit_um) {
     if (auto u = id::checked_unit(options.unit_um, 1.0); !u) return u.error();
   }
+  // Decoded, not refused: old Windows exporters write labels in Latin-1, and refusing the file
+  // would lose a user's landmarks over a cosmetic byte. Decoding here, before any reader, makes
+  // every label, description and set name UTF-8, as the store's JSON requires.
+  const std::optional<std::string> decoded = id::decode_non_utf8_lines(text, source, warnings);
+  if (decoded) text = *decoded;
   Expected<std::vector<LandmarkSet>> sets = [&]() -> Expected<std::vector<LandmarkSet>> {
     switch (format) {
       case LandmarkFormat::kSlicerJson:
@@ -247,43 +253,58 @@ Expected<std::vector<LandmarkSet>> parse_landmark_specimens(std::string_view tex
 }
 
 Expected<LandmarkSet> parse_landmarks(std::string_view text, LandmarkFormat format,
-                                      std::string_view source, const ReadOptions& options) {
-  auto sets = parse_landmark_specimens(text, format, source, options);
+                                      std::string_view source, const ReadOptions& options,
+                                      std::vector<std::string>* warnings) {
+  auto sets = parse_landmark_specimens(text, format, source, options, warnings);
   if (!sets) return sets.error();
   return take_specimen(*sets, options.specimen, std::string(source));
 }
 
 namespace {
-/// "Gorilla.mrk.json" → "Gorilla".
-std::string stem_of(const std::filesystem::path& path) {
+/// "Gorilla.mrk.json" → "Gorilla". A file name is bytes on POSIX: one that is not UTF-8 is
+/// read as Latin-1, like the text inside files, with a warning.
+std::string stem_of(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   std::string name = path.filename().string();
+  std::string stem = path.stem().string();
   for (std::string_view ext : {".mrk.json", ".json", ".fcsv", ".pts", ".tag", ".tps", ".txt"}) {
     if (name.size() > ext.size() &&
-        id::iequals(std::string_view(name).substr(name.size() - ext.size()), ext))
-      return name.substr(0, name.size() - ext.size());
+        id::iequals(std::string_view(name).substr(name.size() - ext.size()), ext)) {
+      stem = name.substr(0, name.size() - ext.size());
+      break;
+    }
   }
-  return path.stem().string();
+  if (id::is_utf8(stem)) return stem;
+  if (warnings != nullptr)
+    warnings->push_back(path.string() +
+                        ": file name that is not valid UTF-8, read as Latin-1 (ISO 8859-1)");
+  return id::latin1_to_utf8(stem);
 }
 }  // namespace
 
 Expected<std::vector<LandmarkSet>> read_landmark_specimens(const std::filesystem::path& path,
-                                                           const ReadOptions& options) {
+                                                           const ReadOptions& options,
+                                                           std::vector<std::string>* warnings) {
   auto format = format_for(path, options);
   if (!format) return format.error();
   auto text = read_file(path);
   if (!text) return text.error();
   // The stem names sets whose file gives no name; parsers get it through `source` otherwise.
-  auto sets = parse_landmark_specimens(*text, *format, path.string(), options);
+  auto sets = parse_landmark_specimens(*text, *format, path.string(), options, warnings);
   if (!sets) return sets.error();
-  const std::string stem = stem_of(path);
-  for (auto& s : *sets)
-    if (s.name == path.string()) s.name = stem;
+  const bool unnamed = std::any_of(sets->begin(), sets->end(),
+                                   [&](const LandmarkSet& s) { return s.name == path.string(); });
+  if (unnamed) {
+    const std::string stem = stem_of(path, warnings);
+    for (auto& s : *sets)
+      if (s.name == path.string()) s.name = stem;
+  }
   return sets;
 }
 
 Expected<LandmarkSet> read_landmarks(const std::filesystem::path& path,
-                                     const ReadOptions& options) {
-  auto sets = read_landmark_specimens(path, options);
+                                     const ReadOptions& options,
+                                     std::vector<std::string>* warnings) {
+  auto sets = read_landmark_specimens(path, options, warnings);
   if (!sets) return sets.error();
   return take_specimen(*sets, options.specimen, path.string());
 }

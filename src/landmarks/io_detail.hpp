@@ -60,6 +60,17 @@ Expected<Eigen::Vector3d> parse_xyz(std::span<const std::string_view> tokens,
                                     std::string_view source, std::size_t line,
                                     std::string_view expected);
 
+/// Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, surrogates or code points
+/// above U+10FFFF).
+bool is_utf8(std::string_view s);
+/// Every byte of `s` as the Latin-1 (ISO 8859-1) character of that number, in UTF-8.
+std::string latin1_to_utf8(std::string_view s);
+/// nullopt when `text` is UTF-8. Otherwise the text with each line that is not UTF-8 decoded
+/// as Latin-1, and one warning per such line naming "source:line" appended to `warnings`
+/// (when given). Labels, descriptions and names must be UTF-8 for the store's JSON.
+std::optional<std::string> decode_non_utf8_lines(std::string_view text, std::string_view source,
+                                                 std::vector<std::string>* warnings);
+
 /// Shortest text that parses back to exactly `v`.
 std::string format_double(double v);
 

@@ -353,6 +353,41 @@ TEST_F(LandmarksCli, BadInputGivesClearErrors) {
   EXPECT_NE(nostate.err.find("ph #9"), std::string::npos) << nostate.err;
 }
 
+// Regression (issue 11): a label in Latin-1, as old Windows exporters write, aborted the CLI
+// with nlohmann's type_error 316 when the set was stored. It imports now, as UTF-8, with one
+// warning naming the file's line, and lists as JSON.
+TEST_F(LandmarksCli, Latin1LabelImportsWithAWarningAndListsAsJson) {
+  TempDir dir("lmcli");
+  write_text(dir / "latin1.fcsv",
+             "# Markups fiducial file version = 4.11\n# CoordinateSystem = LPS\n"
+             "# columns = id,x,y,z,ow,ox,oy,oz,vis,sel,lock,label,desc,associatedNodeID\n"
+             "1,1.0,2.0,3.0,0,0,0,1,1,1,0,caf\xE9,,\n");
+  auto imported = boodle_cli("landmarks import " + (dir / "latin1.fcsv").string() + state(0) +
+                                 " --set latin1 --replace",
+                             dir.path());
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  EXPECT_NE(imported.err.find("boodle: warning: " + (dir / "latin1.fcsv").string() + ":4:"),
+            std::string::npos)
+      << imported.err;
+  auto listed = boodle_cli("landmarks list" + state(0) + " --set latin1 --json", dir.path());
+  ASSERT_EQ(listed.exit_code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("caf\xC3\xA9"), std::string::npos) << listed.out;
+  auto all = boodle_cli("landmarks list" + state(0) + " --json", dir.path());
+  EXPECT_EQ(all.exit_code, 0) << all.err;
+  // The last resort: a set name typed on the command line is not decoded, and the store's JSON
+  // throws on it. main's catch turns that into exit code 1 and one line (it aborted with a
+  // signal before), and nothing is stored.
+  auto bad_name = boodle_cli("landmarks import " + (dir / "latin1.fcsv").string() + state(0) +
+                                 " --set caf\xE9",
+                             dir.path());
+  EXPECT_EQ(bad_name.exit_code, 1) << bad_name.err;
+  EXPECT_NE(bad_name.err.find("boodle: error: "), std::string::npos) << bad_name.err;
+  EXPECT_EQ(bad_name.err.find("boodle: error: "), bad_name.err.rfind("boodle: error: "))
+      << bad_name.err;
+  auto after = boodle_cli("landmarks list" + state(0) + " --json", dir.path());
+  EXPECT_EQ(after.out, all.out);
+}
+
 // The demo project at its real size (128³, as scripts/demo builds it): stage 0's cell count is
 // within 10 % of region volume / cell volume (populate.hpp's formula, which needs regions many
 // cells wide: the 48³ phantoms above are too thin for it), and each cell's type matches the

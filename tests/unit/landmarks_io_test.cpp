@@ -1,10 +1,13 @@
 // Landmark file formats: hand-written fixtures, round trips, malformed input and the real files.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "boodle/landmarks/io.hpp"
 
@@ -367,3 +370,57 @@ TEST(LandmarkRealFiles, IdavPts624Points) {
   EXPECT_EQ(set->landmarks.back().label, "P007-035");
   expect_round_trip(*set, LandmarkFormat::kPts, true);
 }
+
+namespace {
+
+// Regression (issue 11): a Latin-1 label made the store's JSON throw type_error 316. It is read
+// as UTF-8 now, with one warning that names the line, in every format that has text.
+TEST(LandmarkFormats, Latin1LabelsAreDecodedWithAWarningNamingTheLine) {
+  const std::string fcsv =
+      "# Markups fiducial file version = 4.11\n# CoordinateSystem = LPS\n"
+      "# columns = id,x,y,z,ow,ox,oy,oz,vis,sel,lock,label,desc,associatedNodeID\n"
+      "1,1.0,2.0,3.0,0,0,0,1,1,1,0,caf\xE9,cr\xE8me,\n";
+  const fs::path dir = fs::temp_directory_path() / ("boodle-latin1-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "latin1.fcsv", std::ios::binary) << fcsv;
+  std::vector<std::string> warnings;
+  auto set = read_landmarks(dir / "latin1.fcsv", {}, &warnings);
+  fs::remove_all(dir);
+  ASSERT_TRUE(set) << set.error().message();
+  ASSERT_EQ(set->size(), 1u);
+  EXPECT_EQ(set->landmarks[0].label, "caf\xC3\xA9");
+  EXPECT_EQ(set->landmarks[0].description, "cr\xC3\xA8me");
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("latin1.fcsv:4"), std::string::npos) << warnings[0];
+  EXPECT_NO_THROW((void)to_json(*set).dump());
+
+  struct Case {
+    LandmarkFormat format;
+    std::string text, label;
+  };
+  const std::vector<Case> cases = {
+      {LandmarkFormat::kSlicerJson,
+       "{\"markups\":[{\"type\":\"Fiducial\",\"controlPoints\":[{\"label\":\"\xE9\","
+       "\"position\":[1,2,3]}]}]}",
+       "\xC3\xA9"},
+      {LandmarkFormat::kPts, "Version 1.0\n1\n\xE9 1 2 3\n", "\xC3\xA9"},
+      {LandmarkFormat::kMniTag, "MNI Tag Point File\nVolumes = 1;\nPoints =\n 1 2 3 \"\xE9\";\n",
+       "\xC3\xA9"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> w;
+    auto s = parse_landmarks(c.text, c.format, "f", {}, &w);
+    ASSERT_TRUE(s) << to_string(c.format) << ": " << s.error().message();
+    EXPECT_EQ(s->landmarks.at(0).label, c.label) << to_string(c.format);
+    EXPECT_EQ(w.size(), 1u) << to_string(c.format);
+    EXPECT_NO_THROW((void)to_json(*s).dump()) << to_string(c.format);
+  }
+  // TPS and Morphologika have no labels; their set names (ID=, the individual) are text.
+  std::vector<std::string> w;
+  auto tps = parse_landmarks("LM3=1\n1 2 3\nID=b\xE9te\n", LandmarkFormat::kTps, "f", {}, &w);
+  ASSERT_TRUE(tps) << tps.error().message();
+  EXPECT_NO_THROW((void)to_json(*tps).dump());
+  EXPECT_EQ(w.size(), 1u);
+}
+
+}  // namespace

@@ -81,3 +81,32 @@ TEST(LandmarkText, ReadersReportTheFileLineOfABadCoordinate) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LandmarkText, Utf8CheckFollowsRfc3629) {
+  EXPECT_TRUE(is_utf8("plain ascii"));
+  EXPECT_TRUE(is_utf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x90\x94"));  // é, €, a chicken
+  EXPECT_FALSE(is_utf8("caf\xE9"));                                  // Latin-1 é
+  EXPECT_FALSE(is_utf8("\xC0\xAF"));                                 // overlong '/'
+  EXPECT_FALSE(is_utf8("\xED\xA0\x80"));                             // a surrogate
+  EXPECT_FALSE(is_utf8("\xF4\x90\x80\x80"));                         // above U+10FFFF
+  EXPECT_FALSE(is_utf8("\xE2\x82"));                                 // cut short
+  EXPECT_EQ(latin1_to_utf8("caf\xE9 \xFF"), "caf\xC3\xA9 \xC3\xBF");
+}
+
+TEST(LandmarkText, OnlyTheLinesThatAreNotUtf8AreDecodedEachWithAWarning) {
+  std::vector<std::string> warnings;
+  EXPECT_FALSE(decode_non_utf8_lines("a\n\xC3\xA9\n", "f.fcsv", &warnings));
+  EXPECT_TRUE(warnings.empty());
+  // Line 2 is Latin-1 (é), line 3 UTF-8 (é) and stays as it is.
+  auto text = decode_non_utf8_lines("a\nb\xE9\n\xC3\xA9\nc\xE8\r\n", "f.fcsv", &warnings);
+  ASSERT_TRUE(text);
+  EXPECT_EQ(*text, "a\nb\xC3\xA9\n\xC3\xA9\nc\xC3\xA8\r\n");
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_NE(warnings[0].find("f.fcsv:2"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[1].find("f.fcsv:4"), std::string::npos) << warnings[1];
+  EXPECT_NE(warnings[0].find("Latin-1"), std::string::npos) << warnings[0];
+}
+
+}  // namespace

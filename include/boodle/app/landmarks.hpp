@@ -34,7 +34,8 @@ struct ImportLandmarksRequest {
   bool replace = false;            ///< overwrite a set of the same name
 };
 
-/// A set as stored, with warnings (landmarks outside the volume; they are kept).
+/// A set as stored, with warnings: lines of the file read as Latin-1 (not UTF-8), and landmarks
+/// outside the volume (they are kept).
 struct LandmarkSetResult {
   std::string state_name;
   landmarks::LandmarkSet set;

@@ -21,6 +21,9 @@
 /// by Slicer JSON (Curve, ClosedCurve; a Line reads as a curve) and TPS (CURVES=, open curves);
 /// writing a curve to a point-only format is an error (kUnsupported).
 ///
+/// Text that is not UTF-8 is decoded as Latin-1 with a warning, not refused (see
+/// parse_landmark_specimens).
+///
 /// Parse errors are kFormat with where = "path:line" (or "path#/json/pointer" for JSON), what is
 /// wrong, and the expected syntax.
 
@@ -66,21 +69,28 @@ struct WriteOptions {
 };
 
 /// Parses every specimen in `text` (one set for single-set formats). `source` names the text in
-/// errors and becomes the set name where the file gives none.
+/// errors and becomes the set name where the file gives none. Lines that are not valid UTF-8
+/// are decoded as Latin-1 (ISO 8859-1), so every label, description and name is UTF-8; each
+/// such line adds a warning "source:line: ..." to `warnings` when it is given (nullptr: the
+/// caller does not want them).
 [[nodiscard]] Expected<std::vector<LandmarkSet>> parse_landmark_specimens(
     std::string_view text, LandmarkFormat format, std::string_view source,
-    const ReadOptions& options = {});
+    const ReadOptions& options = {}, std::vector<std::string>* warnings = nullptr);
 
-/// Parses one set: the options' specimen.
+/// Parses one set: the options' specimen. Warnings as for parse_landmark_specimens.
 [[nodiscard]] Expected<LandmarkSet> parse_landmarks(std::string_view text, LandmarkFormat format,
                                                     std::string_view source,
-                                                    const ReadOptions& options = {});
+                                                    const ReadOptions& options = {},
+                                                    std::vector<std::string>* warnings = nullptr);
 
-/// Reads a file; the set is named after the file's stem unless the file names it.
+/// Reads a file; the set is named after the file's stem unless the file names it (a stem that
+/// is not UTF-8 is decoded as Latin-1, with a warning). Warnings as for parse_landmark_specimens.
 [[nodiscard]] Expected<LandmarkSet> read_landmarks(const std::filesystem::path& path,
-                                                   const ReadOptions& options = {});
+                                                   const ReadOptions& options = {},
+                                                   std::vector<std::string>* warnings = nullptr);
 [[nodiscard]] Expected<std::vector<LandmarkSet>> read_landmark_specimens(
-    const std::filesystem::path& path, const ReadOptions& options = {});
+    const std::filesystem::path& path, const ReadOptions& options = {},
+    std::vector<std::string>* warnings = nullptr);
 
 /// Renders sets in a format. Several sets only for TPS and Morphologika (specimens).
 [[nodiscard]] Expected<std::string> format_landmark_specimens(std::span<const LandmarkSet> sets,
