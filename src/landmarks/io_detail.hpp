@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "boodle/core/text.hpp"
 #include "boodle/landmarks/io.hpp"
 
 namespace boodle::landmarks::io_detail {
@@ -45,8 +46,8 @@ class LineCursor {
   std::size_t next_ = 0;
 };
 
-std::string_view trim(std::string_view s);
-std::vector<std::string_view> split_ws(std::string_view s);
+using text::split_ws;
+using text::trim;
 bool iequals(std::string_view a, std::string_view b);
 bool istarts_with(std::string_view s, std::string_view prefix);
 
