@@ -13,7 +13,7 @@ struct ImportArgs {
   std::string path, project, series = "default", label, dicom_series, spacing, filter = "median",
                         outliers = "radius", thresholds;
   int index = -1, filter_radius = 1, filter_iterations = 3, classes = 1, threads = 0;
-  std::optional<double> time_h;
+  std::optional<double> time_h, max_memory_gb;
   double downsample = 1.5, min_component_fraction = 0.05;
   std::int64_t min_component = 64, max_triangles = 200000;
   bool replace = false, explain = false, json = false, no_mesh = false;
@@ -32,6 +32,11 @@ Expected<scans::ImportRequest> to_request(const ImportArgs& a) {
   r.label = a.label;
   r.replace = a.replace;
   r.read.dicom_series = a.dicom_series;
+  if (a.max_memory_gb) {
+    auto budget = volume::memory_budget_from_gb(*a.max_memory_gb);
+    if (!budget) return budget.error();
+    r.read.memory_budget_bytes = *budget;
+  }
   if (!a.spacing.empty()) {
     std::vector<double> parts;
     std::stringstream ss(a.spacing);
@@ -112,6 +117,7 @@ constexpr const char* kExamples = R"(Examples:
   boodle import scans/e3_dicom --project chick --series hh18 --index 0 --time-h 0
   boodle import scans/e4.nii.gz --project chick --series hh18 --index 1 --downsample 2.0
   boodle import stack.tif --project p --index 0 --spacing 4um --classes 2
+  boodle import big_scan.nrrd --project p --index 2 --max-memory 96
 Importing the same file with the same parameters again reuses the cached result.)";
 
 void register_import(CLI::App& root, Registry& registry) {
@@ -133,6 +139,9 @@ void register_import(CLI::App& root, Registry& registry) {
   cmd->add_flag("--replace", args->replace, "re-point an occupied index at this scan");
   cmd->add_option("--dicom-series", args->dicom_series,
                   "SeriesInstanceUID (or prefix) when a folder holds several series");
+  cmd->add_option("--max-memory", args->max_memory_gb,
+                  "memory budget in GB for reading and processing the scan (default: half of "
+                  "this machine's memory)");
   cmd->add_option("--spacing", args->spacing,
                   "override the voxel size: 4um or 4um,4um,8um (for TIFF without metadata)");
   cmd->add_option("--filter", args->filter, "noise filter: median, curvature-flow or none")

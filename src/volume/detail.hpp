@@ -29,12 +29,15 @@ struct DicomSeries {
 };
 Expected<DicomSeries> find_dicom_series(const fs::path& folder, const std::string& wanted_uid);
 bool looks_like_dicom(const fs::path& file);
-Expected<Volume> read_dicom_series(const DicomSeries& series, Progress* progress);
+/// Checks the first slice's shape tags and the memory budget, then reads the series.
+Expected<Volume> read_dicom_series(const DicomSeries& series, const ReadOptions& options,
+                                   Progress* progress);
 Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, PixelType type);
 
 // TIFF (tiff.cpp)
 struct TiffInfo {
   std::int64_t width = 0, height = 0, pages = 0;
+  std::uint64_t bytes_per_sample = 1;  ///< BitsPerSample / 8 (8, 16, 32 or 64 bits)
   bool has_imagej_spacing = false;
   Eigen::Vector3d spacing_um{1.0, 1.0, 1.0};
 };

@@ -16,6 +16,7 @@
 
 #include "boodle/core/units.hpp"
 #include "detail.hpp"
+#include "header_check.hpp"
 #include "itk_bridge.hpp"
 
 namespace boodle::volume::detail {
@@ -101,6 +102,46 @@ Expected<void> check_slice_geometry(const DicomSeries& series) {
   return ok();
 }
 
+/// Rows, Columns, BitsAllocated, SamplesPerPixel and NumberOfFrames of the series' first
+/// slice, checked (GDCM's scanner reads only these tags), then the whole series held to the
+/// memory budget before ITK allocates it.
+Expected<void> check_dicom_header(const DicomSeries& series, const ReadOptions& options) {
+  const gdcm::Tag rows(0x0028, 0x0010), columns(0x0028, 0x0011), bits(0x0028, 0x0100),
+      samples(0x0028, 0x0002), frames(0x0028, 0x0008);
+  gdcm::Scanner scanner;
+  for (const auto& tag : {rows, columns, bits, samples, frames}) scanner.AddTag(tag);
+  const std::string first = series.files.front().string();
+  if (!scanner.Scan({first})) return ok();  // the reader reports an unreadable file
+  const auto value = [&](const gdcm::Tag& tag, std::uint64_t fallback) -> std::uint64_t {
+    const char* text = scanner.GetValue(first.c_str(), tag);
+    if (text == nullptr) return fallback;
+    std::string_view t(text);
+    t = t.substr(0, t.find('\\'));  // the first of several values
+    while (!t.empty() && t.back() == ' ') t.remove_suffix(1);
+    while (!t.empty() && t.front() == ' ') t.remove_prefix(1);
+    return parse_count(t).value_or(0);
+  };
+  const std::uint64_t r = value(rows, 0), c = value(columns, 0), b = value(bits, 16),
+                      spp = value(samples, 1), n = value(frames, 1);
+  const auto refuse = [&](const char* field, std::uint64_t held, const char* expected) {
+    return make_error(ErrorCode::kFormat, first,
+                      std::string("DICOM ") + field + " is " + std::to_string(held), expected);
+  };
+  if (r == 0 || r > kMaxAxisVoxels) return refuse("Rows (0028,0010)", r, "1 to 2^20 rows");
+  if (c == 0 || c > kMaxAxisVoxels) return refuse("Columns (0028,0011)", c, "1 to 2^20 columns");
+  if (b != 8 && b != 16 && b != 32 && b != 64)
+    return refuse("BitsAllocated (0028,0100)", b, "8, 16, 32 or 64");
+  if (spp == 0 || spp > kMaxComponents)
+    return refuse("SamplesPerPixel (0028,0002)", spp, "1 (a grey value per pixel)");
+  if (n == 0 || n > kMaxAxisVoxels)
+    return refuse("NumberOfFrames (0028,0008)", n, "1 to 2^20 frames");
+  HeaderFacts facts;
+  facts.size = {c, r, static_cast<std::uint64_t>(series.files.size()) * n};
+  facts.components = spp;
+  facts.bytes_per_component = b / 8;
+  return check_memory_budget(facts, series.files.front().parent_path(), options);
+}
+
 }  // namespace
 
 bool looks_like_dicom(const fs::path& file) {
@@ -163,7 +204,9 @@ Expected<DicomSeries> find_dicom_series(const fs::path& folder, const std::strin
   return series;
 }
 
-Expected<Volume> read_dicom_series(const DicomSeries& series, Progress* progress) {
+Expected<Volume> read_dicom_series(const DicomSeries& series, const ReadOptions& options,
+                                   Progress* progress) {
+  if (auto r = check_dicom_header(series, options); !r) return r.error();
   if (auto r = check_slice_geometry(series); !r) return r.error();
   using Reader = itk::ImageSeriesReader<itk_bridge::FloatImage>;
   auto io = itk::GDCMImageIO::New();

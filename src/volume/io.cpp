@@ -6,16 +6,13 @@
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
 
-#include <zlib.h>
-
 #include <algorithm>
-#include <cstring>
-#include <array>
 #include <cctype>
 #include <fstream>
 
 #include "boodle/core/units.hpp"
 #include "detail.hpp"
+#include "header_check.hpp"
 #include "itk_bridge.hpp"
 #include "itk_progress.hpp"
 
@@ -292,45 +289,17 @@ Expected<SourceInfo> inspect_source(const fs::path& path, const ReadOptions& opt
   return make_error(ErrorCode::kUnsupported, where, "unrecognised file format", kAccepted);
 }
 
-// ITK quietly turns a zero NIfTI pixdim into a spacing of 1; a zero voxel size is a broken
-// header, so look at pixdim ourselves (NIfTI-1: float32 at byte 76; NIfTI-2: float64 at 104).
-Expected<void> check_nifti_pixdim(const fs::path& path) {
-  gzFile f = gzopen(path.c_str(), "rb");
-  if (f == nullptr) return ok();
-  std::array<unsigned char, 540> header{};
-  const int got = gzread(f, header.data(), static_cast<unsigned>(header.size()));
-  gzclose(f);
-  if (got < 348) return ok();  // ITK reports the truncation
-  std::int32_t sizeof_hdr = 0;
-  std::memcpy(&sizeof_hdr, header.data(), 4);
-  const bool swapped = sizeof_hdr != 348 && sizeof_hdr != 540;
-  if (swapped) sizeof_hdr = static_cast<std::int32_t>(__builtin_bswap32(static_cast<std::uint32_t>(sizeof_hdr)));
-  for (int axis = 1; axis <= 3; ++axis) {
-    double pixdim = 0.0;
-    if (sizeof_hdr == 348) {
-      std::uint32_t raw = 0;
-      std::memcpy(&raw, header.data() + 76 + 4 * axis, 4);
-      if (swapped) raw = __builtin_bswap32(raw);
-      float value = 0.0f;
-      std::memcpy(&value, &raw, 4);
-      pixdim = value;
-    } else if (sizeof_hdr == 540 && got >= 540) {
-      std::uint64_t raw = 0;
-      std::memcpy(&raw, header.data() + 104 + 8 * axis, 8);
-      if (swapped) raw = __builtin_bswap64(raw);
-      std::memcpy(&pixdim, &raw, 8);
-    } else {
-      return ok();
-    }
-    if (!(std::abs(pixdim) > 0.0) || !std::isfinite(pixdim)) {
-      return make_error(ErrorCode::kFormat, path.string(),
-                        "NIfTI pixdim[" + std::to_string(axis) + "] (the voxel spacing along axis " +
-                            std::to_string(axis - 1) + ") is " + std::to_string(pixdim),
-                        "a positive spacing on every axis");
-    }
-  }
-  return ok();
+namespace {
+/// Boodle's own check of a NRRD, MetaImage or NIfTI header and the memory budget, before ITK
+/// parses the header or allocates (see header_check.hpp for why).
+Expected<void> check_header(const fs::path& path, Format format, const ReadOptions& options) {
+  auto facts = format == Format::kNrrd   ? detail::check_nrrd_header(path)
+               : format == Format::kMeta ? detail::check_meta_header(path)
+                                         : detail::check_nifti_header(path);
+  if (!facts) return facts.error();
+  return detail::check_memory_budget(*facts, path, options);
 }
+}  // namespace
 
 Expected<Volume> read_volume(const fs::path& path, const ReadOptions& options,
                              Progress* progress) {
@@ -339,15 +308,13 @@ Expected<Volume> read_volume(const fs::path& path, const ReadOptions& options,
   Expected<Volume> result = make_error(ErrorCode::kInternal, path.string(), "not read");
   switch (source->format) {
     case Format::kDicom:
-      result = detail::read_dicom_series({source->series_uid, source->files}, progress);
+      result = detail::read_dicom_series({source->series_uid, source->files}, options, progress);
       break;
     case Format::kTiff:
       result = detail::read_tiff(source->files, options, progress);
       break;
     default: {
-      if (source->format == Format::kNifti) {
-        if (auto r = check_nifti_pixdim(path); !r) return r.error();
-      }
+      if (auto r = check_header(path, source->format, options); !r) return r.error();
       auto io = make_io(source->format);
       if (!io->CanReadFile(path.c_str())) {
         return make_error(ErrorCode::kFormat, path.string(),

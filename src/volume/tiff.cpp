@@ -14,6 +14,7 @@
 
 #include "boodle/core/units.hpp"
 #include "detail.hpp"
+#include "header_check.hpp"
 #include "itk_bridge.hpp"
 
 namespace boodle::volume::detail {
@@ -82,6 +83,12 @@ Expected<TiffInfo> inspect_tiff(const fs::path& file) {
   TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &h);
   info.width = w;
   info.height = h;
+  if (w == 0 || h == 0 || w > kMaxAxisVoxels || h > kMaxAxisVoxels) {
+    return make_error(ErrorCode::kFormat, file.string(),
+                      "TIFF ImageWidth x ImageLength is " + std::to_string(w) + "x" +
+                          std::to_string(h),
+                      "1 to " + std::to_string(kMaxAxisVoxels) + " pixels along each side");
+  }
   std::uint16_t spp = 1;
   TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLESPERPIXEL, &spp);
   if (spp != 1) {
@@ -89,6 +96,14 @@ Expected<TiffInfo> inspect_tiff(const fs::path& file) {
                       "pixels have " + std::to_string(spp) + " samples (colour)",
                       "one grey value per pixel");
   }
+  std::uint16_t bits = 1;
+  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &bits);
+  if (bits != 8 && bits != 16 && bits != 32 && bits != 64) {
+    return make_error(ErrorCode::kUnsupported, file.string(),
+                      "TIFF BitsPerSample is " + std::to_string(bits),
+                      "8, 16, 32 or 64 bits per sample");
+  }
+  info.bytes_per_sample = bits / 8;
   float xres = 0.0f, yres = 0.0f;
   const bool has_x = TIFFGetField(tif.get(), TIFFTAG_XRESOLUTION, &xres) == 1;
   const bool has_y = TIFFGetField(tif.get(), TIFFTAG_YRESOLUTION, &yres) == 1;
@@ -109,7 +124,11 @@ Expected<TiffInfo> inspect_tiff(const fs::path& file) {
                             std::to_string(h),
                         "all pages of one size");
     }
-    ++page;
+    if (++page > static_cast<std::int64_t>(kMaxAxisVoxels)) {
+      return make_error(ErrorCode::kFormat, file.string(),
+                        "the TIFF has more than " + std::to_string(kMaxAxisVoxels) + " pages",
+                        "at most " + std::to_string(kMaxAxisVoxels) + " slices");
+    }
   } while (TIFFReadDirectory(tif.get()) == 1);
   info.pages = page;
   // ImageJ: "ImageJ=1.x\nimages=30\nslices=30\nunit=micron\nspacing=2.0\n...", and
@@ -170,6 +189,12 @@ Expected<Volume> read_tiff(const std::vector<fs::path>& files, const ReadOptions
                                               : files.front().parent_path().string();
   auto first = inspect_tiff(files.front());
   if (!first) return first.error();
+  HeaderFacts facts;
+  facts.size = {static_cast<std::uint64_t>(first->width),
+                static_cast<std::uint64_t>(first->height),
+                static_cast<std::uint64_t>(files.size() == 1 ? first->pages : files.size())};
+  facts.bytes_per_component = first->bytes_per_sample;
+  if (auto r = check_memory_budget(facts, where, options); !r) return r.error();
   Volume v;
   if (files.size() == 1) {
     if (first->pages < 2) {

@@ -186,6 +186,60 @@ TEST_F(CliTest, BadInputGivesOneClearLineAndChangesNothing) {
   EXPECT_NE(info.err.find("not a Boodle project"), std::string::npos) << info.err;
 }
 
+// Regressions of issue 11, through the real CLI: headers that crashed ITK (NDims = 0), hung it
+// (NDims = 1e308) or made it allocate 175 TB (a NRRD size of 2^32 + 1) end with exit code 1
+// and one error line naming the file, never a signal, and leave the project as it was. The
+// memory budget is the user's to set with --max-memory.
+TEST_F(CliTest, HostileHeadersExitOneWithOneLineAndChangeNothing) {
+  TempDir dir("cli");
+  const auto project = dir / "project";
+  // The project holds stage 2; stage 1 (NRRD) is not in its cache, so its import reads it.
+  const auto stage1 = (small_phantom() / "stage1.nrrd").string();
+  const std::string imported = "import " + (small_phantom() / "stage2.nii.gz").string();
+  ASSERT_EQ(boodle_cli(imported + " --index 0 --project " + project.string(), dir.path()).exit_code,
+            0);
+  const std::string before = catalogue_dump(project);
+  {
+    const std::string local =
+        "BinaryData = True\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n";
+    std::ofstream(dir / "ndims0.mha") << "NDims = 0\nDimSize = 4 4 4\n" << local
+                                      << std::string(64, '\0');
+    std::ofstream(dir / "ndims1e308.mha") << "NDims = 1e308\nDimSize = 4 4 4\n" << local
+                                          << std::string(64, '\0');
+    std::ofstream(dir / "wrap.nrrd") << "NRRD0004\ntype: short\ndimension: 3\n"
+                                        "sizes: 4294967297 100 200\nencoding: raw\n\n";
+  }
+  struct Case {
+    std::string args, fragment;
+  };
+  const std::vector<Case> cases = {
+      {"import " + (dir / "ndims0.mha").string(), "'NDims' is '0'"},
+      {"import " + (dir / "ndims1e308.mha").string(), "'NDims' is '1e308'"},
+      {"import " + (dir / "wrap.nrrd").string(), "4294967297"},
+      {"import " + stage1 + " --max-memory 0.000001", "budget of 0.0 GB"},
+      {"import " + stage1 + " --max-memory -2", "--max-memory"},
+  };
+  for (const auto& c : cases) {
+    const auto start = std::chrono::steady_clock::now();
+    auto r = boodle_cli(c.args + " --index 1 --project " + project.string(), dir.path());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(r.exit_code, 1) << c.args << "\n" << r.err;  // -1: killed by a signal
+    EXPECT_LT(seconds, 30.0) << c.args;
+    const std::string line = last_line(r.err);
+    EXPECT_EQ(line.rfind("boodle: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(r.err.find("boodle: error: "), r.err.rfind("boodle: error: ")) << r.err;
+    EXPECT_NE(line.find(c.fragment), std::string::npos) << r.err;
+    EXPECT_NE(line.find("expected"), std::string::npos) << r.err;
+    EXPECT_EQ(catalogue_dump(project), before) << c.args;
+  }
+  // Raised, the budget lets the same file through.
+  auto raised = boodle_cli("import " + stage1 + " --max-memory 64 --index 1 --project " +
+                               project.string(),
+                           dir.path());
+  EXPECT_EQ(raised.exit_code, 0) << raised.err;
+}
+
 TEST_F(CliTest, KilledImportLeavesAConsistentProject) {
   TempDir dir("cli");
   const auto project = dir / "project";

@@ -2,6 +2,9 @@
 boodle_add_test(test_core SOURCES core_test.cpp LIBS boodle::core)
 boodle_add_test(test_store SOURCES store_test.cpp store_state_data_test.cpp LIBS boodle::store)
 boodle_add_test(test_volume SOURCES volume_test.cpp LIBS boodle::volume TIFF::TIFF)
+boodle_add_test(test_volume_header SOURCES volume_header_test.cpp
+  LIBS boodle::volume boodle::app boodle::phantom)
+target_include_directories(test_volume_header PRIVATE ${PROJECT_SOURCE_DIR}/src/volume)
 boodle_add_test(test_preprocess SOURCES preprocess_test.cpp preprocess_median_test.cpp
   LIBS boodle::preprocess boodle_itk)
 target_include_directories(test_preprocess PRIVATE ${PROJECT_SOURCE_DIR}/src)

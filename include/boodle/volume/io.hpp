@@ -4,6 +4,7 @@
 /// wrong and what was expected.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -20,11 +21,35 @@ enum class Format { kAuto, kDicom, kNrrd, kNifti, kMeta, kTiff };
 /// "dicom", "nrrd", "nifti", "meta"/"mha", "tiff". Errors list the accepted names.
 [[nodiscard]] Expected<Format> parse_format(const std::string& name);
 
+/// The bytes per voxel that a read and the import pipeline hold beyond the file's own voxels:
+/// four float grids at the pipeline's peak (the read volume, its ITK copy, the filtered copy or
+/// the float mask of the downsample stage, and the uint8 labels rounded up to a float grid).
+inline constexpr std::uint64_t kWorkingBytesPerVoxel = 16;
+/// The default memory budget is physical memory divided by this: half, because the estimate
+/// above is already a peak, and the system, its page cache and the other programs of a
+/// biologist's workstation (the viewer, the browser) need the rest.
+inline constexpr std::uint64_t kMemoryBudgetDivisor = 2;
+/// The budget when the system does not report its memory (sysconf fails): 4 GB.
+inline constexpr std::uint64_t kFallbackMemoryBudgetBytes = 4'000'000'000;
+
+/// Physical memory (sysconf(_SC_PHYS_PAGES) × page size) / kMemoryBudgetDivisor, in bytes.
+[[nodiscard]] std::uint64_t default_memory_budget_bytes();
+
+/// A budget given in GB (10^9 bytes), as `--max-memory` takes it: kInvalidArgument unless it
+/// is finite and positive (and below 2^64 bytes).
+[[nodiscard]] Expected<std::uint64_t> memory_budget_from_gb(double gb);
+
 struct ReadOptions {
   /// Required when a DICOM folder holds several series: a SeriesInstanceUID (or a unique prefix).
   std::string dicom_series;
   /// Overrides the file's voxel spacing (µm), for formats that do not store it reliably (TIFF).
   std::optional<Eigen::Vector3d> spacing_um;
+  /// The most memory, in bytes, reading (and processing) the volume may take: an image whose
+  /// header declares more is refused before any voxel is read. nullopt:
+  /// default_memory_budget_bytes(). `boodle import --max-memory GB` sets it.
+  std::optional<std::uint64_t> memory_budget_bytes;
+  /// The estimate is voxels × (the file's bytes per voxel + this).
+  std::uint64_t working_bytes_per_voxel = kWorkingBytesPerVoxel;
 };
 
 /// What an input path resolves to, before any voxel is decoded.
@@ -41,7 +66,10 @@ struct SourceInfo {
                                                   const ReadOptions& options = {});
 
 /// Reads a 3D volume. Rejects 2D images, 4D images, zero or negative spacing, gantry-tilted
-/// DICOM, and slices of different sizes, each with a clear message.
+/// DICOM, and slices of different sizes, each with a clear message. NRRD and MetaImage headers
+/// are checked by Boodle before ITK sees them (dimension, sizes, type, components, spacing, the
+/// raw data's length) and every image is held to the options' memory budget before any voxel
+/// is allocated; see docs/import.md.
 [[nodiscard]] Expected<Volume> read_volume(const std::filesystem::path& path,
                                            const ReadOptions& options = {},
                                            Progress* progress = nullptr);
