@@ -421,6 +421,8 @@ Expected<LabelVolume> read_labels(const fs::path& path) {
     return make_error(ErrorCode::kUnsupported, path.string(), "unsupported label map format",
                       ".nrrd, .nii, .nii.gz or .mha");
   }
+  // Label maps are the project's own blobs, but a damaged project must not crash ITK either.
+  if (auto r = check_header(path, f, {}); !r) return r.error();
   auto reader = itk::ImageFileReader<LabelImage>::New();
   reader->SetImageIO(io);
   reader->SetFileName(path.string());

@@ -76,6 +76,10 @@ TEST(HeaderCheck, MetaImageDimensionCount) {
   // 4D with a last axis of length 2: two volumes.
   write_bytes(dir / "two.mha", meta_header("4", "4 4 4 2") + std::string(128, '\0'));
   expect_refused(dir / "two.mha", {"NDims", "4 axes, sizes 4 4 4 2"});
+  // Label maps (a project's blobs) pass the same check.
+  auto labels = read_labels(dir / "zero.mha");
+  ASSERT_FALSE(labels);
+  EXPECT_NE(labels.error().message().find("'NDims' is '0'"), std::string::npos);
   write_bytes(dir / "none.mha", "ObjectType = Image\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
                                 "ElementDataFile = LOCAL\n");
   expect_refused(dir / "none.mha", {"no 'NDims' field"});
