@@ -65,8 +65,7 @@ int main(int argc, char** argv) {
                                   "internal error: " + cli::one_line(e.what()),
                                   "no exception; please report this with the command"));
   } catch (...) {
-    return cli::report(make_error(ErrorCode::kInternal, "",
-                                  "internal error: an unknown exception",
+    return cli::report(make_error(ErrorCode::kInternal, "", "internal error: an unknown exception",
                                   "no exception; please report this with the command"));
   }
 }

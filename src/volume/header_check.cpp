@@ -87,23 +87,20 @@ Expected<std::vector<std::uint64_t>> parse_sizes(const fs::path& path, std::stri
                                                  std::uint64_t dims) {
   const auto tokens = split_ws(value);
   if (tokens.size() != dims)
-    return field_error(path, format, field, value,
-                       fmt::format("{} sizes, one per axis", dims));
+    return field_error(path, format, field, value, fmt::format("{} sizes, one per axis", dims));
   std::vector<std::uint64_t> sizes;
   for (const auto token : tokens) {
     const auto n = parse_count(token);
     if (!n || *n == 0 || *n > kMaxAxisVoxels)
       return field_error(path, format, field, value,
-                         fmt::format("whole numbers from 1 to {} voxels per axis",
-                                     kMaxAxisVoxels));
+                         fmt::format("whole numbers from 1 to {} voxels per axis", kMaxAxisVoxels));
     sizes.push_back(*n);
   }
   return sizes;
 }
 
 /// The spatial axes' sizes as a 3D shape: 2 or 3 axes, or 4 with a last axis of length 1.
-Expected<std::array<std::uint64_t, 3>> spatial_shape(const fs::path& path,
-                                                     std::string_view format,
+Expected<std::array<std::uint64_t, 3>> spatial_shape(const fs::path& path, std::string_view format,
                                                      std::string_view field,
                                                      const std::vector<std::uint64_t>& sizes) {
   const std::size_t n = sizes.size();
@@ -157,9 +154,8 @@ Expected<std::vector<std::uint64_t>> declared_sizes(const fs::path& path, std::s
 }
 
 /// Spacings: `count` finite positive numbers.
-Expected<void> check_spacings(const fs::path& path, std::string_view format,
-                              std::string_view field, std::string_view value,
-                              std::size_t count) {
+Expected<void> check_spacings(const fs::path& path, std::string_view format, std::string_view field,
+                              std::string_view value, std::size_t count) {
   const auto tokens = split_ws(value);
   bool good = tokens.size() == count;
   for (std::size_t i = 0; good && i < tokens.size(); ++i) {
@@ -178,9 +174,9 @@ std::uint64_t meta_type_bytes(std::string_view type) {
   std::string t = lower(type);
   if (t.size() > 6 && t.ends_with("_array")) t.resize(t.size() - 6);
   static const std::map<std::string, std::uint64_t, std::less<>> kBytes = {
-      {"met_char", 1}, {"met_uchar", 1},     {"met_short", 2},      {"met_ushort", 2},
-      {"met_int", 4},  {"met_uint", 4},      {"met_long", 4},       {"met_ulong", 4},
-      {"met_float", 4}, {"met_double", 8},   {"met_long_long", 8},  {"met_ulong_long", 8}};
+      {"met_char", 1},  {"met_uchar", 1},  {"met_short", 2},     {"met_ushort", 2},
+      {"met_int", 4},   {"met_uint", 4},   {"met_long", 4},      {"met_ulong", 4},
+      {"met_float", 4}, {"met_double", 8}, {"met_long_long", 8}, {"met_ulong_long", 8}};
   const auto it = kBytes.find(t);
   return it == kBytes.end() ? 0 : it->second;
 }
@@ -224,8 +220,10 @@ std::optional<RawData> meta_raw_data(const fs::path& path, const MetaFields& f) 
     data = {path.parent_path() / file, 0, false};
   }
   if (const std::string skip = field("HeaderSize"); !skip.empty()) {
-    if (skip == "-1") data.at_end = true;
-    else if (const auto n = parse_count(skip)) data.offset += *n;
+    if (skip == "-1")
+      data.at_end = true;
+    else if (const auto n = parse_count(skip))
+      data.offset += *n;
   }
   return data;
 }
@@ -235,15 +233,45 @@ std::optional<RawData> meta_raw_data(const fs::path& path, const MetaFields& f) 
 /// Bytes of a NRRD type name (every spelling of the NRRD0005 spec), 0 for others ("block").
 std::uint64_t nrrd_type_bytes(std::string_view type) {
   static const std::map<std::string, std::uint64_t, std::less<>> kBytes = {
-      {"signed char", 1}, {"int8", 1}, {"int8_t", 1}, {"uchar", 1}, {"unsigned char", 1},
-      {"uint8", 1}, {"uint8_t", 1}, {"short", 2}, {"short int", 2}, {"signed short", 2},
-      {"signed short int", 2}, {"int16", 2}, {"int16_t", 2}, {"ushort", 2},
-      {"unsigned short", 2}, {"unsigned short int", 2}, {"uint16", 2}, {"uint16_t", 2},
-      {"int", 4}, {"signed int", 4}, {"int32", 4}, {"int32_t", 4}, {"uint", 4},
-      {"unsigned int", 4}, {"uint32", 4}, {"uint32_t", 4}, {"longlong", 8}, {"long long", 8},
-      {"long long int", 8}, {"signed long long", 8}, {"signed long long int", 8},
-      {"int64", 8}, {"int64_t", 8}, {"ulonglong", 8}, {"unsigned long long", 8},
-      {"unsigned long long int", 8}, {"uint64", 8}, {"uint64_t", 8}, {"float", 4},
+      {"signed char", 1},
+      {"int8", 1},
+      {"int8_t", 1},
+      {"uchar", 1},
+      {"unsigned char", 1},
+      {"uint8", 1},
+      {"uint8_t", 1},
+      {"short", 2},
+      {"short int", 2},
+      {"signed short", 2},
+      {"signed short int", 2},
+      {"int16", 2},
+      {"int16_t", 2},
+      {"ushort", 2},
+      {"unsigned short", 2},
+      {"unsigned short int", 2},
+      {"uint16", 2},
+      {"uint16_t", 2},
+      {"int", 4},
+      {"signed int", 4},
+      {"int32", 4},
+      {"int32_t", 4},
+      {"uint", 4},
+      {"unsigned int", 4},
+      {"uint32", 4},
+      {"uint32_t", 4},
+      {"longlong", 8},
+      {"long long", 8},
+      {"long long int", 8},
+      {"signed long long", 8},
+      {"signed long long int", 8},
+      {"int64", 8},
+      {"int64_t", 8},
+      {"ulonglong", 8},
+      {"unsigned long long", 8},
+      {"unsigned long long int", 8},
+      {"uint64", 8},
+      {"uint64_t", 8},
+      {"float", 4},
       {"double", 8}};
   const auto it = kBytes.find(lower(trim(type)));
   return it == kBytes.end() ? 0 : it->second;
@@ -254,7 +282,7 @@ std::uint64_t nrrd_type_bytes(std::string_view type) {
 /// comments are passed over.
 struct NrrdFields {
   HeaderFields values;  ///< "space directions" as "spacedirections"
-  std::size_t end = 0;   ///< offset of the first data byte of an attached header
+  std::size_t end = 0;  ///< offset of the first data byte of an attached header
 };
 
 Expected<NrrdFields> nrrd_fields(const fs::path& path, std::string_view head) {
@@ -345,8 +373,10 @@ std::optional<RawData> nrrd_raw_data(const fs::path& path, const NrrdFields& f) 
     data = {p.is_absolute() ? p : path.parent_path() / p, 0, false};
   }
   if (const std::string skip = field_text(f.values, "byteskip"); !skip.empty()) {
-    if (trim(skip) == "-1") data.at_end = true;
-    else if (const auto n = parse_count(trim(skip))) data.offset += *n;
+    if (trim(skip) == "-1")
+      data.at_end = true;
+    else if (const auto n = parse_count(trim(skip)))
+      data.offset += *n;
   }
   return data;
 }
@@ -430,8 +460,7 @@ std::optional<double> parse_real(std::string_view token) {
   if (!token.empty() && token.front() == '+') token.remove_prefix(1);
   double v = 0.0;
   const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
-  if (token.empty() || ec != std::errc() || ptr != token.data() + token.size() ||
-      !std::isfinite(v))
+  if (token.empty() || ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v))
     return std::nullopt;
   return v;
 }
@@ -455,15 +484,15 @@ Expected<HeaderFacts> check_meta_header(const fs::path& path) {
     facts.components = *n;
   }
   const std::string* type = get("ElementType");
-  if (type == nullptr) return missing_field(path, kFormat, "ElementType", "MET_UCHAR ... MET_DOUBLE");
+  if (type == nullptr)
+    return missing_field(path, kFormat, "ElementType", "MET_UCHAR ... MET_DOUBLE");
   facts.bytes_per_component = meta_type_bytes(*type);
   if (facts.bytes_per_component == 0)
     return field_error(path, kFormat, "ElementType", *type,
                        "MET_CHAR, MET_UCHAR, MET_SHORT, MET_USHORT, MET_INT, MET_UINT, MET_LONG, "
                        "MET_ULONG, MET_LONG_LONG, MET_ULONG_LONG, MET_FLOAT or MET_DOUBLE");
   if (const std::string* spacing = get("ElementSpacing"))
-    if (auto r = check_spacings(path, kFormat, "ElementSpacing", *spacing, sizes->size());
-        !r)
+    if (auto r = check_spacings(path, kFormat, "ElementSpacing", *spacing, sizes->size()); !r)
       return r.error();
   if (const auto raw = meta_raw_data(path, *f))
     if (auto r = check_raw_size(path, kFormat, facts, *raw); !r) return r.error();

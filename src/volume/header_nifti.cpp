@@ -40,13 +40,26 @@ class NiftiBytes {
 /// Boodle does not read (complex, float128, binary).
 std::pair<std::uint64_t, std::uint64_t> nifti_type(std::int16_t datatype) {
   switch (datatype) {
-    case 2: case 256: return {1, 1};     // uint8, int8
-    case 4: case 512: return {2, 1};     // int16, uint16
-    case 8: case 768: case 16: return {4, 1};  // int32, uint32, float32
-    case 64: case 1024: case 1280: return {8, 1};  // float64, int64, uint64
-    case 128: return {1, 3};             // RGB24
-    case 2304: return {1, 4};            // RGBA32
-    default: return {0, 0};
+    case 2:
+    case 256:
+      return {1, 1};  // uint8, int8
+    case 4:
+    case 512:
+      return {2, 1};  // int16, uint16
+    case 8:
+    case 768:
+    case 16:
+      return {4, 1};  // int32, uint32, float32
+    case 64:
+    case 1024:
+    case 1280:
+      return {8, 1};  // float64, int64, uint64
+    case 128:
+      return {1, 3};  // RGB24
+    case 2304:
+      return {1, 4};  // RGBA32
+    default:
+      return {0, 0};
   }
 }
 
@@ -101,12 +114,11 @@ Expected<NiftiBytes> read_nifti_bytes(const fs::path& path) {
     h.swapped = true;
     sizeof_hdr = h.at<std::int32_t>(0);
   }
-  if (h.got < 348 || (sizeof_hdr != 348 && sizeof_hdr != 540) ||
-      (sizeof_hdr == 540 && h.got < 540))
-    return make_error(ErrorCode::kFormat, path.string(),
-                      fmt::format("not a NIfTI header ({} bytes, sizeof_hdr {})", h.got,
-                                  sizeof_hdr),
-                      "a NIfTI-1 (348-byte) or NIfTI-2 (540-byte) header");
+  if (h.got < 348 || (sizeof_hdr != 348 && sizeof_hdr != 540) || (sizeof_hdr == 540 && h.got < 540))
+    return make_error(
+        ErrorCode::kFormat, path.string(),
+        fmt::format("not a NIfTI header ({} bytes, sizeof_hdr {})", h.got, sizeof_hdr),
+        "a NIfTI-1 (348-byte) or NIfTI-2 (540-byte) header");
   return h;
 }
 
@@ -158,9 +170,9 @@ Expected<HeaderFacts> check_nifti_header(const fs::path& path) {
   }
   if (!std::isfinite(f.vox_offset) || f.vox_offset < static_cast<double>(f.header_bytes) ||
       f.vox_offset > 1e12)
-    return nifti_error(path, "vox_offset", fmt::format("{}", f.vox_offset),
-                       fmt::format("an offset of at least {} bytes (the header's size)",
-                                   f.header_bytes));
+    return nifti_error(
+        path, "vox_offset", fmt::format("{}", f.vox_offset),
+        fmt::format("an offset of at least {} bytes (the header's size)", f.header_bytes));
   // Only an uncompressed single file can be measured; .nii.gz is held to the memory budget.
   if (path.extension() == ".nii") {
     RawData data{path, static_cast<std::uint64_t>(f.vox_offset), false};

@@ -80,8 +80,9 @@ TEST(HeaderCheck, MetaImageDimensionCount) {
   auto labels = read_labels(dir / "zero.mha");
   ASSERT_FALSE(labels);
   EXPECT_NE(labels.error().message().find("'NDims' is '0'"), std::string::npos);
-  write_bytes(dir / "none.mha", "ObjectType = Image\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
-                                "ElementDataFile = LOCAL\n");
+  write_bytes(dir / "none.mha",
+              "ObjectType = Image\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+              "ElementDataFile = LOCAL\n");
   expect_refused(dir / "none.mha", {"no 'NDims' field"});
   write_bytes(dir / "endless.mha", "ObjectType = Image\nNDims = 3\n" + std::string(4096, 'x'));
   expect_refused(dir / "endless.mha", {"ElementDataFile"});
@@ -96,14 +97,18 @@ TEST(HeaderCheck, MetaImageSizesTypeChannelsAndSpacing) {
       {"zero.mha", {meta_header("3", "4 0 4") + data, "DimSize"}},
       {"wrap.mha", {meta_header("3", "4294967297 4 4") + data, "4294967297"}},
       {"float.mha", {meta_header("3", "4 4 4.5") + data, "DimSize"}},
-      {"chan.mha", {meta_header("3", "4 4 4", "ElementNumberOfChannels = 0\n") + data,
-                    "ElementNumberOfChannels"}},
-      {"spacing.mha", {meta_header("3", "4 4 4", "ElementSpacing = 1 0 1\n") + data,
-                       "ElementSpacing"}},
-      {"nan.mha", {meta_header("3", "4 4 4", "ElementSpacing = 1 nan 1\n") + data,
-                   "ElementSpacing"}},
-      {"type.mha", {"NDims = 3\nDimSize = 4 4 4\nElementType = MET_BANANA\n"
-                    "ElementDataFile = LOCAL\n" + data, "MET_BANANA"}},
+      {"chan.mha",
+       {meta_header("3", "4 4 4", "ElementNumberOfChannels = 0\n") + data,
+        "ElementNumberOfChannels"}},
+      {"spacing.mha",
+       {meta_header("3", "4 4 4", "ElementSpacing = 1 0 1\n") + data, "ElementSpacing"}},
+      {"nan.mha",
+       {meta_header("3", "4 4 4", "ElementSpacing = 1 nan 1\n") + data, "ElementSpacing"}},
+      {"type.mha",
+       {"NDims = 3\nDimSize = 4 4 4\nElementType = MET_BANANA\n"
+        "ElementDataFile = LOCAL\n" +
+            data,
+        "MET_BANANA"}},
   };
   for (const auto& [name, c] : cases) {
     write_bytes(dir / name, c.first);
@@ -117,8 +122,9 @@ TEST(HeaderCheck, MetaImageRawDataMustBeAsLongAsDeclared) {
   write_bytes(dir / "short.mha", meta_header("3", "4 4 4") + std::string(63, '\0'));
   expect_refused(dir / "short.mha", {"64 bytes", "holds 63", "truncated"});
   // Detached data, declaring about 20 GB with a tiny data file.
-  write_bytes(dir / "big.mhd", "NDims = 3\nDimSize = 2048 2048 4800\nElementType = MET_UCHAR\n"
-                               "BinaryData = True\nElementDataFile = big.raw\n");
+  write_bytes(dir / "big.mhd",
+              "NDims = 3\nDimSize = 2048 2048 4800\nElementType = MET_UCHAR\n"
+              "BinaryData = True\nElementDataFile = big.raw\n");
   write_bytes(dir / "big.raw", std::string(100, '\0'));
   expect_refused(dir / "big.mhd", {"20132659200 bytes", "big.raw holds 100"});
   // A good local file passes the check and reads.
@@ -131,20 +137,22 @@ TEST(HeaderCheck, MetaImageRawDataMustBeAsLongAsDeclared) {
 TEST(HeaderCheck, NrrdDimensionSizesAndType) {
   TempDir dir("header");
   const std::map<std::string, std::pair<std::string, std::string>> cases = {
-      {"zero.nrrd", {nrrd_header("type: uint8\ndimension: 0\nsizes: \nencoding: raw\n"),
-                     "'dimension' is '0'"}},
-      {"huge.nrrd", {nrrd_header("type: uint8\ndimension: 1e308\nsizes: 4 4 4\nencoding: raw\n"),
-                     "'1e308'"}},
+      {"zero.nrrd",
+       {nrrd_header("type: uint8\ndimension: 0\nsizes: \nencoding: raw\n"), "'dimension' is '0'"}},
+      {"huge.nrrd",
+       {nrrd_header("type: uint8\ndimension: 1e308\nsizes: 4 4 4\nencoding: raw\n"), "'1e308'"}},
       // The regression: a first size of 2^32 + 1 tried to allocate about 175 TB.
       {"wrap.nrrd",
        {nrrd_header("type: short\ndimension: 3\nsizes: 4294967297 100 200\nencoding: raw\n"),
         "4294967297"}},
-      {"fewer.nrrd", {nrrd_header("type: uint8\ndimension: 3\nsizes: 4 4\nencoding: raw\n"),
-                      "'sizes'"}},
-      {"type.nrrd", {nrrd_header("type: block\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"),
-                     "'type' is 'block'"}},
-      {"enc.nrrd", {nrrd_header("type: uint8\ndimension: 3\nsizes: 4 4 4\nencoding: zip\n"),
-                    "'encoding' is 'zip'"}},
+      {"fewer.nrrd",
+       {nrrd_header("type: uint8\ndimension: 3\nsizes: 4 4\nencoding: raw\n"), "'sizes'"}},
+      {"type.nrrd",
+       {nrrd_header("type: block\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"),
+        "'type' is 'block'"}},
+      {"enc.nrrd",
+       {nrrd_header("type: uint8\ndimension: 3\nsizes: 4 4 4\nencoding: zip\n"),
+        "'encoding' is 'zip'"}},
       {"spacing.nrrd",
        {nrrd_header("type: uint8\ndimension: 3\nsizes: 4 4 4\nspacings: 1 -1 1\nencoding: raw\n"),
         "'spacings'"}},
@@ -331,8 +339,7 @@ TEST(HeaderCheck, ImportOfAHostileHeaderLeavesTheProjectUnchanged) {
     r.index = 1;
     auto refused = app::import_scan(r);
     ASSERT_FALSE(refused) << name;
-    EXPECT_NE(refused.error().message().find(name), std::string::npos)
-        << refused.error().message();
+    EXPECT_NE(refused.error().message().find(name), std::string::npos) << refused.error().message();
     EXPECT_EQ(snapshot(r.project), before) << name;
     r.project = dir / "fresh";
     EXPECT_FALSE(app::import_scan(r));
