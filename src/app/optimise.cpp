@@ -176,62 +176,51 @@ ExperimentOverrides overrides_of(const json& s) {
 struct RunStart {
   PreparedExperiment prepared;
   opt::GaCheckpoint checkpoint;
-  std::string name;
 };
 
-Expected<RunStart> start_new(const OptimiseRequest& r, store::Project& project, Progress* p) {
-  auto prepared = prepare_experiment(r.experiment, r.project, r.overrides, p);
-  if (!prepared) return prepared.error();
-  RunStart s;
-  s.name = r.run.empty() ? prepared->experiment.name : r.run;
-  if (s.name.empty()) s.name = r.experiment.stem().string();
-  auto existing = project.find_run(s.name);
+/// A new run's record in the store, and its first checkpoint.
+Expected<RunStart> start_new(const OptimiseRequest& r, PreparedExperiment prepared,
+                             store::Project& project) {
+  auto existing = project.find_run(prepared.run);
   if (!existing) return existing.error();
   if (*existing)
-    return make_error(ErrorCode::kConflict, "--run " + s.name,
-                      "project " + r.project.string() + " already has a run '" + s.name + "'",
-                      "a new name (--run NAME), or --resume " + s.name + " to continue it");
+    return make_error(ErrorCode::kConflict, "--run " + prepared.run,
+                      "project " + r.project.string() + " already has a run '" + prepared.run +
+                          "'",
+                      "a new name (--run NAME), or --resume " + prepared.run + " to continue it");
   auto text = read_file(r.experiment);
   if (!text) return text.error();
+  auto experiment = parse_json(*text, r.experiment.string(), "a JSON experiment document");
+  if (!experiment) return experiment.error();
   store::RunRecord record;
-  record.name = s.name;
-  record.experiment_json = parse_json(*text, r.experiment.string(), "JSON")->dump();
-  record.experiment_hash = prepared->experiment_hash;
-  record.settings_json = settings_json(r.experiment, r.overrides, *prepared).dump();
+  record.name = prepared.run;
+  record.experiment_json = experiment->dump();
+  record.experiment_hash = prepared.experiment_hash;
+  record.settings_json = settings_json(r.experiment, r.overrides, prepared).dump();
   if (auto ok = project.create_run(record); !ok) return ok.error();
+  RunStart s;
   s.checkpoint.population =
-      opt::initial_population(prepared->experiment.ga, prepared->setup.genotype.bit_count());
-  s.prepared = std::move(*prepared);
+      opt::initial_population(prepared.experiment.ga, prepared.setup.genotype.bit_count());
+  s.prepared = std::move(prepared);
   return s;
 }
 
-Expected<RunStart> start_resume(const OptimiseRequest& r, store::Project& project, Progress* p) {
-  auto run = project.load_run(r.run);
-  if (!run) return run.error();
-  const json settings = json::parse(run->settings_json, nullptr, false);
-  const std::filesystem::path file = settings.value("experiment_file", std::string());
-  auto prepared = prepare_experiment(file, r.project, overrides_of(settings), p);
-  if (!prepared) return prepared.error();
-  if (prepared->experiment_hash != run->experiment_hash)
-    return make_error(ErrorCode::kConflict, file.string(),
-                      "the experiment or its scene " + prepared->experiment.scene.string() +
-                          " changed since run '" + r.run + "' began",
-                      "the files as they were, or a new run (--run NEW)");
+/// A stored run's checkpoint (generation 0 when it has none yet).
+Expected<RunStart> start_resume(PreparedExperiment prepared, const store::Project& project) {
   RunStart s;
-  s.name = r.run;
-  auto text = project.run_checkpoint(r.run);
+  auto text = project.run_checkpoint(prepared.run);
   if (!text) return text.error();
   if (text->empty()) {
     s.checkpoint.population =
-        opt::initial_population(prepared->experiment.ga, prepared->setup.genotype.bit_count());
+        opt::initial_population(prepared.experiment.ga, prepared.setup.genotype.bit_count());
   } else {
     auto c = opt::checkpoint_from_json(json::parse(*text, nullptr, false),
-                                       prepared->setup.genotype.bit_count(),
-                                       "run '" + r.run + "' checkpoint");
+                                       prepared.setup.genotype.bit_count(),
+                                       "run '" + prepared.run + "' checkpoint");
     if (!c) return c.error();
     s.checkpoint = std::move(*c);
   }
-  s.prepared = std::move(*prepared);
+  s.prepared = std::move(prepared);
   return s;
 }
 
@@ -245,22 +234,50 @@ std::string eta(double seconds) {
 
 }  // namespace
 
+Expected<PreparedExperiment> prepare_run(const OptimiseRequest& r, Progress* progress) {
+  if (!r.resume) {
+    auto prepared = prepare_experiment(r.experiment, r.project, r.overrides, progress);
+    if (!prepared) return prepared.error();
+    prepared->run = r.run.empty() ? prepared->experiment.name : r.run;
+    if (prepared->run.empty()) prepared->run = r.experiment.stem().string();
+    return prepared;
+  }
+  if (r.run.empty())
+    return make_error(ErrorCode::kInvalidArgument, "--resume", "needs a run name", "--resume NAME");
+  auto project = store::Project::open(r.project, store::OpenMode::kOpenExisting);
+  if (!project) return project.error();
+  auto run = project->load_run(r.run);
+  if (!run) return run.error();
+  const json settings = json::parse(run->settings_json, nullptr, false);
+  const std::filesystem::path file = settings.value("experiment_file", std::string());
+  auto prepared = prepare_experiment(file, r.project, overrides_of(settings), progress);
+  if (!prepared) return prepared.error();
+  if (prepared->experiment_hash != run->experiment_hash)
+    return make_error(ErrorCode::kConflict, file.string(),
+                      "the experiment or its scene " + prepared->experiment.scene.string() +
+                          " changed since run '" + r.run + "' began",
+                      "the files as they were, or a new run (--run NEW)");
+  prepared->run = r.run;
+  return prepared;
+}
+
 Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) {
   NullProgress quiet;
   Progress& p = progress ? *progress : quiet;
   Stopwatch clock;
+  auto prepared = prepare_run(r, progress);
+  if (!prepared) return prepared.error();
   auto project = store::Project::open(r.project, store::OpenMode::kOpenExisting);
   if (!project) return project.error();
-  if (r.resume && r.run.empty())
-    return make_error(ErrorCode::kInvalidArgument, "--resume", "needs a run name", "--resume NAME");
-  auto start = r.resume ? start_resume(r, *project, progress) : start_new(r, *project, progress);
+  auto start = r.resume ? start_resume(std::move(*prepared), *project)
+                        : start_new(r, std::move(*prepared), *project);
   if (!start) return start.error();
   const PreparedExperiment& prep = start->prepared;
   const opt::GaSettings& ga = prep.experiment.ga;
   opt::ThreadEvaluator threads(r.threads);
   opt::Evaluator& evaluator = r.evaluator ? *r.evaluator : threads;
   OptimiseResult result;
-  result.run = start->name;
+  result.run = prep.run;
   opt::GaCheckpoint checkpoint = std::move(start->checkpoint);
   double evaluated_s = 0;
   for (; checkpoint.generation < ga.generations; ++result.evaluated) {

@@ -32,6 +32,7 @@ struct PreparedExperiment {
   optimize::EvalSetup setup;
   std::string experiment_hash;  ///< of the experiment file's and the scene file's bytes
   std::string initial_name;     ///< "series #index"
+  std::string run;              ///< the run's name (prepare_run)
 };
 
 /// Reads the experiment, applies the overrides, and prepares it on `project`: the initial
@@ -65,6 +66,13 @@ struct OptimiseResult {
   std::vector<double> best_values;  ///< decoded, in genotype order
   double wall_s = 0;
 };
+
+/// What a request will run, without touching the store: a new run's experiment (its name: --run,
+/// else the experiment's name, else the file's stem), or a stored run's experiment as it
+/// began (its settings from the store; an experiment or scene file changed since is kConflict).
+/// The MPI workers call it to build the same EvalSetup as the master.
+[[nodiscard]] Expected<PreparedExperiment> prepare_run(const OptimiseRequest& request,
+                                                       Progress* progress = nullptr);
 
 /// Runs (or resumes) a GA run: every generation is evaluated, stored with its history and the
 /// next checkpoint in one transaction, then reported. `progress` shows the genomes of a
