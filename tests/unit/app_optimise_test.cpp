@@ -1,0 +1,200 @@
+// The optimiser's workflow on a small demo project: a run's history is the same with 1 and 2
+// threads; a run stopped after a generation and resumed ends with the same history as one that
+// never stopped; and bad input (an unknown state, a target without voxels, a missing run, an
+// experiment changed since the run began) is refused with the store unchanged.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "boodle/app/demo_project.hpp"
+#include "boodle/app/optimise.hpp"
+#include "test_util.hpp"
+
+namespace boodle {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using testing::TempDir;
+
+/// One small demo project for every test of this file (built once).
+class AppOptimise : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("app-optimise");
+    demo::DemoOptions options;
+    options.out = dir_->path();
+    options.size = 48;
+    options.threads = 1;
+    auto r = app::build_demo_project(options);
+    ASSERT_TRUE(r) << r.error().message();
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static fs::path project() { return dir_->path() / "project"; }
+
+  /// A short mock experiment (targets at 0.5, 1 and 1.5 s) written into the project's folder.
+  static fs::path write_experiment(const std::string& name, const json& changes = json::object()) {
+    json e = {
+        {"boodle_experiment", 1},
+        {"name", "small"},
+        {"scene", (fs::path(BOODLE_SOURCE_DIR) / "scenes" / "mock-experiment-scene.json").string()},
+        {"initial", {{"series", "phantom"}, {"index", 0}}},
+        {"targets",
+         {{{"series", "phantom"}, {"index", 1}, {"time_s", 0.5}, {"cells", 554}},
+          {{"series", "phantom"}, {"index", 2}, {"time_s", 1.0}, {"cells", 889}},
+          {{"series", "phantom"}, {"index", 3}, {"time_s", 1.5}, {"cells", 1296}}}},
+        {"genome",
+         {{"frozen",
+           {{"chemical_division", false},
+            {"division_signal_strength", 5},
+            {"emission_rate", 0},
+            {"morphogen_reactivity", false},
+            {"morphogen_reaction", 0}}}}},
+        {"ga", {{"population", 4}, {"generations", 3}, {"tournament_size", 2}, {"seed", 3}}},
+        {"fitness", {{"samples", 300}}}};
+    e.merge_patch(changes);
+    const fs::path path = dir_->path() / (name + ".json");
+    std::ofstream(path) << e.dump(2);
+    return path;
+  }
+
+  static app::OptimiseRequest request(const fs::path& experiment, const std::string& run,
+                                      int threads = 1) {
+    app::OptimiseRequest r;
+    r.experiment = experiment;
+    r.project = project();
+    r.run = run;
+    r.threads = threads;
+    r.overrides.particles = 1;
+    return r;
+  }
+
+  /// The run's generations without their timing fields.
+  static json history(const std::string& run) {
+    auto shown = app::show_run(project(), run);
+    EXPECT_TRUE(shown) << shown.error().message();
+    json g = (*shown)["generations"];
+    for (json& gen : g) {
+      gen.erase("wall_s");
+      for (json& genome : gen["genomes"]) genome.erase("wall_s");
+    }
+    return g;
+  }
+
+  static TempDir* dir_;
+};
+
+TempDir* AppOptimise::dir_ = nullptr;
+
+/// Stops the run after `generations` generations (the check before the next one).
+class StopAfter final : public Progress {
+ public:
+  explicit StopAfter(int generations) : left_(generations) {}
+  void begin(std::string_view stage) override {
+    if (stage.starts_with("generation")) --left_;
+  }
+  void update(double) override {}
+  void end(std::string_view) override {}
+  void note(std::string_view) override {}
+  bool stop_requested() const override { return left_ <= 0; }
+
+ private:
+  int left_;
+};
+
+TEST_F(AppOptimise, OneAndTwoThreadsGiveTheSameHistory) {
+  const fs::path e = write_experiment("threads");
+  auto one = app::optimise(request(e, "one", 1));
+  ASSERT_TRUE(one) << one.error().message();
+  auto two = app::optimise(request(e, "two", 2));
+  ASSERT_TRUE(two) << two.error().message();
+  EXPECT_EQ(one->generations, 3);
+  const json h = history("one");
+  ASSERT_EQ(h.size(), 3U);
+  EXPECT_EQ(h[0]["genomes"].size(), 4U);
+  EXPECT_EQ(h.dump(), history("two").dump());
+  EXPECT_EQ(one->best_bits, two->best_bits);
+  // The history holds every genome's fitness terms per target.
+  const json& g = h[2]["genomes"][0];
+  EXPECT_EQ(g["targets"].size(), 3U);
+  EXPECT_TRUE(g["targets"][0].contains("f"));
+  EXPECT_TRUE(g["targets"][0].contains("cells"));
+  EXPECT_EQ(g["bits"].get<std::string>().size(), 50U);  // 2 x 40 bits, 15 frozen per type
+  auto runs = app::list_runs(project());
+  ASSERT_TRUE(runs);
+  bool found = false;
+  for (const auto& r : *runs) found = found || (r.name == "one" && r.status == "finished");
+  EXPECT_TRUE(found);
+}
+
+TEST_F(AppOptimise, AStoppedRunResumesToTheSameHistory) {
+  const fs::path e = write_experiment("resume");
+  auto whole = app::optimise(request(e, "whole"));
+  ASSERT_TRUE(whole) << whole.error().message();
+  StopAfter stop(1);
+  auto part = app::optimise(request(e, "part"), &stop);
+  ASSERT_FALSE(part);
+  EXPECT_EQ(part.error().code, ErrorCode::kCancelled);
+  EXPECT_EQ(history("part").size(), 1U);
+  app::OptimiseRequest resume = request("", "part");
+  resume.resume = true;
+  resume.overrides = {};  // the stored run's settings apply
+  auto rest = app::optimise(resume);
+  ASSERT_TRUE(rest) << rest.error().message();
+  EXPECT_EQ(rest->evaluated, 2);
+  EXPECT_EQ(history("part").dump(), history("whole").dump());
+  // A run name is used once.
+  auto again = app::optimise(request(e, "whole"));
+  ASSERT_FALSE(again);
+  EXPECT_EQ(again.error().code, ErrorCode::kConflict);
+}
+
+TEST_F(AppOptimise, BadInputIsRefusedAndTheStoreStaysAsItWas) {
+  const auto before = app::list_runs(project());
+  ASSERT_TRUE(before);
+  auto fails = [&](const fs::path& e, const std::string& run, const std::string& where_starts) {
+    auto r = app::optimise(request(e, run));
+    ASSERT_FALSE(r) << run;
+    EXPECT_EQ(r.error().where.rfind(where_starts, 0), 0U) << r.error().message();
+  };
+  const std::string file = (dir_->path() / "bad.json").string();
+  fails(write_experiment("bad", {{"initial", {{"index", 7}}}}), "x1", file + "#/initial");
+  fails(write_experiment("bad", {{"initial", {{"series", "nope"}}}}), "x2", file + "#/initial");
+  fails(write_experiment("bad", {{"targets", {{{"series", "phantom"}, {"index", 9},
+                                               {"time_s", 1}}}}}),
+        "x3", file + "#/targets/0");
+  fails(write_experiment("bad", {{"targets", {{{"series", "phantom"}, {"index", 1},
+                                               {"time_s", 1}, {"selection", "none"}}}}}),
+        "x4", file + "#/targets/0/selection");
+  fails(write_experiment("bad", {{"genome", {{"frozen", {{"stress_level", 9}}}}}}), "x5",
+        file + "#/genome/frozen/stress_level");
+  // Resuming a run that does not exist.
+  app::OptimiseRequest missing = request("", "no-such-run");
+  missing.resume = true;
+  EXPECT_FALSE(app::optimise(missing));
+  // Resuming a run whose experiment file changed since.
+  const fs::path e = write_experiment("changing");
+  StopAfter stop(1);
+  ASSERT_FALSE(app::optimise(request(e, "changing"), &stop));
+  const json kept = history("changing");
+  write_experiment("changing", {{"fitness", {{"samples", 301}}}});
+  app::OptimiseRequest resume = request("", "changing");
+  resume.resume = true;
+  auto r = app::optimise(resume);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kConflict);
+  EXPECT_NE(r.error().message().find("changed since"), std::string::npos) << r.error().message();
+  EXPECT_EQ(history("changing").dump(), kept.dump());
+  auto after = app::list_runs(project());
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->size(), before->size() + 1);  // only "changing" was added
+}
+
+}  // namespace
+}  // namespace boodle
