@@ -1,5 +1,7 @@
 /// `boodle optimise` (a GA run of an experiment on a project) and `boodle runs list|show`.
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -27,7 +29,8 @@ struct OptimiseArgs {
 void print_generation(const optimize::GenerationReport& r, const app::PreparedExperiment& p) {
   if (r.generation == 0 || r.evaluations.empty()) {
     std::printf("%4s %8s %8s", "gen", "best", "mean");
-    for (const auto& t : p.setup.targets) std::printf(" %9s", ("cells@" + std::to_string(static_cast<int>(t.time_s)) + "s").c_str());
+    for (const auto& t : p.setup.targets)
+      std::printf(" %9s", fmt::format("cells@{:g}s", t.time_s).c_str());
     std::printf(" %9s %10s\n", "genomes/s", "diverged");
   }
   const optimize::Evaluation& best = r.evaluations[r.best];

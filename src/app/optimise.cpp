@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "boodle/app/simulate.hpp"
@@ -84,6 +85,34 @@ Expected<std::string> experiment_hash(const opt::Experiment& e,
   return h.digest().hex();
 }
 
+/// Every gene must be able to take each of its values without making the scene invalid (a
+/// morphogen switch in a scene without a field, say): the scene is compiled with all genes at
+/// their lowest code, then with each free gene alone at its highest. A failure names the gene,
+/// so a user freezes it or fixes the scene before the run, rather than watching every genome
+/// that draws it score 0.
+Expected<void> check_genes_compile(const opt::Experiment& e, const opt::EvalSetup& setup) {
+  const opt::Genotype& g = setup.genotype;
+  opt::Bits bits(static_cast<std::size_t>(g.bit_count()), 0);
+  auto try_compile = [&](const std::string& what) -> Expected<void> {
+    auto spec = opt::phenotype_scene(setup, bits);
+    auto model = spec ? sim::compile(*spec) : Expected<sim::Model>(spec.error());
+    if (model) return ok();
+    return make_error(ErrorCode::kInvalidArgument, e.origin + "#/genome",
+                      what + " makes the scene invalid: " + model.error().message(),
+                      "genes whose every value the scene accepts (freeze this one, or change the "
+                      "scene)");
+  };
+  if (auto ok = try_compile("the genome with every gene at its lowest value"); !ok) return ok;
+  for (const opt::Gene& gene : g.genes()) {
+    if (gene.frozen) continue;
+    std::fill(bits.begin(), bits.end(), 0);
+    std::fill(bits.begin() + gene.offset, bits.begin() + gene.offset + gene.bits, 1);
+    if (auto ok = try_compile("gene " + gene.path + " at " + fmt::format("{}", gene.max)); !ok)
+      return ok;
+  }
+  return ok();
+}
+
 void apply(const ExperimentOverrides& o, opt::Experiment& e) {
   if (o.generations) e.ga.generations = *o.generations;
   if (o.population) e.ga.population = *o.population;
@@ -134,6 +163,7 @@ Expected<PreparedExperiment> prepare_experiment(const std::filesystem::path& exp
   out.setup.particles = overrides.particles;
   out.setup.seed = e->ga.seed;
   out.setup.initial_cells = static_cast<std::int64_t>(built->state_cells);
+  if (auto ok = check_genes_compile(*e, out.setup); !ok) return ok.error();
   out.experiment = std::move(*e);
   return out;
 }

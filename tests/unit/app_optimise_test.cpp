@@ -174,6 +174,16 @@ TEST_F(AppOptimise, BadInputIsRefusedAndTheStoreStaysAsItWas) {
         "x4", file + "#/targets/0/selection");
   fails(write_experiment("bad", {{"genome", {{"frozen", {{"stress_level", 9}}}}}}), "x5",
         file + "#/genome/frozen/stress_level");
+  // A gene the scene cannot take (morphogen reactivity without a field) is named before the run.
+  {
+    // merge_patch: null removes the key, so the gene is free.
+    json e = {{"genome", {{"frozen", {{"morphogen_reactivity", nullptr}}}}}};
+    auto r = app::optimise(request(write_experiment("bad", e), "x6"));
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().where, file + "#/genome") << r.error().message();
+    EXPECT_NE(r.error().message().find("morphogen_reactivity"), std::string::npos)
+        << r.error().message();
+  }
   // Resuming a run that does not exist.
   app::OptimiseRequest missing = request("", "no-such-run");
   missing.resume = true;
