@@ -20,6 +20,7 @@ struct OptimiseArgs {
   std::string project;
   std::string run;
   std::string resume;
+  bool replace = false;
   int generations = -1, population = -1, threads = 0;
   long long seed = -1, particles = -1;
 };
@@ -53,6 +54,7 @@ int run_optimise(const OptimiseArgs& a) {
   request.experiment = a.experiment;
   request.project = a.project;
   request.run = request.resume ? a.resume : a.run;
+  request.replace = a.replace;
   if (a.generations >= 0) request.overrides.generations = a.generations;
   if (a.population >= 0) request.overrides.population = a.population;
   if (a.seed >= 0) request.overrides.seed = static_cast<std::uint64_t>(a.seed);
@@ -138,6 +140,7 @@ void register_optimise(CLI::App& root, Registry& registry) {
   sub->add_option("--project", args->project, "Project folder")->required();
   sub->add_option("--run", args->run, "Name of the run (default: the experiment's name)");
   sub->add_option("--resume", args->resume, "Continue this run from its last stored generation");
+  sub->add_flag("--replace", args->replace, "Replace a stored run of the same name");
   sub->add_option("--generations", args->generations, "Generations (default: the experiment's)")
       ->check(CLI::Range(1, 1000000));
   sub->add_option("--population", args->population, "Genomes per generation")

@@ -213,11 +213,14 @@ Expected<RunStart> start_new(const OptimiseRequest& r, PreparedExperiment prepar
                              store::Project& project) {
   auto existing = project.find_run(prepared.run);
   if (!existing) return existing.error();
-  if (*existing)
+  if (*existing && r.replace) {
+    if (auto ok = project.delete_run(prepared.run); !ok) return ok.error();
+  } else if (*existing)
     return make_error(ErrorCode::kConflict, "--run " + prepared.run,
                       "project " + r.project.string() + " already has a run '" + prepared.run +
                           "'",
-                      "a new name (--run NAME), or --resume " + prepared.run + " to continue it");
+                      "a new name (--run NAME), --replace, or --resume " + prepared.run +
+                          " to continue it");
   auto text = read_file(r.experiment);
   if (!text) return text.error();
   auto experiment = parse_json(*text, r.experiment.string(), "a JSON experiment document");

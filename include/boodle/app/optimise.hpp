@@ -50,6 +50,7 @@ struct OptimiseRequest {
   std::string run;  ///< the run's name ("" : the experiment's name and the time)
   ExperimentOverrides overrides;
   bool resume = false;  ///< continue run `run` from its checkpoint
+  bool replace = false;  ///< a new run replaces a stored run of the same name
   int threads = 0;      ///< evaluator threads (0: all cores)
   /// The evaluator to use instead of threads (the MPI master's); not owned.
   optimize::Evaluator* evaluator = nullptr;
