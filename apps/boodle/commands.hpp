@@ -58,5 +58,7 @@ void register_demo_project(CLI::App& root, Registry& registry);
 void register_simulate(CLI::App& root, Registry& registry);
 void register_optimise(CLI::App& root, Registry& registry);
 void register_runs(CLI::App& root, Registry& registry);
+void register_report(CLI::App& root, Registry& registry);
+void register_export(CLI::App& root, Registry& registry);
 
 }  // namespace boodle::cli

@@ -46,6 +46,8 @@ int run(int argc, char** argv) {
   register_simulate(app, registry);
   register_optimise(app, registry);
   register_runs(app, registry);
+  register_report(app, registry);
+  register_export(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();
 }
