@@ -370,23 +370,14 @@ std::string hull_view(const BestPhenotype& b, std::size_t k, const View& view) {
 // ---- the tables ----
 
 /// A gene path split into its cell type (unescaped) and the rest ("stiffness",
-/// "behaviours/migration/speed_um_per_s").
-std::pair<std::string, std::string> split_gene_path(std::string_view path) {
-  constexpr std::string_view kPrefix = "cell_types/";
-  if (path.substr(0, kPrefix.size()) != kPrefix) return {"", std::string(path)};
-  path.remove_prefix(kPrefix.size());
-  const std::size_t slash = path.find('/');
-  std::string type;
-  const std::string_view token = path.substr(0, slash);
-  for (std::size_t i = 0; i < token.size(); ++i) {
-    if (token[i] == '~' && i + 1 < token.size()) {
-      type += token[i + 1] == '1' ? '/' : '~';
-      ++i;
-    } else {
-      type += token[i];
-    }
-  }
-  return {type, slash == std::string_view::npos ? "" : std::string(path.substr(slash + 1))};
+/// "behaviours/migration/speed_um_per_s"); the path's tokens are JSON pointer tokens.
+std::pair<std::string, std::string> split_gene_path(const std::string& path) {
+  json::json_pointer pointer("/" + path);
+  std::vector<std::string> tokens;
+  for (; !pointer.empty(); pointer.pop_back()) tokens.insert(tokens.begin(), pointer.back());
+  if (tokens.size() < 3 || tokens[0] != "cell_types") return {"", path};
+  const std::string rest = path.substr(path.find('/', std::string("cell_types/").size()) + 1);
+  return {tokens[1], rest};
 }
 
 std::string gene_value(const opt::Gene& gene, double v) {

@@ -3,3 +3,5 @@ boodle_add_test(test_cli CLI SOURCES cli_test.cpp
   LIBS boodle::store boodle::io boodle::phantom nlohmann_json::nlohmann_json)
 boodle_add_test(test_landmarks_cli CLI SOURCES landmarks_cli_test.cpp
   LIBS boodle::store boodle::phantom boodle::demo boodle::scans nlohmann_json::nlohmann_json)
+boodle_add_test(test_report_cli CLI SOURCES report_cli_test.cpp
+  LIBS boodle::volume nlohmann_json::nlohmann_json)
