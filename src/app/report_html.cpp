@@ -390,6 +390,16 @@ std::string gene_value(const opt::Gene& gene, double v) {
   return fmt::format("{:.4g}", v);
 }
 
+std::string gene_range(const opt::Gene& gene) {
+  switch (gene.kind) {
+    case sim::SpecParameterKind::kBool: return "off / on";
+    case sim::SpecParameterKind::kChoice: return "attraction / repulsion";
+    case sim::SpecParameterKind::kInteger:
+    case sim::SpecParameterKind::kReal: break;
+  }
+  return fmt::format("[{:g}, {:g}]", gene.min, gene.max);
+}
+
 /// Table 1 of the best genome, one table per cell type.
 std::string genes_tables(const BestPhenotype& b) {
   const opt::Genotype& genotype = b.prepared.setup.genotype;
@@ -408,8 +418,8 @@ std::string genes_tables(const BestPhenotype& b) {
     }
     const std::string bits = gene.frozen ? "frozen" : fmt::format("{}: <code>{}</code>", gene.bits,
                                                                   text.substr(gene.offset, gene.bits));
-    out += fmt::format("<tr><td>{}</td><td>{}</td><td>[{:g}, {:g}]</td><td>{}</td></tr>\n",
-                       esc(key), esc(gene_value(gene, values[i])), gene.min, gene.max, bits);
+    out += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", esc(key),
+                       esc(gene_value(gene, values[i])), esc(gene_range(gene)), bits);
   }
   return genotype.genes().empty() ? out : out + "</table>\n";
 }
