@@ -80,10 +80,10 @@ Expected<LoadedRun> load_run(const std::filesystem::path& project, std::string_v
   out.prepared = std::move(*prepared);
   auto bits = opt::from_text(out.best.bits, out.prepared.setup.genotype.bit_count());
   if (!bits)
-    return make_error(bits.error().code,
-                      fmt::format("{}, generation {} genome {}", where, out.best.generation,
-                                  out.best.index),
-                      bits.error().message());
+    return make_error(
+        bits.error().code,
+        fmt::format("{}, generation {} genome {}", where, out.best.generation, out.best.index),
+        bits.error().message());
   out.bits = std::move(*bits);
   return out;
 }
@@ -94,8 +94,8 @@ Expected<void> check_out_folder(const std::filesystem::path& file) {
       file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
   std::error_code ec;
   if (!std::filesystem::is_directory(folder, ec))
-    return make_error(ErrorCode::kIo, file.string(), "its folder " + folder.string() +
-                                                         " does not exist",
+    return make_error(ErrorCode::kIo, file.string(),
+                      "its folder " + folder.string() + " does not exist",
                       "an output path in an existing folder");
   return {};
 }
@@ -110,8 +110,8 @@ Expected<BestGenome> best_genome(const json& generations, std::string_view where
   for (const json& g : generations) {
     const json genomes = g.value("genomes", json());
     if (!genomes.is_array() || genomes.empty())
-      return make_error(ErrorCode::kFormat, std::string(where),
-                        "a generation without genomes", "a history entry with \"genomes\"");
+      return make_error(ErrorCode::kFormat, std::string(where), "a generation without genomes",
+                        "a history entry with \"genomes\"");
     for (std::size_t i = 0; i < genomes.size(); ++i) {
       const json f = genomes[i].value("fitness", json());
       const double fitness = f.is_number() ? f.get<double>() : -HUGE_VAL;  // NaN ranks last
@@ -124,8 +124,8 @@ Expected<BestGenome> best_genome(const json& generations, std::string_view where
   return *best;
 }
 
-Expected<BestPhenotype> best_phenotype(const std::filesystem::path& project,
-                                       std::string_view run, Progress* progress) {
+Expected<BestPhenotype> best_phenotype(const std::filesystem::path& project, std::string_view run,
+                                       Progress* progress) {
   auto loaded = load_run(project, run, progress);
   if (!loaded) return loaded.error();
   NullProgress quiet;
@@ -134,7 +134,8 @@ Expected<BestPhenotype> best_phenotype(const std::filesystem::path& project,
                       loaded->best.index));
   BestPhenotype out;
   out.evaluation = opt::evaluate(loaded->prepared.setup, loaded->bits);
-  const json& stored = loaded->run["generations"][loaded->best_entry]["genomes"][loaded->best.index];
+  const json& stored =
+      loaded->run["generations"][loaded->best_entry]["genomes"][loaded->best.index];
   out.reproduced = reproduces(stored, out.evaluation);
   p.end(fmt::format("F {:.4f}{}", out.evaluation.fitness,
                     out.reproduced ? " (as stored)" : ": differs from the stored history"));

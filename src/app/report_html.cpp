@@ -31,11 +31,20 @@ std::string esc(std::string_view text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -94,8 +103,7 @@ struct Axis {
     const double p = std::pow(10.0, std::floor(std::log10(raw)));
     double step = raw / p < 1.5 ? p : raw / p < 3.5 ? 2 * p : raw / p < 7.5 ? 5 * p : 10 * p;
     if (whole) step = std::max(step, 1.0);
-    for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step)
-      out.push_back(v);
+    for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) out.push_back(v);
     return out;
   }
 };
@@ -109,8 +117,12 @@ class SvgPlot {
 
   SvgPlot(std::string id, std::string title, Axis x, Axis y, double width = 560,
           double height = 320)
-      : id_(std::move(id)), title_(std::move(title)), x_(std::move(x)), y_(std::move(y)),
-        width_(width), height_(height) {}
+      : id_(std::move(id)),
+        title_(std::move(title)),
+        x_(std::move(x)),
+        y_(std::move(y)),
+        width_(width),
+        height_(height) {}
 
   /// Widens the shorter axis so that one unit is as long on both (a true-shape projection).
   void equal_aspect() {
@@ -164,9 +176,9 @@ class SvgPlot {
         role, d, colour, colour);
   }
   void note(std::string_view text) {
-    body_ += fmt::format(
-        "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"12\" fill=\"#555\">{}</text>\n", kLeft + 8,
-        kTop + 16, esc(text));
+    body_ +=
+        fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"12\" fill=\"#555\">{}</text>\n",
+                    kLeft + 8, kTop + 16, esc(text));
   }
   /// A legend entry: a line sample, or a dot for marks drawn with markers().
   void legend(std::string name, const char* colour, bool dot = false) {
@@ -210,9 +222,9 @@ std::string SvgPlot::axes() const {
         "<text x=\"{3}\" y=\"{4:.1f}\" font-size=\"11\" text-anchor=\"end\">{5}</text>\n",
         y, x0 - 5, x0, x0 - 8, y + 4, tick_label(t));
   }
-  out += fmt::format(
-      "<text x=\"{:.1f}\" y=\"{}\" font-size=\"12\" text-anchor=\"middle\">{}</text>\n",
-      (x0 + x1) / 2, height_ - 10, esc(x_.label));
+  out +=
+      fmt::format("<text x=\"{:.1f}\" y=\"{}\" font-size=\"12\" text-anchor=\"middle\">{}</text>\n",
+                  (x0 + x1) / 2, height_ - 10, esc(x_.label));
   out += fmt::format(
       "<text transform=\"translate(16,{:.1f}) rotate(-90)\" font-size=\"12\" "
       "text-anchor=\"middle\">{}</text>\n",
@@ -237,13 +249,14 @@ std::string SvgPlot::svg() const {
   double x = kLeft;
   for (const LegendEntry& e : legend_) {
     const double y = height_ + kLegend - 8;
-    out += e.dot ? fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"4\" fill=\"{}\"/>",
-                               x + 9, y - 4, e.colour)
-                 : fmt::format("<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" "
-                               "stroke=\"{3}\" stroke-width=\"3\"/>",
-                               x, y - 4, x + 18, e.colour);
-    out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"11\">{}</text>\n", x + 24,
-                       y, esc(e.name));
+    out += e.dot ? fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"4\" fill=\"{}\"/>", x + 9,
+                               y - 4, e.colour)
+                 : fmt::format(
+                       "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" "
+                       "stroke=\"{3}\" stroke-width=\"3\"/>",
+                       x, y - 4, x + 18, e.colour);
+    out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"11\">{}</text>\n", x + 24, y,
+                       esc(e.name));
     x += 40 + 6.2 * static_cast<double>(e.name.size());
   }
   return out + "</svg>\n";
@@ -334,7 +347,8 @@ void draw_hull(SvgPlot& plot, std::span<const opt::Point3> vertices,
   for (const auto& t : triangles)
     for (int e = 0; e < 3; ++e) edges.insert(std::minmax(t[e], t[(e + 1) % 3]));
   std::vector<std::pair<Xy, Xy>> lines;
-  for (const auto& [a, b] : edges) lines.emplace_back(project(vertices[a], view), project(vertices[b], view));
+  for (const auto& [a, b] : edges)
+    lines.emplace_back(project(vertices[a], view), project(vertices[b], view));
   plot.segments(lines, colour, 0.6, 0.3, std::string(role) + "-edges");
   std::vector<Xy> points;
   for (const opt::Point3& p : vertices) points.push_back(project(p, view));
@@ -382,20 +396,27 @@ std::pair<std::string, std::string> split_gene_path(const std::string& path) {
 
 std::string gene_value(const opt::Gene& gene, double v) {
   switch (gene.kind) {
-    case sim::SpecParameterKind::kBool: return v >= 0.5 ? "on" : "off";
-    case sim::SpecParameterKind::kChoice: return v >= 0.5 ? "repulsion (1)" : "attraction (0)";
-    case sim::SpecParameterKind::kInteger: return fmt::format("{}", std::llround(v));
-    case sim::SpecParameterKind::kReal: break;
+    case sim::SpecParameterKind::kBool:
+      return v >= 0.5 ? "on" : "off";
+    case sim::SpecParameterKind::kChoice:
+      return v >= 0.5 ? "repulsion (1)" : "attraction (0)";
+    case sim::SpecParameterKind::kInteger:
+      return fmt::format("{}", std::llround(v));
+    case sim::SpecParameterKind::kReal:
+      break;
   }
   return fmt::format("{:.4g}", v);
 }
 
 std::string gene_range(const opt::Gene& gene) {
   switch (gene.kind) {
-    case sim::SpecParameterKind::kBool: return "off / on";
-    case sim::SpecParameterKind::kChoice: return "attraction / repulsion";
+    case sim::SpecParameterKind::kBool:
+      return "off / on";
+    case sim::SpecParameterKind::kChoice:
+      return "attraction / repulsion";
     case sim::SpecParameterKind::kInteger:
-    case sim::SpecParameterKind::kReal: break;
+    case sim::SpecParameterKind::kReal:
+      break;
   }
   return fmt::format("[{:g}, {:g}]", gene.min, gene.max);
 }
@@ -416,8 +437,9 @@ std::string genes_tables(const BestPhenotype& b) {
           "<h3>{}</h3>\n<table><tr><th>gene</th><th>value</th><th>range</th><th>bits</th></tr>\n",
           esc(type.empty() ? "other" : type));
     }
-    const std::string bits = gene.frozen ? "frozen" : fmt::format("{}: <code>{}</code>", gene.bits,
-                                                                  text.substr(gene.offset, gene.bits));
+    const std::string bits = gene.frozen ? "frozen"
+                                         : fmt::format("{}: <code>{}</code>", gene.bits,
+                                                       text.substr(gene.offset, gene.bits));
     out += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", esc(key),
                        esc(gene_value(gene, values[i])), esc(gene_range(gene)), bits);
   }
@@ -450,7 +472,8 @@ std::string header(const BestPhenotype& b) {
   const json& run = b.run;
   const json settings = run.value("settings", json::object());
   const opt::Evaluation& e = b.evaluation;
-  std::string out = fmt::format("<h1>Run {}</h1>\n<table class=\"facts\">\n", esc(text_of(run, "name")));
+  std::string out =
+      fmt::format("<h1>Run {}</h1>\n<table class=\"facts\">\n", esc(text_of(run, "name")));
   auto row = [&](std::string_view name, const std::string& value) {
     out += fmt::format("<tr><th>{}</th><td>{}</td></tr>\n", name, esc(value));
   };
@@ -463,16 +486,16 @@ std::string header(const BestPhenotype& b) {
   row("particles per cell", settings.value("particles", json()).is_null()
                                 ? std::string("the scene's")
                                 : text_of(settings, "particles"));
-  row("date (UTC)", "created " + text_of(run, "created_utc") + ", updated " +
-                        text_of(run, "updated_utc"));
+  row("date (UTC)",
+      "created " + text_of(run, "created_utc") + ", updated " + text_of(run, "updated_utc"));
   row("best genome", fmt::format("generation {}, genome #{}: F {:.4f}", b.best.generation,
                                  b.best.index, b.best.fitness));
-  row("re-evaluated", fmt::format("F {:.4f}, shape {:.4f}, count error {:.3f}{}{}", e.fitness,
-                                  e.shape, e.count_error,
-                                  e.diverged.empty() ? "" : ", diverged: " + e.diverged,
-                                  b.reproduced ? " (as stored)"
-                                               : " (differs from the stored history: the engine "
-                                                 "changed since the run)"));
+  row("re-evaluated",
+      fmt::format("F {:.4f}, shape {:.4f}, count error {:.3f}{}{}", e.fitness, e.shape,
+                  e.count_error, e.diverged.empty() ? "" : ", diverged: " + e.diverged,
+                  b.reproduced ? " (as stored)"
+                               : " (differs from the stored history: the engine "
+                                 "changed since the run)"));
   return out + "</table>\n";
 }
 
@@ -494,9 +517,10 @@ std::string report_html(const BestPhenotype& b) {
   out += "<h2>Targets (the best genome)</h2>\n" + targets_table(b);
   out += "<h2>Fitness</h2>\n" + fitness_plot(b.run["generations"]);
   out += "<h2>Cell count</h2>\n" + cells_plot(b);
-  out += "<h2>Hulls</h2>\n<p>Each target's hull (red) and the best phenotype's (blue), projected; "
-         "green: shortest distances from the simulated sample to the target's (the paper's "
-         "Fig. 8).</p>\n";
+  out +=
+      "<h2>Hulls</h2>\n<p>Each target's hull (red) and the best phenotype's (blue), projected; "
+      "green: shortest distances from the simulated sample to the target's (the paper's "
+      "Fig. 8).</p>\n";
   for (std::size_t k = 0; k < b.evaluation.targets.size(); ++k) {
     out += "<div>\n";
     for (const View& view : kViews) out += hull_view(b, k, view);

@@ -1,8 +1,6 @@
 // Run reports (app/report.hpp): the best genome of a history, its re-evaluation, the HTML report
 // and the best phenotype's ParaView series, on a tiny run of the mock experiment.
 
-#include "boodle/app/report.hpp"
-
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -15,6 +13,7 @@
 
 #include "boodle/app/demo_project.hpp"
 #include "boodle/app/optimise.hpp"
+#include "boodle/app/report.hpp"
 #include "boodle/store/project.hpp"
 #include "test_util.hpp"
 
@@ -58,8 +57,8 @@ std::size_t count(const std::string& text, const std::string& what) {
     if (tag.starts_with("!DOCTYPE")) continue;
     if (count(tag, "\"") % 2 != 0 || tag.find('<') != std::string::npos)
       return ::testing::AssertionFailure() << "bad tag <" << tag << ">";
-    const std::string name = tag.substr(tag[0] == '/' ? 1 : 0, tag.find_first_of(" /", 1) -
-                                                                   (tag[0] == '/' ? 1 : 0));
+    const std::string name =
+        tag.substr(tag[0] == '/' ? 1 : 0, tag.find_first_of(" /", 1) - (tag[0] == '/' ? 1 : 0));
     if (tag[0] == '/') {
       if (open.empty() || open.back() != name)
         return ::testing::AssertionFailure()
@@ -90,12 +89,17 @@ class AppReport : public ::testing::Test {
         {"name", "tiny"},
         {"scene", std::string(BOODLE_SOURCE_DIR) + "/scenes/mock-experiment-scene.json"},
         {"initial", {{"series", "phantom"}, {"index", 0}}},
-        {"targets", json::array({{{"series", "phantom"}, {"index", 1}, {"time_s", 1}, {"cells", 554}},
-                                 {{"series", "phantom"}, {"index", 2}, {"time_s", 2}, {"cells", 889}},
-                                 {{"series", "phantom"}, {"index", 3}, {"time_s", 3}, {"cells", 1296}}})},
-        {"genome", {{"frozen", {{"chemical_division", false}, {"division_signal_strength", 5},
-                                {"emission_rate", 0}, {"morphogen_reactivity", false},
-                                {"morphogen_reaction", 0}}}}},
+        {"targets",
+         json::array({{{"series", "phantom"}, {"index", 1}, {"time_s", 1}, {"cells", 554}},
+                      {{"series", "phantom"}, {"index", 2}, {"time_s", 2}, {"cells", 889}},
+                      {{"series", "phantom"}, {"index", 3}, {"time_s", 3}, {"cells", 1296}}})},
+        {"genome",
+         {{"frozen",
+           {{"chemical_division", false},
+            {"division_signal_strength", 5},
+            {"emission_rate", 0},
+            {"morphogen_reactivity", false},
+            {"morphogen_reaction", 0}}}}},
         {"ga", {{"population", 4}, {"generations", 2}, {"seed", 1}}},
         {"fitness", {{"samples", 500}}}};
     std::ofstream(*dir_ / "experiment.json") << experiment.dump(2);
@@ -143,7 +147,8 @@ TEST(AppReportBest, HighestFitnessEarliestGenerationLowestIndex) {
 TEST_F(AppReport, BestPhenotypeReproducesTheStoredBest) {
   const json generations = history();
   double stored_best = -1;
-  for (const json& g : generations) stored_best = std::max(stored_best, g["best_fitness"].get<double>());
+  for (const json& g : generations)
+    stored_best = std::max(stored_best, g["best_fitness"].get<double>());
   auto best = app::best_phenotype(project(), "tiny-run");
   ASSERT_TRUE(best) << best.error().message();
   EXPECT_TRUE(best->reproduced);
@@ -168,14 +173,15 @@ TEST_F(AppReport, ReportHasEveryPlotTheSegmentsAndTheBestF) {
   // Fitness, cell count, and two views per target.
   EXPECT_EQ(count(html, "<svg "), 2u + 2u * 3u);
   EXPECT_EQ(count(html, "</svg>"), 2u + 2u * 3u);
-  for (const char* id : {"id=\"fitness\"", "id=\"cells\"", "id=\"target-0-x-y\"",
-                         "id=\"target-2-x-z\""})
+  for (const char* id :
+       {"id=\"fitness\"", "id=\"cells\"", "id=\"target-0-x-y\"", "id=\"target-2-x-z\""})
     EXPECT_NE(html.find(id), std::string::npos) << id;
   EXPECT_NE(html.find("Run tiny-run"), std::string::npos);
   EXPECT_NE(html.find(fmt::format("F {:.4f}", r->best.fitness)), std::string::npos);
   // Green shortest-distance segments in every view, and both hulls.
   EXPECT_EQ(count(html, "class=\"segments\" d=\"M"), 6u);
-  EXPECT_EQ(count(html, "class=\"segments\""), count(html, "stroke=\"#2ca02c\" stroke-width=\"1.2\""));
+  EXPECT_EQ(count(html, "class=\"segments\""),
+            count(html, "stroke=\"#2ca02c\" stroke-width=\"1.2\""));
   EXPECT_EQ(count(html, "class=\"target-hull\""), 6u);
   EXPECT_EQ(count(html, "class=\"simulated-hull\""), 6u);
   // Table 1 of both cell types, frozen genes marked; nothing loaded from elsewhere.
