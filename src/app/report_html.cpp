@@ -269,10 +269,14 @@ std::string fitness_plot(const json& generations) {
   std::vector<double> xs, ys;
   for (const json& g : generations) {
     const auto x = static_cast<double>(g.value("generation", std::int64_t{0}));
-    best.push_back({x, g.value("best_fitness", 0.0)});
-    mean.push_back({x, g.value("mean_fitness", 0.0)});
     xs.push_back(x);
-    ys.push_back(best.back()[1]), ys.push_back(mean.back()[1]);
+    // A NaN fitness is stored as null: no point.
+    for (auto [key, line] : {std::pair{"best_fitness", &best}, std::pair{"mean_fitness", &mean}}) {
+      const json f = g.value(key, json());
+      if (!f.is_number()) continue;
+      line->push_back({x, f.get<double>()});
+      ys.push_back(f.get<double>());
+    }
   }
   Axis x = Axis::fit(xs, "generation", false, 0.02);
   x.whole = true;

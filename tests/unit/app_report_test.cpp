@@ -244,6 +244,12 @@ TEST_F(AppReport, ClearErrors) {
   auto every = app::export_best(request);
   ASSERT_FALSE(every);
   EXPECT_EQ(every.error().code, ErrorCode::kInvalidArgument);
+  std::ofstream(dir_->path() / "a-file") << "x";
+  request.every = 10;
+  request.out = dir_->path() / "a-file" / "best";  // a folder inside a file
+  auto unmakeable = app::export_best(request);
+  ASSERT_FALSE(unmakeable);
+  EXPECT_EQ(unmakeable.error().code, ErrorCode::kIo);
 }
 
 }  // namespace
