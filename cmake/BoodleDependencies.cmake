@@ -39,3 +39,17 @@ find_library(XXHASH_LIBRARY NAMES xxhash REQUIRED)
 add_library(boodle_xxhash INTERFACE)
 target_include_directories(boodle_xxhash SYSTEM INTERFACE ${XXHASH_INCLUDE_DIR})
 target_link_libraries(boodle_xxhash INTERFACE ${XXHASH_LIBRARY})
+
+# Open MPI (optional): the MPI evaluator of `mpirun -np N boodle optimise` (src/optimize/mpi.cpp,
+# the only file that includes mpi.h). Without it, or with -DBOODLE_WITH_MPI=OFF, every
+# evaluation runs on threads and the rest of Boodle is the same.
+option(BOODLE_WITH_MPI "Build the MPI evaluator (mpirun -np N boodle optimise)" ON)
+set(BOODLE_HAVE_MPI OFF)
+if(BOODLE_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    set(BOODLE_HAVE_MPI ON)
+  else()
+    message(STATUS "BOODLE_WITH_MPI: no MPI found (Debian: libopenmpi-dev); building without it")
+  endif()
+endif()

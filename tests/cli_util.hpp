@@ -17,10 +17,10 @@ struct CliRun {
   std::string out, err;
 };
 
-/// Runs `boodle ARGS`, capturing stdout and (through a file in `scratch`) stderr.
-inline CliRun boodle_cli(const std::string& args, const std::filesystem::path& scratch) {
+/// Runs the shell command `command`, capturing stdout and (through a file in `scratch`) stderr.
+inline CliRun run_shell(const std::string& command, const std::filesystem::path& scratch) {
   const auto err_file = scratch / "stderr.txt";
-  const std::string cmd = std::string(BOODLE_CLI) + " " + args + " 2>" + err_file.string();
+  const std::string cmd = command + " 2>" + err_file.string();
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
@@ -34,6 +34,11 @@ inline CliRun boodle_cli(const std::string& args, const std::filesystem::path& s
   ss << e.rdbuf();
   r.err = ss.str();
   return r;
+}
+
+/// Runs `boodle ARGS`, capturing stdout and (through a file in `scratch`) stderr.
+inline CliRun boodle_cli(const std::string& args, const std::filesystem::path& scratch) {
+  return run_shell(std::string(BOODLE_CLI) + " " + args, scratch);
 }
 
 }  // namespace boodle::testing

@@ -1,11 +1,13 @@
 /// `boodle optimise` (a GA run of an experiment on a project) and `boodle runs list|show`.
 
 #include <cstdio>
+#include <exception>
 #include <memory>
 #include <string>
 
 #include "boodle/app/optimise.hpp"
 #include "boodle/core/progress.hpp"
+#include "boodle/optimize/mpi.hpp"
 #include "commands.hpp"
 #include "state_args.hpp"
 
@@ -41,12 +43,12 @@ void print_generation(const optimize::GenerationReport& r, const app::PreparedEx
   std::fflush(stdout);
 }
 
-int run_optimise(const OptimiseArgs& a) {
+Expected<app::OptimiseRequest> make_request(const OptimiseArgs& a) {
   app::OptimiseRequest request;
   request.resume = !a.resume.empty();
   if (!request.resume && a.experiment.empty())
-    return report(make_error(ErrorCode::kInvalidArgument, "optimise", "no experiment file",
-                             "boodle optimise EXPERIMENT --project DIR, or --resume NAME"));
+    return make_error(ErrorCode::kInvalidArgument, "optimise", "no experiment file",
+                      "boodle optimise EXPERIMENT --project DIR, or --resume NAME");
   request.experiment = a.experiment;
   request.project = a.project;
   request.run = request.resume ? a.resume : a.run;
@@ -56,14 +58,94 @@ int run_optimise(const OptimiseArgs& a) {
   if (a.particles >= 0) request.overrides.particles = a.particles;
   request.threads = a.threads;
   request.on_generation = print_generation;
+  return request;
+}
+
+/// "boodle: rank K: error: <message>" on stderr (every rank of an MPI job reports its own
+/// errors); returns exit code 1.
+int report_on_rank(int rank, const Error& error) {
+  std::fprintf(stderr, "boodle: rank %d: error: %s\n", rank, error.message().c_str());
+  return 1;
+}
+
+/// The GA on this process (rank 0 under mpirun) with `evaluator`, described as `evaluator_name`;
+/// errors are reported with `rank`'s prefix (-1: none).
+int run_master(app::OptimiseRequest request, optimize::Evaluator& evaluator,
+               const std::string& evaluator_name, const std::string& project, int rank) {
+  std::printf("evaluator: %s\n", evaluator_name.c_str());
+  std::fflush(stdout);
+  request.evaluator = &evaluator;
   auto progress = make_console_progress(stderr);
   auto r = app::optimise(request, progress.get());
-  if (!r) return report(r.error());
+  if (!r) return rank < 0 ? report(r.error()) : report_on_rank(rank, r.error());
   std::printf("run %s: %lld generations (%lld evaluated now) in %.1f s; best F %.4f\n",
               r->run.c_str(), static_cast<long long>(r->generations),
               static_cast<long long>(r->evaluated), r->wall_s, r->best_fitness);
-  std::printf("show it: boodle runs show %s --project %s\n", r->run.c_str(), a.project.c_str());
+  std::printf("show it: boodle runs show %s --project %s\n", r->run.c_str(), project.c_str());
   return 0;
+}
+
+int run_on_threads(const app::OptimiseRequest& request, const std::string& project) {
+  optimize::ThreadEvaluator threads(request.threads);
+  const int n = threads.threads();
+  return run_master(request, threads, std::to_string(n) + (n == 1 ? " thread" : " threads"),
+                    project, -1);
+}
+
+#if BOODLE_HAVE_MPI
+/// A worker rank: the same preparation as the master's (app::prepare_run writes nothing), then
+/// genomes until the master says stop.
+int run_worker(const optimize::MpiSession& mpi, const app::OptimiseRequest& request) {
+  auto prepared = app::prepare_run(request);
+  if (!prepared) {
+    report_on_rank(mpi.rank(), prepared.error());
+    optimize::refuse_mpi_work(mpi, prepared.error().message());
+    return 1;
+  }
+  if (auto ok = optimize::run_mpi_worker(mpi, prepared->setup); !ok)
+    return report_on_rank(mpi.rank(), ok.error());
+  return 0;
+}
+
+/// Under mpirun: rank 0 runs the GA with the MPI evaluator, the others evaluate. One rank alone
+/// uses threads. An exception (a bug, memory) on any rank is reported there and ends the job,
+/// since the other ranks may be waiting on this one.
+int run_under_mpirun(const app::OptimiseRequest& request, const std::string& project) {
+  optimize::MpiSession mpi;
+  if (mpi.size() == 1) return run_on_threads(request, project);
+  try {
+    if (mpi.rank() != 0) return run_worker(mpi, request);
+    optimize::MpiEvaluator evaluator(mpi);
+    const int workers = evaluator.workers();
+    const int rc = run_master(
+        request, evaluator,
+        "MPI, " + std::to_string(workers) + (workers == 1 ? " worker" : " workers"), project, 0);
+    evaluator.stop_workers();
+    return rc;
+  } catch (const std::exception& e) {
+    report_on_rank(mpi.rank(), make_error(ErrorCode::kInternal, "", std::string("internal error: ") + e.what()));
+    mpi.abort(1);
+  }
+}
+#else
+int run_under_mpirun(const app::OptimiseRequest& request, const std::string& project) {
+  const optimize::MpirunEnvironment env = optimize::mpirun_environment();
+  if (env.size <= 1) return run_on_threads(request, project);
+  // Each rank would run the whole GA on its own and write the same run.
+  return report_on_rank(
+      env.rank, make_error(ErrorCode::kUnsupported, "mpirun -np " + std::to_string(env.size),
+                           "this boodle was built without MPI (BOODLE_WITH_MPI=OFF, or no MPI "
+                           "found)",
+                           "a boodle built with Open MPI (libopenmpi-dev), or no mpirun"));
+}
+#endif
+
+int run_optimise(const OptimiseArgs& a) {
+  auto request = make_request(a);
+  if (!request) return report(request.error());
+  // MPI only under mpirun: a plain `boodle optimise` never initialises it.
+  if (optimize::mpirun_environment().started) return run_under_mpirun(*request, a.project);
+  return run_on_threads(*request, a.project);
 }
 
 struct RunsArgs {
@@ -114,6 +196,8 @@ constexpr const char* kOptimiseExamples =
     "      --generations 3 --population 8 --particles 1\n"
     "  boodle optimise --resume quick --project demo-out/project\n"
     "  boodle runs show quick --project demo-out/project --json\n"
+    "  mpirun -np 3 boodle optimise scenes/mock-experiment.json --project demo-out/project \\\n"
+    "      --run cluster --particles 1     # rank 0 breeds, ranks 1-2 evaluate\n"
     "Each generation is stored (with the GA's checkpoint) as soon as it is evaluated: a run that\n"
     "was stopped or killed continues with --resume, to the same result.";
 
@@ -139,7 +223,8 @@ void register_optimise(CLI::App& root, Registry& registry) {
       ->check(CLI::Range(1, 1000000));
   sub->add_option("--population", args->population, "Genomes per generation")
       ->check(CLI::Range(2, 1000000));
-  sub->add_option("--threads", args->threads, "Genomes evaluated at once (0 = all cores)")
+  sub->add_option("--threads", args->threads, "Genomes evaluated at once (0 = all cores); under mpirun with N > 1 ranks, N - 1 "
+                  "worker ranks evaluate one genome each instead")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));
   sub->add_option("--seed", args->seed, "Seed of the GA and the worlds")

@@ -3,3 +3,6 @@ boodle_add_test(test_cli CLI SOURCES cli_test.cpp
   LIBS boodle::store boodle::io boodle::phantom nlohmann_json::nlohmann_json)
 boodle_add_test(test_landmarks_cli CLI SOURCES landmarks_cli_test.cpp
   LIBS boodle::store boodle::phantom boodle::demo boodle::scans nlohmann_json::nlohmann_json)
+# 1 thread = 2 threads = mpirun -np 3 (the MPI cases skip without mpirun or MPI).
+boodle_add_test(test_optimise_mpi CLI SOURCES optimise_mpi_test.cpp
+  LIBS boodle::optimize nlohmann_json::nlohmann_json)
