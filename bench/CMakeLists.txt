@@ -20,5 +20,5 @@ target_link_libraries(bench_sim_scaling PRIVATE boodle::sim)
 boodle_target_defaults(bench_sim_scaling)
 # Convex-hull fitness: the hull of a phenotype's particles, and sample + compare per target.
 add_executable(bench_optimize optimize_bench.cpp)
-target_link_libraries(bench_optimize PRIVATE boodle::optimize benchmark::benchmark)
+target_link_libraries(bench_optimize PRIVATE boodle::optimize boodle::store benchmark::benchmark)
 boodle_target_defaults(bench_optimize)

@@ -5,6 +5,10 @@
 // BM_ConvexHull/1296/64: the last target's 1 296 cells x 64 particles = 82 944 points. The blob is
 // cells (small jittered spheres of particles) packed at random in a ball, so most particles are
 // interior, as in a real embryo.
+// BM_MasterGeneration/P: what the GA master does per generation of P genomes besides waiting for
+// evaluations (breed, history JSON, the store's append with its fsync); BM_MasterDecode/P: what
+// the MPI master adds, decoding P results (evaluation_codec.hpp). Both model the efficiency of
+// mpirun -np N: docs/optimise.md, "Scale-out (threads and MPI)".
 
 #include <benchmark/benchmark.h>
 
@@ -12,8 +16,16 @@
 #include <numbers>
 #include <vector>
 
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <unistd.h>
+
 #include "boodle/core/rng.hpp"
+#include "boodle/optimize/evaluation_codec.hpp"
 #include "boodle/optimize/fitness.hpp"
+#include "boodle/optimize/run.hpp"
+#include "boodle/store/project.hpp"
 
 using namespace boodle;
 using optimize::Point3;
@@ -98,6 +110,90 @@ void BM_Compare(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Compare)->Arg(2000)->Unit(benchmark::kMillisecond);
+
+/// A zero-cost stand-in for a genome's evaluation with the mock experiment's shape: 3 targets,
+/// each with 64 segments and a hull of 300 vertices and 596 triangles, 61 cell counts.
+optimize::Evaluation fake_evaluation(CounterRng& rng) {
+  optimize::Evaluation e;
+  for (int k = 0; k < 3; ++k) {
+    optimize::TargetScore t;
+    t.time_s = 20.0 * (k + 1), t.reached = true, t.cells = 554 + 300 * k;
+    t.d_um = rng.uniform(1, 50), t.size_um = 80, t.f = 1 / (1 + t.d_um / t.size_um);
+    for (int i = 0; i < 64; ++i)
+      t.segments.push_back({{rng.uniform(0, 99), rng.uniform(0, 99), rng.uniform(0, 99)},
+                            {rng.uniform(0, 99), rng.uniform(0, 99), rng.uniform(0, 99)},
+                            rng.uniform(0, 9)});
+    for (int i = 0; i < 300; ++i)
+      t.hull_vertices.push_back({rng.uniform(0, 99), rng.uniform(0, 99), rng.uniform(0, 99)});
+    for (std::uint32_t i = 0; i < 596; ++i) t.hull_triangles.push_back({i % 300, (i + 1) % 300, (i + 2) % 300});
+    e.targets.push_back(std::move(t));
+  }
+  e.shape = e.fitness = rng.uniform(0, 1);
+  for (int s = 0; s <= 60; ++s) e.cells_per_s.push_back(202 + 18 * s);
+  e.steps = 3600;
+  return e;
+}
+
+optimize::Genotype two_type_genotype() {
+  std::vector<optimize::Gene> genes = optimize::table1_genes("epithelium");
+  for (auto& g : optimize::table1_genes("mesenchyme")) genes.push_back(std::move(g));
+  auto genotype = optimize::make_genotype(std::move(genes), "bench");
+  return genotype ? std::move(*genotype) : optimize::Genotype{};
+}
+
+void BM_MasterGeneration(benchmark::State& state) {
+  const auto population = static_cast<int>(state.range(0));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("boodle-bench-master-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  auto project = store::Project::open(dir, store::OpenMode::kCreateIfMissing);
+  store::RunRecord record;
+  record.name = "bench", record.experiment_json = "{}", record.experiment_hash = "0";
+  record.settings_json = "{}";
+  if (!project || !project->create_run(record)) {
+    state.SkipWithError("cannot create the bench project");
+    return;
+  }
+  const optimize::Genotype genotype = two_type_genotype();
+  optimize::GaSettings ga;
+  ga.population = population;
+  CounterRng rng(7);
+  std::vector<optimize::Evaluation> evaluations;
+  for (int i = 0; i < population; ++i) evaluations.push_back(fake_evaluation(rng));
+  optimize::GaCheckpoint checkpoint{0, optimize::initial_population(ga, genotype.bit_count())};
+  for (auto _ : state) {
+    optimize::GenerationReport report;
+    report.generation = checkpoint.generation;
+    report.genomes = checkpoint.population;
+    report.evaluations = evaluations;  // the evaluator's result, at no cost
+    for (const auto& e : report.evaluations) report.fitness.push_back(e.fitness);
+    auto next = optimize::breed(ga, 0.5, report);
+    const std::string history = optimize::history_json(report, genotype).dump();
+    if (!next || !project->append_generation("bench", {report.generation, history},
+                                             optimize::to_json(*next).dump())) {
+      state.SkipWithError("breed or append failed");
+      break;
+    }
+    checkpoint = std::move(*next);
+  }
+  state.counters["genomes"] = population;
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_MasterGeneration)->Arg(16)->Arg(64)->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond);
+
+void BM_MasterDecode(benchmark::State& state) {
+  const auto population = static_cast<std::size_t>(state.range(0));
+  CounterRng rng(7);
+  std::vector<std::string> messages(population);
+  for (auto& m : messages) optimize::encode_evaluation(fake_evaluation(rng), m);
+  for (auto _ : state)
+    for (const auto& m : messages) {
+      auto e = optimize::decode_evaluation(m, "bench");
+      benchmark::DoNotOptimize(e);
+    }
+  state.counters["bytes_per_result"] = static_cast<double>(messages.front().size());
+}
+BENCHMARK(BM_MasterDecode)->Arg(16)->Arg(64)->Arg(256)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
