@@ -123,7 +123,8 @@ int run_under_mpirun(const app::OptimiseRequest& request, const std::string& pro
     evaluator.stop_workers();
     return rc;
   } catch (const std::exception& e) {
-    report_on_rank(mpi.rank(), make_error(ErrorCode::kInternal, "", std::string("internal error: ") + e.what()));
+    report_on_rank(mpi.rank(), make_error(ErrorCode::kInternal, "",
+                                          std::string("internal error: ") + e.what()));
     mpi.abort(1);
   }
 }
@@ -223,7 +224,8 @@ void register_optimise(CLI::App& root, Registry& registry) {
       ->check(CLI::Range(1, 1000000));
   sub->add_option("--population", args->population, "Genomes per generation")
       ->check(CLI::Range(2, 1000000));
-  sub->add_option("--threads", args->threads, "Genomes evaluated at once (0 = all cores); under mpirun with N > 1 ranks, N - 1 "
+  sub->add_option("--threads", args->threads,
+                  "Genomes evaluated at once (0 = all cores); under mpirun with N > 1 ranks, N - 1 "
                   "worker ranks evaluate one genome each instead")
       ->capture_default_str()
       ->check(CLI::Range(0, 1024));

@@ -1,7 +1,7 @@
 /// The MPI master and workers (mpi.hpp). The only file that includes mpi.h.
 ///
 /// Messages, all MPI_BYTE on MPI_COMM_WORLD, sized by MPI_Probe:
-///   master -> worker  kTagGenome  u64 index, u64 setup fingerprint, the genome's bits (a byte each)
+///   master -> worker  kTagGenome  u64 index, u64 setup fingerprint, a byte per bit
 ///   master -> worker  kTagStop    empty: the run has ended, leave the loop
 ///   worker -> master  kTagResult  u64 index, the Evaluation (evaluation_codec.hpp)
 ///   worker -> master  kTagFailed  the worker's error, one line
@@ -11,6 +11,8 @@
 // the C API is all this uses.
 #define OMPI_SKIP_MPICXX 1
 #define MPICH_SKIP_MPICXX 1
+#include "boodle/optimize/mpi.hpp"
+
 #include <mpi.h>
 
 #include <cassert>
@@ -24,7 +26,6 @@
 
 #include "boodle/core/hash.hpp"
 #include "boodle/optimize/evaluation_codec.hpp"
-#include "boodle/optimize/mpi.hpp"
 
 namespace boodle::optimize {
 
@@ -214,8 +215,9 @@ Expected<void> run_mpi_worker(const MpiSession& session, const EvalSetup& setup)
             std::to_string(m.bytes.size()) + " bytes; a genome of " + std::to_string(bit_count) +
             " bits expected)";
     else if (get_u64(m.bytes, 8) != fingerprint)
-      why = "prepared another experiment than rank 0 (the project, experiment and scene files "
-            "must be the same on every node)";
+      why =
+          "prepared another experiment than rank 0 (the project, experiment and scene files "
+          "must be the same on every node)";
     if (why.empty()) {
       try {
         const Bits bits(m.bytes.begin() + 16, m.bytes.end());

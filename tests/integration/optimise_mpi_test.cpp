@@ -25,7 +25,8 @@ bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 
 /// never for longer than a minute: a hang fails the test instead of stalling ctest.
 std::string mpirun(const std::string& ranks) {
   return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_plm=isolated "
-         "timeout 60 mpirun --oversubscribe " + ranks;
+         "timeout 60 mpirun --oversubscribe " +
+         ranks;
 }
 
 /// A small demo project and a short experiment on it: targets at 1, 2 and 3 s, 6 genomes, 2
@@ -36,8 +37,8 @@ struct SmallExperiment {
   fs::path experiment = dir / "small-experiment.json";
 
   SmallExperiment() {
-    auto demo = boodle_cli("demo-project --out " + (dir / "demo").string() + " --size 48",
-                           dir.path());
+    auto demo =
+        boodle_cli("demo-project --out " + (dir / "demo").string() + " --size 48", dir.path());
     EXPECT_EQ(demo.exit_code, 0) << demo.err;
     json targets = json::array();
     for (int k = 1; k <= 3; ++k)
@@ -50,21 +51,24 @@ struct SmallExperiment {
         {"targets", targets},
         {"genome",
          {{"frozen",
-           {{"chemical_division", false}, {"division_signal_strength", 5}, {"emission_rate", 0},
-            {"morphogen_reactivity", false}, {"morphogen_reaction", 0}}}}},
+           {{"chemical_division", false},
+            {"division_signal_strength", 5},
+            {"emission_rate", 0},
+            {"morphogen_reactivity", false},
+            {"morphogen_reaction", 0}}}}},
         {"ga", {{"population", 6}, {"generations", 2}, {"seed", 1}}}};
     std::ofstream(experiment) << e.dump(2);
   }
 
   [[nodiscard]] std::string args(const std::string& run) const {
-    return "optimise " + experiment.string() + " --project " + project.string() + " --run " +
-           run + " --particles 1";
+    return "optimise " + experiment.string() + " --project " + project.string() + " --run " + run +
+           " --particles 1";
   }
 
   /// The run's "generations" without the timing fields.
   [[nodiscard]] json history(const std::string& run) const {
-    auto shown = boodle_cli("runs show " + run + " --project " + project.string() + " --json",
-                            dir.path());
+    auto shown =
+        boodle_cli("runs show " + run + " --project " + project.string() + " --json", dir.path());
     EXPECT_EQ(shown.exit_code, 0) << shown.err;
     return without_timing(json::parse(shown.out)["generations"]);
   }
@@ -122,9 +126,9 @@ TEST(OptimiseScaleOut, AWorkerThatCannotEvaluateEndsTheJob) {
   const std::string bad = x.args("bad");
   const std::string elsewhere = "optimise " + x.experiment.string() + " --project " +
                                 (x.dir / "missing").string() + " --run bad --particles 1";
-  auto r = run_shell(mpirun("-np 1 ") + BOODLE_CLI + " " + bad + " : -np 2 " + BOODLE_CLI + " " +
-                         elsewhere,
-                     x.dir.path());
+  auto r = run_shell(
+      mpirun("-np 1 ") + BOODLE_CLI + " " + bad + " : -np 2 " + BOODLE_CLI + " " + elsewhere,
+      x.dir.path());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.exit_code, 124) << "timed out: a rank waited forever";
   EXPECT_NE(r.err.find("not a Boodle project"), std::string::npos) << r.err;

@@ -17,9 +17,14 @@ std::uint64_t bits_of(double v) { return std::bit_cast<std::uint64_t>(v); }
 /// Doubles that a lossy codec (text, float32, a NaN canonicalised) would not keep.
 const std::vector<double>& awkward() {
   static const std::vector<double> v = {
-      0.1, -0.0, Limits::denorm_min(), Limits::max(), -Limits::infinity(),
+      0.1,
+      -0.0,
+      Limits::denorm_min(),
+      Limits::max(),
+      -Limits::infinity(),
       std::bit_cast<double>(std::uint64_t{0x7ff8000000000123}),  // a NaN with a payload
-      1.0 / 3.0, 6.02214076e23};
+      1.0 / 3.0,
+      6.02214076e23};
   return v;
 }
 
