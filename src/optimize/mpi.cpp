@@ -1,6 +1,6 @@
 /// The MPI master and workers (mpi.hpp). The only file that includes mpi.h.
 ///
-/// Messages, all MPI_BYTE on MPI_COMM_WORLD, sized by MPI_Probe:
+/// Messages, all MPI_BYTE on MPI_COMM_WORLD, sized by MPI_Iprobe:
 ///   master -> worker  kTagGenome  u64 index, u64 setup fingerprint, a byte per bit
 ///   master -> worker  kTagStop    empty: the run has ended, leave the loop
 ///   worker -> master  kTagResult  u64 index, the Evaluation (evaluation_codec.hpp)
