@@ -112,8 +112,8 @@ int run_worker(const optimize::MpiSession& mpi, const app::OptimiseRequest& requ
 /// since the other ranks may be waiting on this one.
 int run_under_mpirun(const app::OptimiseRequest& request, const std::string& project) {
   optimize::MpiSession mpi;
-  if (mpi.size() == 1) return run_on_threads(request, project);
   try {
+    if (mpi.size() == 1) return run_on_threads(request, project);
     if (mpi.rank() != 0) return run_worker(mpi, request);
     optimize::MpiEvaluator evaluator(mpi);
     const int workers = evaluator.workers();
