@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "boodle/core/rng.hpp"
 #include "boodle/optimize/evaluation_codec.hpp"
 
 namespace boodle::optimize {
@@ -159,6 +160,29 @@ TEST(EvaluationCodec, RejectsAnotherVersionABadBoolAndAHugeCount) {
   auto c = decode_evaluation(count, "test");
   ASSERT_FALSE(c);
   EXPECT_NE(c.error().what.find("past the end"), std::string::npos) << c.error().what;
+}
+
+// The format is canonical (bools are 0 or 1, nothing may follow), so a mutated message either
+// fails cleanly or decodes to an Evaluation that encodes back to exactly those bytes.
+TEST(EvaluationCodec, MutatedMessagesFailCleanlyOrRoundTrip) {
+  const std::string bytes = encoded(sample_evaluation());
+  CounterRng rng(13);
+  int decoded = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string m = bytes;
+    const auto flips = 1 + rng.below(4);
+    for (std::uint64_t f = 0; f < flips; ++f)
+      m[rng.below(m.size())] = static_cast<char>(rng.below(256));
+    if (rng.below(4) == 0) m.resize(rng.below(m.size()));
+    auto e = decode_evaluation(m, "mutated");
+    if (!e) {
+      EXPECT_EQ(e.error().code, ErrorCode::kFormat);
+      continue;
+    }
+    ++decoded;
+    EXPECT_EQ(encoded(*e), m) << "trial " << trial;
+  }
+  EXPECT_GT(decoded, 100) << "most mutations of doubles still decode";
 }
 
 }  // namespace
