@@ -22,9 +22,13 @@ namespace fs = std::filesystem;
 bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
 
 /// mpirun on this machine as any user (root needs the two flags), on one node without ssh, and
-/// never for longer than a minute: a hang fails the test instead of stalling ctest.
+/// never for longer than a minute: a hang fails the test instead of stalling ctest. Under
+/// AddressSanitizer (the dev preset) the ranks run without leak checks: Open MPI leaves its
+/// components' allocations at MPI_Finalize and unloads them, so the leaks cannot be suppressed by
+/// library name (tests/lsan.supp); the thread runs of these tests keep the checks.
 std::string mpirun(const std::string& ranks) {
   return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_plm=isolated "
+         "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
          "timeout 60 mpirun --oversubscribe " +
          ranks;
 }
