@@ -6,3 +6,6 @@ boodle_add_test(test_landmarks_cli CLI SOURCES landmarks_cli_test.cpp
 boodle_add_test(test_optimise_cli CLI SOURCES optimise_cli_test.cpp LIBS boodle::core boodle::volume nlohmann_json::nlohmann_json)
 boodle_add_test(test_report_cli CLI SOURCES report_cli_test.cpp
   LIBS boodle::volume nlohmann_json::nlohmann_json)
+# 1 thread = 2 threads = mpirun -np 3 (the MPI cases skip without mpirun or MPI).
+boodle_add_test(test_optimise_mpi CLI SOURCES optimise_mpi_test.cpp
+  LIBS boodle::optimize nlohmann_json::nlohmann_json)

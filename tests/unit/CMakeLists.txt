@@ -23,4 +23,5 @@ boodle_add_test(test_app SOURCES app_test.cpp app_optimise_test.cpp LIBS boodle:
 boodle_add_test(test_app_report SOURCES app_report_test.cpp LIBS boodle::app)
 boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.cpp optimize_fitness_test.cpp
   optimize_experiment_test.cpp
+  optimize_codec_test.cpp
   LIBS boodle::optimize)
