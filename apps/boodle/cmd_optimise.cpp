@@ -29,8 +29,9 @@ struct OptimiseArgs {
 
 /// One row of the generation table: generation, best and mean F, the best genome's cells at each
 /// target, genomes per second.
-void print_generation(const optimize::GenerationReport& r, const app::PreparedExperiment& p) {
-  if (r.generation == 0 || r.evaluations.empty()) {
+void print_generation(const optimize::GenerationReport& r, const app::PreparedExperiment& p,
+                      bool header) {
+  if (header) {
     std::printf("%4s %8s %8s", "gen", "best", "mean");
     for (const auto& t : p.setup.targets)
       std::printf(" %9s", fmt::format("cells@{:g}s", t.time_s).c_str());
@@ -62,7 +63,12 @@ Expected<app::OptimiseRequest> make_request(const OptimiseArgs& a) {
   if (a.seed >= 0) request.overrides.seed = static_cast<std::uint64_t>(a.seed);
   if (a.particles >= 0) request.overrides.particles = a.particles;
   request.threads = a.threads;
-  request.on_generation = print_generation;
+  // The header once per call, before a resumed run's first row too (the lambda owns the flag).
+  request.on_generation = [header = true](const optimize::GenerationReport& r,
+                                          const app::PreparedExperiment& p) mutable {
+    print_generation(r, p, header);
+    header = false;
+  };
   return request;
 }
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "boodle/app/report.hpp"
 #include "boodle/app/simulate.hpp"
 #include "boodle/app/state.hpp"
 #include "boodle/core/fs.hpp"
@@ -312,12 +313,16 @@ Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) 
   OptimiseResult result;
   result.run = prep.run;
   opt::GaCheckpoint checkpoint = std::move(start->checkpoint);
+  if (r.resume)
+    if (auto ok = project->set_run_status(result.run, "running"); !ok) return ok.error();
   double evaluated_s = 0;
   for (; checkpoint.generation < ga.generations; ++result.evaluated) {
     const std::int64_t g = checkpoint.generation;
     if (auto ok = check_stop(progress, "optimise " + result.run, "generation " + std::to_string(g));
-        !ok)
+        !ok) {
+      (void)project->set_run_status(result.run, "cancelled");  // resumable; the stop is the news
       return ok.error();
+    }
     const std::size_t n = checkpoint.population.size();
     p.begin(fmt::format("generation {}/{} ({} genomes)", g + 1, ga.generations, n));
     std::size_t finished = 0;
@@ -336,13 +341,20 @@ Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) 
     p.end(fmt::format("best F {:.4f}, mean {:.4f}, {:.2f} genomes/s, ETA {}", report.best_fitness,
                       report.mean_fitness, static_cast<double>(n) / std::max(report.wall_s, 1e-9),
                       eta(per_generation * static_cast<double>(ga.generations - g - 1))));
-    result.best_fitness = report.best_fitness;
-    result.best_bits = opt::to_text(report.genomes[report.best]);
-    result.best_values = prep.setup.genotype.decode(report.genomes[report.best]);
     if (r.on_generation) r.on_generation(report, prep);
     checkpoint = std::move(*next);
   }
   if (auto ok = project->set_run_status(result.run, "finished"); !ok) return ok.error();
+  // The run's best over every stored generation (a resumed run's earlier ones too), as reports
+  // pick it.
+  auto stored = show_run(r.project, result.run);
+  if (!stored) return stored.error();
+  auto best = best_genome((*stored)["generations"], "run '" + result.run + "'");
+  if (!best) return best.error();
+  result.best_fitness = best->fitness;
+  result.best_bits = best->bits;
+  auto bits = opt::from_text(best->bits, prep.setup.genotype.bit_count());
+  if (bits) result.best_values = prep.setup.genotype.decode(*bits);
   result.generations = checkpoint.generation;
   result.wall_s = clock.seconds();
   return result;

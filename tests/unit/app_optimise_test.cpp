@@ -142,6 +142,12 @@ TEST_F(AppOptimise, AStoppedRunResumesToTheSameHistory) {
   ASSERT_FALSE(part);
   EXPECT_EQ(part.error().code, ErrorCode::kCancelled);
   EXPECT_EQ(history("part").size(), 1U);
+  auto listed = app::list_runs(project());
+  ASSERT_TRUE(listed);
+  for (const auto& run : *listed)
+    if (run.name == "part") {
+      EXPECT_EQ(run.status, "cancelled");
+    }
   app::OptimiseRequest resume = request("", "part");
   resume.resume = true;
   resume.overrides = {};  // the stored run's settings apply
@@ -149,6 +155,8 @@ TEST_F(AppOptimise, AStoppedRunResumesToTheSameHistory) {
   ASSERT_TRUE(rest) << rest.error().message();
   EXPECT_EQ(rest->evaluated, 2);
   EXPECT_EQ(history("part").dump(), history("whole").dump());
+  EXPECT_EQ(rest->best_bits, whole->best_bits);  // the best over every stored generation
+  EXPECT_EQ(rest->best_fitness, whole->best_fitness);
   // A run name is used once.
   auto again = app::optimise(request(e, "whole"));
   ASSERT_FALSE(again);

@@ -62,6 +62,7 @@ struct OptimiseResult {
   std::string run;
   std::int64_t generations = 0;  ///< stored generations in all
   std::int64_t evaluated = 0;    ///< generations evaluated by this call
+  /// The best genome over every stored generation (app::best_genome's choice).
   double best_fitness = 0;
   std::string best_bits;
   std::vector<double> best_values;  ///< decoded, in genotype order
