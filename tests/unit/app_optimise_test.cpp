@@ -11,6 +11,7 @@
 
 #include "boodle/app/demo_project.hpp"
 #include "boodle/app/optimise.hpp"
+#include "boodle/app/selections.hpp"
 #include "test_util.hpp"
 
 namespace boodle {
@@ -180,6 +181,26 @@ TEST_F(AppOptimise, BadInputIsRefusedAndTheStoreStaysAsItWas) {
   fails(write_experiment("bad", {{"targets", {{{"series", "phantom"}, {"index", 1},
                                                {"time_s", 1}, {"selection", "none"}}}}}),
         "x4", file + "#/targets/0/selection");
+  {
+    // A target with fewer than four voxels spans no hull: the 2 voxels nearest a landmark.
+    app::SelectRequest few;
+    few.state = {project(), "phantom", 1};
+    few.name = "two_voxels";
+    few.mode = app::SelectionMode::kKnn;
+    few.landmarks = {"1"};
+    few.k = 2;
+    few.replace = true;
+    auto sel = app::make_selection(few);
+    ASSERT_TRUE(sel) << sel.error().message();
+    auto r = app::optimise(request(
+        write_experiment("bad", {{"targets", {{{"series", "phantom"}, {"index", 1},
+                                               {"time_s", 1}, {"selection", "two_voxels"}}}}}),
+        "x7"));
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().where, file + "#/targets/0") << r.error().message();
+    EXPECT_NE(r.error().message().find("2 segmented voxels"), std::string::npos)
+        << r.error().message();
+  }
   fails(write_experiment("bad", {{"genome", {{"frozen", {{"stress_level", 9}}}}}}), "x5",
         file + "#/genome/frozen/stress_level");
   // A gene the scene cannot take (morphogen reactivity without a field) is named before the run.
