@@ -12,6 +12,7 @@
 
 #include "cli_util.hpp"
 #include "test_util.hpp"
+#include "optimise_test_util.hpp"
 
 namespace boodle {
 namespace {
@@ -25,18 +26,12 @@ json experiment_json() {
   return {
       {"boodle_experiment", 1},
       {"name", "cli"},
-      {"scene", (fs::path(BOODLE_SOURCE_DIR) / "scenes" / "mock-experiment-scene.json").string()},
+      {"scene", testing::mock_scene_path()},
       {"initial", {{"series", "phantom"}, {"index", 0}}},
       {"targets",
        {{{"series", "phantom"}, {"index", 1}, {"time_s", 0.5}, {"cells", 554}},
         {{"series", "phantom"}, {"index", 3}, {"time_s", 1.0}, {"cells", 1296}}}},
-      {"genome",
-       {{"frozen",
-         {{"emission_rate", 0},
-          {"chemical_division", false},
-          {"division_signal_strength", 5},
-          {"morphogen_reactivity", false},
-          {"morphogen_reaction", 0}}}}},
+      {"genome", testing::frozen_morphogen_genome()},
       {"ga", {{"population", 4}, {"generations", 8}, {"tournament_size", 2}, {"seed", 5}}},
       {"fitness", {{"samples", 300}}}};
 }

@@ -9,6 +9,7 @@
 
 #include "cli_util.hpp"
 #include "test_util.hpp"
+#include "optimise_test_util.hpp"
 
 namespace boodle {
 namespace {
@@ -50,16 +51,10 @@ struct SmallExperiment {
     const json e = {
         {"boodle_experiment", 1},
         {"name", "small"},
-        {"scene", std::string(BOODLE_SOURCE_DIR) + "/scenes/mock-experiment-scene.json"},
+        {"scene", testing::mock_scene_path()},
         {"initial", {{"series", "phantom"}, {"index", 0}}},
         {"targets", targets},
-        {"genome",
-         {{"frozen",
-           {{"chemical_division", false},
-            {"division_signal_strength", 5},
-            {"emission_rate", 0},
-            {"morphogen_reactivity", false},
-            {"morphogen_reaction", 0}}}}},
+        {"genome", testing::frozen_morphogen_genome()},
         {"ga", {{"population", 6}, {"generations", 2}, {"seed", 1}}}};
     std::ofstream(experiment) << e.dump(2);
   }

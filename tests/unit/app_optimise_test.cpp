@@ -13,6 +13,7 @@
 #include "boodle/app/optimise.hpp"
 #include "boodle/app/selections.hpp"
 #include "test_util.hpp"
+#include "optimise_test_util.hpp"
 
 namespace boodle {
 namespace {
@@ -44,19 +45,13 @@ class AppOptimise : public ::testing::Test {
     json e = {
         {"boodle_experiment", 1},
         {"name", "small"},
-        {"scene", (fs::path(BOODLE_SOURCE_DIR) / "scenes" / "mock-experiment-scene.json").string()},
+        {"scene", testing::mock_scene_path()},
         {"initial", {{"series", "phantom"}, {"index", 0}}},
         {"targets",
          {{{"series", "phantom"}, {"index", 1}, {"time_s", 0.5}, {"cells", 554}},
           {{"series", "phantom"}, {"index", 2}, {"time_s", 1.0}, {"cells", 889}},
           {{"series", "phantom"}, {"index", 3}, {"time_s", 1.5}, {"cells", 1296}}}},
-        {"genome",
-         {{"frozen",
-           {{"chemical_division", false},
-            {"division_signal_strength", 5},
-            {"emission_rate", 0},
-            {"morphogen_reactivity", false},
-            {"morphogen_reaction", 0}}}}},
+        {"genome", testing::frozen_morphogen_genome()},
         {"ga", {{"population", 4}, {"generations", 3}, {"tournament_size", 2}, {"seed", 3}}},
         {"fitness", {{"samples", 300}}}};
     e.merge_patch(changes);

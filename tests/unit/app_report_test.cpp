@@ -16,6 +16,7 @@
 #include "boodle/app/report.hpp"
 #include "boodle/store/project.hpp"
 #include "test_util.hpp"
+#include "optimise_test_util.hpp"
 
 namespace boodle {
 namespace {
@@ -87,19 +88,13 @@ class AppReport : public ::testing::Test {
     const json experiment = {
         {"boodle_experiment", 1},
         {"name", "tiny"},
-        {"scene", std::string(BOODLE_SOURCE_DIR) + "/scenes/mock-experiment-scene.json"},
+        {"scene", testing::mock_scene_path()},
         {"initial", {{"series", "phantom"}, {"index", 0}}},
         {"targets",
          json::array({{{"series", "phantom"}, {"index", 1}, {"time_s", 1}, {"cells", 554}},
                       {{"series", "phantom"}, {"index", 2}, {"time_s", 2}, {"cells", 889}},
                       {{"series", "phantom"}, {"index", 3}, {"time_s", 3}, {"cells", 1296}}})},
-        {"genome",
-         {{"frozen",
-           {{"chemical_division", false},
-            {"division_signal_strength", 5},
-            {"emission_rate", 0},
-            {"morphogen_reactivity", false},
-            {"morphogen_reaction", 0}}}}},
+        {"genome", testing::frozen_morphogen_genome()},
         {"ga", {{"population", 4}, {"generations", 2}, {"seed", 1}}},
         {"fitness", {{"samples", 500}}}};
     std::ofstream(*dir_ / "experiment.json") << experiment.dump(2);
