@@ -1,7 +1,7 @@
 file(GLOB BOODLE_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(boodle main.cpp ${BOODLE_CLI_COMMANDS})
 target_link_libraries(boodle PRIVATE CLI11::CLI11 boodle::core)
-foreach(module volume preprocess store phantom io scans sim optimize landmarks population demo app)
+foreach(module volume preprocess store phantom io scans sim optimize landmarks population demo app server)
   if(TARGET boodle_${module})
     target_link_libraries(boodle PRIVATE boodle::${module})
   endif()
