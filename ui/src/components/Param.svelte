@@ -1,0 +1,36 @@
+<script lang="ts">
+  // One numeric parameter: label, value with its unit, and a tooltip that says what it is and in
+  // which unit. A slider when both bounds are given, with a number box beside it.
+  interface Props {
+    label: string;
+    unit: string;
+    tip: string;
+    value: number | null;
+    min?: number;
+    max?: number;
+    step?: number;
+    testid: string;
+    slider?: boolean;
+    disabled?: boolean;
+    oninput?: (v: number) => void;
+  }
+  let { label, unit, tip, value = $bindable(), min, max, step = 1, testid, slider = true, disabled = false, oninput }: Props = $props();
+  const title = $derived(`${tip}${unit ? ` (unit: ${unit})` : ''}${min !== undefined && max !== undefined ? `, ${min}–${max}` : ''}`);
+
+  function set(e: Event) {
+    const v = Number((e.target as HTMLInputElement).value);
+    if (!Number.isFinite(v)) return;
+    value = v;
+    oninput?.(v);
+  }
+</script>
+
+<label class="param" {title}>
+  <span class="param-label">{label}{#if unit}<span class="unit"> ({unit})</span>{/if}</span>
+  <span class="param-inputs">
+    {#if slider && min !== undefined && max !== undefined}
+      <input type="range" {min} {max} {step} value={value ?? min} {disabled} oninput={set} data-testid={`${testid}-slider`} />
+    {/if}
+    <input type="number" {min} {max} {step} value={value ?? ''} {disabled} onchange={set} data-testid={testid} />
+  </span>
+</label>

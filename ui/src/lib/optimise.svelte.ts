@@ -1,0 +1,69 @@
+// A GA run as the UI sees it: the run's generations (GET /api/v1/runs/{name}), the stream's
+// "generation" events for the live fitness plot, and the job that runs it (pause = cancel).
+
+import type { Api, GenerationRecord, RunDetail, RunRecord } from './api';
+import type { Stream, StreamEvent } from './stream';
+
+export interface FitnessPoint {
+  generation: number;
+  best: number;
+  mean: number;
+}
+
+/** Adds or replaces the point of a generation, keeping generation order. */
+export function mergePoint(points: FitnessPoint[], p: FitnessPoint): FitnessPoint[] {
+  const out = points.filter((x) => x.generation !== p.generation);
+  out.push(p);
+  return out.sort((a, b) => a.generation - b.generation);
+}
+
+export function pointsOf(generations: GenerationRecord[]): FitnessPoint[] {
+  return generations.map((g) => ({ generation: g.generation, best: g.best_fitness, mean: g.mean_fitness }));
+}
+
+export class OptimiseModel {
+  runs = $state<RunRecord[]>([]);
+  run = $state<string>('');
+  detail = $state<RunDetail | null>(null);
+  points = $state<FitnessPoint[]>([]);
+  jobId = $state<string | null>(null);
+  private readonly api: Api;
+  private reloadTimer: ReturnType<typeof setTimeout> | null = null;
+
+  constructor(api: Api, stream: Stream) {
+    this.api = api;
+    stream.on('generation', (e) => this.event(e));
+  }
+
+  event(e: StreamEvent): void {
+    if (typeof e.run === 'string' && this.run && e.run !== this.run) return;
+    if (typeof e.generation !== 'number') return;
+    if (!this.run && typeof e.run === 'string') this.run = e.run;
+    this.points = mergePoint(this.points, { generation: e.generation, best: Number(e.best), mean: Number(e.mean) });
+    // The gallery needs the generation's genomes: reload the run once the events calm down.
+    if (this.reloadTimer) clearTimeout(this.reloadTimer);
+    this.reloadTimer = setTimeout(() => void this.load().catch(() => {}), 300);
+  }
+
+  async listRuns(): Promise<void> {
+    const r = await this.api.get<RunRecord[]>('/api/v1/runs');
+    this.runs = Array.isArray(r) ? r : [];
+  }
+
+  async load(): Promise<void> {
+    if (!this.run) return;
+    const d = await this.api.get<RunDetail>(`/api/v1/runs/${encodeURIComponent(this.run)}`);
+    this.detail = d;
+    this.points = pointsOf(d.generations ?? []);
+  }
+
+  /** The newest generation (the one a rating weighs into the next breeding). */
+  current(): GenerationRecord | null {
+    const g = this.detail?.generations ?? [];
+    return g.length ? g[g.length - 1] : null;
+  }
+
+  columns(): number[][] {
+    return [this.points.map((p) => p.generation), this.points.map((p) => p.best), this.points.map((p) => p.mean)];
+  }
+}
