@@ -38,9 +38,9 @@
     {#each listing?.entries ?? [] as e, i (e.name)}
       <li>
         {#if e.kind === 'dir'}
-          <button class="link" data-testid={`${testid}-entry-${i}`} onclick={() => listing && open(join(listing.path, e.name))}>📁 {e.name}{#if e.format}<span class="badge">{e.format}</span>{/if}</button>
+          <button class="link" data-testid={`${testid}-entry-${i}`} onclick={() => listing && open(join(listing.path, e.name))}>▸ {e.name}/{#if e.format}<span class="badge">{e.format}</span>{/if}</button>
         {:else}
-          <button class="link" data-testid={`${testid}-entry-${i}`} onclick={() => listing && onpick(join(listing.path, e.name))}>📄 {e.name}{#if e.format}<span class="badge">{e.format}</span>{/if}</button>
+          <button class="link" data-testid={`${testid}-entry-${i}`} onclick={() => listing && onpick(join(listing.path, e.name))}>{e.name}{#if e.format}<span class="badge">{e.format}</span>{/if}</button>
         {/if}
       </li>
     {:else}

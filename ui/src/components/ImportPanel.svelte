@@ -10,8 +10,12 @@
   let { app }: { app: App } = $props();
   let path = $state('');
   let downsample = $state(1.6);
-  const openSeries = () => app.state?.series ?? 'series';
-  let series = $state(openSeries());
+  let series = $state('series');
+  let seriesTouched = false;
+  // The open state's series until the user types another.
+  $effect(() => {
+    if (!seriesTouched && app.state) series = app.state.series;
+  });
   let index = $state(0);
   let timeH = $state<number | null>(null);
   let label = $state('');
@@ -72,7 +76,7 @@
   {/if}
   <Param label="Downsampling" unit="×" tip="Rate of down-sampling of the voxels: 1.2 keeps the most detail, 2.2 the fewest voxels" min={1.2} max={2.2} step={0.1} bind:value={downsample} testid="import-downsample" />
   <label class="field" title="The import series (the project's name for a time series of scans)">
-    <span>Series</span><input type="text" bind:value={series} data-testid="import-series" />
+    <span>Series</span><input type="text" bind:value={series} oninput={() => (seriesTouched = true)} data-testid="import-series" />
   </label>
   <Param label="Index" unit="" tip="Order of this scan within the series (0 is the first)" min={0} step={1} slider={false} bind:value={index} testid="import-index" />
   <Param label="Time" unit="h" tip="Age of the specimen at the scan, in hours (optional)" min={0} step={0.5} slider={false} bind:value={timeH} testid="import-time" />

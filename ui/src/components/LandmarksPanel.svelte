@@ -82,9 +82,9 @@
           {:else}
             <button class="link grow" data-testid={`landmark-rename-${l.id}`} title={p ? `(${p.map((v) => v.toFixed(1)).join(', ')}) µm — click to rename` : 'click to rename'} onclick={() => { renaming = l.id; renameText = l.label; }}>{l.label}</button>
           {/if}
-          <button class="small" data-testid={`landmark-visible-${l.id}`} title={l.visible ? 'Hide' : 'Show'} onclick={() => app.editLandmark({ op: l.visible ? 'hide' : 'show', id: l.id })}>{l.visible ? '👁' : '—'}</button>
-          <button class="small" data-testid={`landmark-move-${l.id}`} title="Move: click the new place in the view" onclick={() => app.setTool({ kind: 'move-landmark', id: l.id })}>✥</button>
-          <button class="small danger" data-testid={`landmark-delete-${l.id}`} title="Delete (undo brings it back)" onclick={() => app.editLandmark({ op: 'remove', id: l.id })}>🗑</button>
+          <button class="small" data-testid={`landmark-visible-${l.id}`} title={l.visible ? 'Hide' : 'Show'} onclick={() => app.editLandmark({ op: l.visible ? 'hide' : 'show', id: l.id })}>{l.visible ? 'hide' : 'show'}</button>
+          <button class="small" data-testid={`landmark-move-${l.id}`} title="Move: click the new place in the view" onclick={() => app.setTool({ kind: 'move-landmark', id: l.id })}>move</button>
+          <button class="small danger" data-testid={`landmark-delete-${l.id}`} title="Delete (undo brings it back)" onclick={() => app.editLandmark({ op: 'remove', id: l.id })}>×</button>
         </li>
       {:else}
         <li class="muted">No landmarks in this set: add by clicking, or import a file.</li>

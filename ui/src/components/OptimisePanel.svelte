@@ -65,6 +65,7 @@
     if (!r) return;
     best = r.targets ?? [];
     target = Math.max(0, best.length - 1);
+    app.seeInside();
     app.scene?.setFig8(best[target] ?? null);
   }
 
@@ -87,8 +88,8 @@
   <label class="toggle" title="Overwrite a stored run of this name"><input type="checkbox" bind:checked={replace} data-testid="opt-replace" /> replace</label>
   <div class="row controls">
     <button class="primary" data-testid="opt-run" disabled={running} onclick={run}>▶ Run</button>
-    <button data-testid="opt-pause" disabled={!running} onclick={() => opt.jobId && app.cancelJob(opt.jobId)} title="Pause after the current generation (resume later)">⏸ Pause</button>
-    <button data-testid="opt-resume" disabled={running || !opt.run} onclick={resume}>⏵ Resume</button>
+    <button data-testid="opt-pause" disabled={!running} onclick={() => opt.jobId && app.cancelJob(opt.jobId)} title="Pause after the current generation (resume later)">Pause</button>
+    <button data-testid="opt-resume" disabled={running || !opt.run} onclick={resume}>Resume</button>
   </div>
   <label class="field" title="Stored runs of this project"><span>Run</span>
     <select bind:value={opt.run} data-testid="opt-run-select" onfocus={() => app.attempt(() => opt.listRuns())}>

@@ -15,6 +15,9 @@
     oninput?: (v: number) => void;
   }
   let { label, unit, tip, value = $bindable(), min, max, step = 1, testid, slider = true, disabled = false, oninput }: Props = $props();
+  // Show the value at the step's precision (a slider's float noise stays out of the box).
+  const decimals = $derived(Math.min(6, Math.max(0, -Math.floor(Math.log10(step > 0 ? step : 1)))));
+  const shown = $derived(value === null || value === undefined ? '' : Number(value.toFixed(decimals)));
   const title = $derived(`${tip}${unit ? ` (unit: ${unit})` : ''}${min !== undefined && max !== undefined ? `, ${min}–${max}` : ''}`);
 
   function set(e: Event) {
@@ -31,6 +34,6 @@
     {#if slider && min !== undefined && max !== undefined}
       <input type="range" {min} {max} {step} value={value ?? min} {disabled} oninput={set} data-testid={`${testid}-slider`} />
     {/if}
-    <input type="number" {min} {max} {step} value={value ?? ''} {disabled} onchange={set} data-testid={testid} />
+    <input type="number" {min} {max} {step} value={shown} {disabled} onchange={set} data-testid={testid} />
   </span>
 </label>

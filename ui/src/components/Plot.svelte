@@ -46,6 +46,12 @@
     else plot.setData(d as uPlot.AlignedData);
   });
 
+  $effect(() => {
+    const ro = new ResizeObserver(() => plot?.setSize({ width: Math.max(200, host.clientWidth), height }));
+    ro.observe(host);
+    return () => ro.disconnect();
+  });
+
   onDestroy(() => plot?.destroy());
 </script>
 

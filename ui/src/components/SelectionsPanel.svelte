@@ -175,7 +175,7 @@
       <li class:selected={shown === s.name}>
         <button class="link grow" data-testid={`selection-show-${s.name}`} title="Highlight in the view" onclick={() => show(s)}>{s.name}</button>
         <span class="muted">{s.stats?.voxel_count?.toLocaleString() ?? ''} · {s.stats?.mean_grey?.toFixed(1) ?? ''}</span>
-        <button class="small danger" data-testid={`selection-delete-${s.name}`} title="Delete" onclick={() => remove(s)}>🗑</button>
+        <button class="small danger" data-testid={`selection-delete-${s.name}`} title="Delete" onclick={() => remove(s)}>×</button>
       </li>
     {:else}
       <li class="muted">none</li>

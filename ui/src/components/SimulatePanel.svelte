@@ -53,8 +53,8 @@
 
   <div class="row controls">
     <button data-testid="sim-start" disabled={st === 'none' || st === 'running' || st === 'finished'} onclick={() => call('/start')} title="Run (Space)">▶ Start</button>
-    <button data-testid="sim-pause" disabled={st !== 'running'} onclick={() => call('/pause')} title="Pause (Space)">⏸ Pause</button>
-    <button data-testid="sim-stop" disabled={st === 'none'} onclick={() => call('/stop')} title="Stop the simulation">⏹ Stop</button>
+    <button data-testid="sim-pause" disabled={st !== 'running'} onclick={() => call('/pause')} title="Pause (Space)">Pause</button>
+    <button data-testid="sim-stop" disabled={st === 'none'} onclick={() => call('/stop')} title="Stop the simulation">Stop</button>
   </div>
   <div class="row">
     <Param label="Steps" unit="steps" tip="Steps to run with Step" min={1} step={1} slider={false} bind:value={steps} testid="sim-steps" />
@@ -73,7 +73,7 @@
         title={{ type: 'Colour by cell type', stress: 'White (no stress) to red (the frame’s highest), as Fig. 3', field: 'The morphogen field value at each cell (viridis)' }[m]}>{label}</button>
     {/each}
   </div>
-  <Param label="Particle size" unit="µm" tip="Drawn diameter of a particle" min={0.5} max={20} step={0.5} value={app.scene?.frameSizeUm ?? 3}
+  <Param label="Particle size" unit="µm" tip="Drawn diameter of a particle" min={0.5} max={20} step={0.5} value={Number((app.scene?.frameSizeUm ?? 3).toFixed(1))}
     oninput={(v) => { if (app.scene) { app.scene.frameSizeUm = v; if (sim.lastFrame) app.scene.setFrame(sim.lastFrame, sim.colourMode); } }} testid="sim-particle-size" />
 
   <div class="readout" data-testid="sim-status" data-status={st}>

@@ -78,6 +78,8 @@
         min={Math.floor(app.greyRange[0])} max={Math.ceil(app.greyRange[1])} step={Math.max(0.01, (app.greyRange[1] - app.greyRange[0]) / 200)}
         value={app.threshold} oninput={(v) => app.setThreshold(v)} />
     {/if}
+    <Param label="Opacity" unit="" tip="Opacity of the voxels: lower it to see the cells inside" min={0.05} max={1} step={0.05} slider={true}
+      value={app.cloudOpacity} oninput={(v) => app.setCloudOpacity(v)} testid="view-opacity" />
     {#each Object.keys(app.layers) as layer (layer)}
       <label class="toggle" title={`Show or hide the ${layer} layer`}>
         <input type="checkbox" checked={app.layers[layer as keyof App['layers']]} data-testid={`layer-${layer}`}

@@ -77,6 +77,7 @@ export class App {
   undoDepth = $state(0);
   redoDepth = $state(0);
   threshold = $state(0);
+  cloudOpacity = $state(1);
   greyRange = $state<[number, number]>([0, 1]);
   cloudInfo = $state<{ count: number; total: number; stride: number } | null>(null);
   loading = $state<LoadProgress | null>(null);
@@ -112,7 +113,10 @@ export class App {
     this.stream.on('job', (e: StreamEvent) => this.book.update(e as unknown as JobStatus));
     this.stream.onConnection((c) => (this.connected = c));
     this.sim = new SimulationModel(this.api, this.stream);
-    this.sim.onFrame = (f) => this.scene?.setFrame(f, this.sim.colourMode);
+    this.sim.onFrame = (f) => {
+      if (this.sim.frameCount === 1) this.seeInside();
+      this.scene?.setFrame(f, this.sim.colourMode);
+    };
     this.opt = new OptimiseModel(this.api, this.stream);
   }
 
@@ -261,6 +265,16 @@ export class App {
     if (this.sim.lastFrame) this.scene?.setFrame(this.sim.lastFrame, mode);
   }
 
+  setCloudOpacity(opacity: number): void {
+    this.cloudOpacity = opacity;
+    this.scene?.setCloudOpacity(opacity);
+  }
+
+  /** Lets what is inside the tissue (simulated cells, Fig. 8's hulls) show through the voxels. */
+  seeInside(): void {
+    if (this.cloudOpacity > 0.3) this.setCloudOpacity(0.15);
+  }
+
   setThreshold(grey: number): void {
     this.threshold = grey;
     this.scene?.setThreshold(grey);
@@ -277,6 +291,9 @@ export class App {
     const state = this.state;
     const types = await this.attempt(() => this.api.get<CellType[]>(statePath(state, '/cell-types')));
     this.cellTypes = Array.isArray(types) ? types : [];
+    // A particle drawn about as wide as a cell's share: 2 r / cbrt(particles).
+    const t = this.cellTypes[0];
+    if (this.scene && t && t.radius_um > 0) this.scene.frameSizeUm = Math.max(1, (2 * t.radius_um) / Math.cbrt(Math.max(1, t.particles)));
   }
 
   typeIndex(name: string): number {

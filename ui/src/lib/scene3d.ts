@@ -51,19 +51,20 @@ const kVertex = /* glsl */ `
   }`;
 
 const kFragment = /* glsl */ `
+  uniform float opacity;
   varying vec3 vRgb;
   void main() {
     vec2 d = gl_PointCoord - 0.5;
     if (dot(d, d) > 0.25) discard;
     float shade = 1.0 - 0.5 * dot(d, d);  // a hint of roundness
-    gl_FragColor = vec4(vRgb * shade, 1.0);
+    gl_FragColor = vec4(vRgb * shade, opacity);
   }`;
 
 function pointsMaterial(sizeUm: number, threshold: boolean): THREE.ShaderMaterial {
   return new THREE.ShaderMaterial({
     vertexShader: kVertex,
     fragmentShader: kFragment,
-    uniforms: { sizeUm: { value: sizeUm }, projScale: { value: 400 }, threshold: { value: -Infinity } },
+    uniforms: { sizeUm: { value: sizeUm }, projScale: { value: 400 }, threshold: { value: -Infinity }, opacity: { value: 1 } },
     defines: threshold ? { USE_THRESHOLD: '' } : {},
   });
 }
@@ -96,6 +97,7 @@ export class Scene3D {
   private preview: THREE.Points | null = null;
   private frame: { points: THREE.Points; capacity: number } | null = null;
   private highlight: Set<number> | null = null;
+  private cellsVisible = true;
   private pending = false;
   private readonly resizeObserver: ResizeObserver;
   private radiusUm = 1000;
@@ -207,11 +209,13 @@ export class Scene3D {
     const box = new THREE.Box3().setFromBufferAttribute(g.getAttribute('position') as THREE.BufferAttribute);
     const size = box.getSize(new THREE.Vector3());
     const pitch = Math.cbrt(Math.max(1, size.x * size.y * size.z) / Math.max(1, data.count));
-    const points = this.addPoints(g, Math.max(0.5, pitch * 0.9), true);
+    // The box overestimates a rounded specimen's volume by about 2×: 0.7 of the pitch leaves gaps.
+    const points = this.addPoints(g, Math.max(0.5, pitch * 0.7), true);
     const indexOf = new Map<number, number>();
     for (let i = 0; i < data.count; ++i) indexOf.set(data.voxels[i], i);
     this.cloud = { points, data, indexOf, rgb };
     this.radiusUm = sphere.radius;
+    this.setCloudOpacity(this.cloudOpacity);
     this.recolourCloud();
   }
 
@@ -229,6 +233,19 @@ export class Scene3D {
     this.requestRender();
   }
 
+  /** Opacity of the voxels (below 1 they stop hiding the cells and hulls inside them). */
+  setCloudOpacity(opacity: number): void {
+    this.cloudOpacity = opacity;
+    if (!this.cloud) return;
+    const m = this.cloud.points.material as THREE.ShaderMaterial;
+    m.uniforms.opacity.value = opacity;
+    m.transparent = opacity < 1;
+    m.depthWrite = opacity >= 1;
+    m.needsUpdate = true;
+    this.requestRender();
+  }
+  private cloudOpacity = 1;
+
   setThreshold(grey: number): void {
     if (!this.cloud) return;
     (this.cloud.points.material as THREE.ShaderMaterial).uniforms.threshold.value = grey;
@@ -237,7 +254,8 @@ export class Scene3D {
 
   setLayerVisible(layer: 'cloud' | 'mesh' | 'cells' | 'landmarks' | 'frame', visible: boolean): void {
     const o = { cloud: this.cloud?.points, mesh: this.mesh, cells: this.cells, landmarks: this.landmarkGroup, frame: this.frame?.points }[layer];
-    if (o) o.visible = visible;
+    if (layer === 'cells') this.cellsVisible = visible;
+    if (o) o.visible = layer === 'cells' ? visible && !this.frame : visible;
     this.requestRender();
   }
 
@@ -324,6 +342,7 @@ export class Scene3D {
         mesh.setColorAt(i, colour.setRGB(...typeColour(c.typeIndex)));
       });
       this.cells = mesh;
+      mesh.visible = this.cellsVisible && !this.frame;
       this.scene.add(mesh);
     }
     this.requestRender();
@@ -356,8 +375,11 @@ export class Scene3D {
     if (!frame) {
       Scene3D.drop(this.frame?.points);
       this.frame = null;
+      if (this.cells) this.cells.visible = this.cellsVisible;
       return this.requestRender();
     }
+    // The simulated cells replace the stored ones on screen while frames come.
+    if (this.cells) this.cells.visible = false;
     if (!this.frame || this.frame.capacity < frame.particles) {
       Scene3D.drop(this.frame?.points);
       const capacity = Math.max(1024, 2 ** Math.ceil(Math.log2(Math.max(1, frame.particles))));
