@@ -4,7 +4,9 @@
 // and smoke-test the UI without the C++ server; the real server is the reference, and the
 // end-to-end suite runs against it. No dependencies: node:http and a minimal WebSocket writer.
 //
-//   node mock/server.mjs [--port 8765]      then open http://127.0.0.1:8765/
+//   node mock/server.mjs [--port 8765] [--voxels N] [--cells N]   then open http://127.0.0.1:8765/
+// --voxels: about N voxels in the first state (1000000 for the 1 M-voxel check); --cells: cells
+// of a simulation created from a state without cells (12500 cells = 100 k particles).
 
 import { createHash } from 'node:crypto';
 import { createServer } from 'node:http';
@@ -14,16 +16,20 @@ import { fileURLToPath } from 'node:url';
 
 const port = Number(process.argv[process.argv.indexOf('--port') + 1] || 8765) || 8765;
 const dist = fileURLToPath(new URL('../dist/', import.meta.url));
+const arg = (name, fallback) => { const i = process.argv.indexOf(name); return i > 0 ? Number(process.argv[i + 1]) : fallback; };
 const kPitch = 20; // µm between voxels
+// The ellipsoid (r, r, 0.7 r) holds about 2.93 r³ / pitch³ voxels.
+const firstPitch = Math.cbrt((2.93 * 300 ** 3) / arg('--voxels', 2.93 * 300 ** 3 / kPitch ** 3));
+const simCells = arg('--cells', 200);
 
 // ---- synthetic states ---------------------------------------------------------------------------
 
-function makeState(index) {
+function makeState(index, pitch = kPitch) {
   const r = 300 + 40 * index;
   const pos = [], grey = [];
-  for (let x = -r; x <= r; x += kPitch)
-    for (let y = -r; y <= r; y += kPitch)
-      for (let z = -0.7 * r; z <= 0.7 * r; z += kPitch) {
+  for (let x = -r; x <= r; x += pitch)
+    for (let y = -r; y <= r; y += pitch)
+      for (let z = -0.7 * r; z <= 0.7 * r; z += pitch) {
         const d = (x / r) ** 2 + (y / r) ** 2 + (z / (0.7 * r)) ** 2;
         if (d > 1) continue;
         pos.push(x, y, z);
@@ -32,7 +38,7 @@ function makeState(index) {
   return { index, r, pos: Float32Array.from(pos), grey: Float32Array.from(grey), sets: {}, selections: {}, cells: [], nextCell: 1 };
 }
 
-const project = { name: 'mock', series: { demo: [makeState(0), makeState(1), makeState(2)] }, times: [0, 12, 24] };
+const project = { name: 'mock', series: { demo: [makeState(0, firstPitch), makeState(1), makeState(2)] }, times: [0, 12, 24] };
 const stateOf = (series, index) => project.series[decodeURIComponent(series)]?.find((s) => s.index === Number(index));
 const count = (st) => st.grey.length;
 const at = (st, i) => [st.pos[3 * i], st.pos[3 * i + 1], st.pos[3 * i + 2]];
@@ -304,7 +310,7 @@ function simCreate(b) {
   const st = stateOf(b.state.series, b.state.index);
   if (!st) throw notFound(`state ${b.state.series}/${b.state.index}`);
   clearInterval(sim.timer);
-  const source = st.cells.length ? st.cells : Array.from({ length: 200 }, (_, i) => ({ type: cellTypes[i % 2].name, position_um: at(st, Math.floor((i * 7919) % count(st))) }));
+  const source = st.cells.length ? st.cells : Array.from({ length: simCells }, (_, i) => ({ type: cellTypes[i % 2].name, position_um: at(st, Math.floor((i * 7919) % count(st))) }));
   const world = source.map((c) => ({
     type: Math.max(0, cellTypes.findIndex((t) => t.name === c.type)), centre: c.position_um, phase: Math.random() * 6, stress: 0, field: 0,
     offsets: Array.from({ length: 8 }, (_, k) => [8 * Math.cos(k), 8 * Math.sin(k), 6 * ((k % 3) - 1)]), particles: [],

@@ -18,6 +18,8 @@
   import View3D from './components/View3D.svelte';
 
   const app = new App();
+  // A handle for the end-to-end suite and the console (read-only use; the UI does not need it).
+  (window as unknown as { boodle: App }).boodle = app;
   const running = $derived(app.jobs.filter((j) => j.state === 'running'));
 
   onMount(() => {
@@ -59,7 +61,7 @@
       case 'tool-polygon': app.setMenu('landmarks'); return app.setTool({ kind: 'polygon' });
       case 'tool-cell':
         app.setMenu('cells');
-        if (app.cellTypes.length) app.setTool({ kind: 'place-cell', type: app.cellTypes[0].name });
+        if (app.placeType || app.cellTypes.length) app.setTool({ kind: 'place-cell', type: app.placeType || app.cellTypes[0].name });
         return;
       case 'fit': return app.scene?.fit();
       case 'toggle-mesh': return app.toggleLayer('mesh');

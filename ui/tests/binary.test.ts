@@ -103,3 +103,13 @@ describe('BFRM', () => {
     expect(() => decodeFrame(bad)).toThrow(/out of order/);
   });
 });
+
+describe('VoxelLookup', () => {
+  it('finds voxels in an ascending cloud and in an unordered one', async () => {
+    const { VoxelLookup } = await import('../src/lib/binary');
+    const sorted = new VoxelLookup(new Uint32Array([0, 7, 14, 21]));
+    expect([sorted.indexOf(0), sorted.indexOf(14), sorted.indexOf(21), sorted.indexOf(8)]).toEqual([0, 2, 3, -1]);
+    const shuffled = new VoxelLookup(new Uint32Array([14, 0, 21, 7]));
+    expect([shuffled.indexOf(0), shuffled.indexOf(7), shuffled.indexOf(3)]).toEqual([1, 3, -1]);
+  });
+});

@@ -3,12 +3,11 @@
   // selection: a preview shows the count per type and the cells in their colours before anything
   // is stored. The stored cells are drawn as spheres of their radius.
   import type { App } from '../lib/app.svelte';
-  import { populateCount, statePath, type PopulateAnswer, type SelectionInfo, type StoredCell } from '../lib/api';
+  import { populateCount, statePath, type PopulateAnswer, type SelectionInfo } from '../lib/api';
   import { typeCss } from '../lib/colour';
   import Param from './Param.svelte';
 
   let { app }: { app: App } = $props();
-  let placeType = $state('');
   let selection = $state('');
   let popType = $state('');
   let rules = $state('');
@@ -17,29 +16,35 @@
   let seed = $state(1);
   let keep = $state(false);
   let selections = $state<SelectionInfo[]>([]);
-  let cells = $state<StoredCell[]>([]);
   let preview = $state<PopulateAnswer | null>(null);
   let busy = $state(false);
 
-  async function load() {
+  const cells = $derived(app.cells);
+
+  async function loadSelections() {
     if (!app.state) return;
     const state = app.state;
-    const [c, s] = await Promise.all([
-      app.attempt(() => app.api.get<StoredCell[]>(statePath(state, '/cells'))),
-      app.attempt(() => app.api.get<SelectionInfo[]>(statePath(state, '/selections'))),
-    ]);
-    cells = Array.isArray(c) ? c : [];
+    const s = await app.attempt(() => app.api.get<SelectionInfo[]>(statePath(state, '/selections')));
     selections = Array.isArray(s) ? s : [];
-    if (!selection && selections.length) selection = selections[0].name;
-    app.scene?.setCells(cells.map((x) => ({ position_um: x.position_um, radius_um: x.radius_um, typeIndex: app.typeIndex(x.type) })));
+    if (!selections.some((x) => x.name === selection)) selection = selections[0]?.name ?? '';
   }
 
   $effect(() => {
-    void app.cellsVersion;
-    void load();
+    void app.state;
+    void loadSelections();
+  });
+
+  // The selection to populate is the one highlighted in the view.
+  $effect(() => {
+    const name = selection;
+    const state = app.state;
+    if (!name || !state) return void app.scene?.setHighlight(null);
+    void app.attempt(() => app.api.get<SelectionInfo>(statePath(state, `/selections/${encodeURIComponent(name)}`))).then((s) => {
+      if (s && name === selection) app.scene?.setHighlight(s.voxels ?? []);
+    });
   });
   $effect(() => {
-    if (!placeType && app.cellTypes.length) placeType = app.cellTypes[0].name;
+    if (!app.cellTypes.some((t) => t.name === app.placeType) && app.cellTypes.length) app.placeType = app.cellTypes[0].name;
   });
 
   function populateBody(previewOnly: boolean): Record<string, unknown> | null {
@@ -75,7 +80,7 @@
       preview = null;
       app.scene?.setPreviewCells([], 1);
       app.toast(`Placed ${populateCount(r)} cells`);
-      app.cellsVersion++;
+      await app.loadCells();
     }
   }
 
@@ -85,7 +90,7 @@
     const r = await app.attempt(() => app.api.post<{ removed: number }>(statePath(state, '/cells/remove'), { all: true }));
     if (r) {
       app.toast(`Removed ${r.removed} cells`);
-      app.cellsVersion++;
+      await app.loadCells();
     }
   }
 
@@ -106,11 +111,11 @@
 
   <h3>Place by click</h3>
   <div class="row">
-    <select bind:value={placeType} data-testid="cell-place-type" title="The type of the cell a click places" onchange={() => placing && app.setTool({ kind: 'place-cell', type: placeType })}>
+    <select bind:value={app.placeType} data-testid="cell-place-type" title="The type of the cell a click places" onchange={() => placing && app.setTool({ kind: 'place-cell', type: app.placeType })}>
       {#each app.cellTypes as t (t.name)}<option>{t.name}</option>{/each}
     </select>
-    <button class:primary={placing} data-testid="cell-place-tool" disabled={!placeType} title="Click voxels in the view to place cells (C)"
-      onclick={() => app.setTool(placing ? { kind: 'none' } : { kind: 'place-cell', type: placeType })}>{placing ? 'Placing… (Esc)' : 'Place by click'}</button>
+    <button class:primary={placing} data-testid="cell-place-tool" disabled={!app.placeType} title="Click voxels in the view to place cells (C)"
+      onclick={() => app.setTool(placing ? { kind: 'none' } : { kind: 'place-cell', type: app.placeType })}>{placing ? 'Placing… (Esc)' : 'Place by click'}</button>
   </div>
 
   <h3>Populate a selection</h3>

@@ -76,8 +76,8 @@
   <Param label="Particle size" unit="µm" tip="Drawn diameter of a particle" min={0.5} max={20} step={0.5} value={Number((app.scene?.frameSizeUm ?? 3).toFixed(1))}
     oninput={(v) => { if (app.scene) { app.scene.frameSizeUm = v; if (sim.lastFrame) app.scene.setFrame(sim.lastFrame, sim.colourMode); } }} testid="sim-particle-size" />
 
-  <div class="readout" data-testid="sim-status" data-status={st}>
-    <b>{st}</b> · step {sim.status.step} · {sim.status.time_s.toFixed(2)} s · {sim.status.cells} cells · {sim.status.particles} particles · {sim.status.steps_per_s.toFixed(0)} steps/s · frames {sim.frameCount}
+  <div class="readout" data-testid="sim-status" data-status={st} data-frames={sim.frameCount} data-render-ms={sim.renderMs.toFixed(1)}>
+    <b>{st}</b> · step {sim.status.step} · {sim.status.time_s.toFixed(2)} s · {sim.status.cells} cells · {sim.status.particles} particles · {sim.status.steps_per_s.toFixed(0)} steps/s · frames {sim.frameCount} ({sim.renderMs.toFixed(0)} ms each)
   </div>
   <Plot title="Cells" xLabel="time (s)" series={[{ label: 'cells', colour: '#7fd17f' }]} data={[cols[0], cols[1]]} testid="sim-plot-cells" />
   <Plot title="Stress" xLabel="time (s)" series={[{ label: 'mean stress', colour: '#f0a040' }, { label: 'max stress', colour: '#e04040' }]} data={[cols[0], cols[2], cols[3]]} testid="sim-plot-stress" />

@@ -39,13 +39,33 @@
     refreshOverlay();
   });
 
+  // A press on a landmark's sphere drags it (the orbit stays still); the drop picks its voxel.
+  let dragging = $state<number | null>(null);
+
   function pointerdown(e: PointerEvent) {
-    if (e.button === 0) down = { x: e.clientX, y: e.clientY };
+    if (e.button !== 0) return;
+    down = { x: e.clientX, y: e.clientY };
+    const id = app.tool.kind === 'none' || app.tool.kind === 'add-landmark' ? app.scene?.landmarkAt(e.clientX, e.clientY) ?? null : null;
+    if (id !== null && app.scene) {
+      dragging = id;
+      app.scene.controls.enabled = false;
+      (e.currentTarget as HTMLElement).setPointerCapture(e.pointerId);
+    }
+  }
+  function pointermove(e: PointerEvent) {
+    if (dragging === null || !app.scene) return;
+    app.scene.previewLandmark(dragging, app.scene.pointOnViewPlane(e.clientX, e.clientY));
   }
   function pointerup(e: PointerEvent) {
     if (e.button !== 0 || !down) return;
     const moved = Math.hypot(e.clientX - down.x, e.clientY - down.y);
     down = null;
+    if (dragging !== null) {
+      const id = dragging;
+      dragging = null;
+      if (app.scene) app.scene.controls.enabled = true;
+      if (moved > 4) return void app.dropLandmark(id, e.clientX, e.clientY);
+    }
     if (moved <= 4) void app.viewClick(e.clientX, e.clientY);
   }
 
@@ -61,7 +81,7 @@
 </script>
 
 <section class="view" data-testid="view">
-  <div class="view-canvas" class:tool={app.tool.kind !== 'none'} bind:this={host} onpointerdown={pointerdown} onpointerup={pointerup} role="application" aria-label="3D view"></div>
+  <div class="view-canvas" class:tool={app.tool.kind !== 'none'} class:dragging={dragging !== null} bind:this={host} onpointerdowncapture={pointerdown} onpointermove={pointermove} onpointerup={pointerup} role="application" aria-label="3D view"></div>
 
   <svg class="view-overlay" aria-hidden="true">
     {#if overlay.length}

@@ -3,7 +3,7 @@
 
 import {
   Api, ApiError, landmarkPosition, sameState, statePath,
-  type CellType, type JobStarted, type JobStatus, type Landmark, type LandmarkEditResult,
+  type CellType, type JobStarted, type StoredCell, type JobStatus, type Landmark, type LandmarkEditResult,
   type LandmarkSetInfo, type ProjectInfo, type StateRef,
 } from './api';
 import { decodeCloud, decodeMesh } from './binary';
@@ -70,7 +70,11 @@ export class App {
   connected = $state(false);
   stateInfo = $state<Record<string, unknown> | null>(null);
   cellTypes = $state<CellType[]>([]);
+  /** The open state's stored cells (drawn whatever the menu). */
+  cells = $state<StoredCell[]>([]);
   landmarkSet = $state('landmarks');
+  /** The type a click places (Cells panel, key C). */
+  placeType = $state('');
   landmarkSets = $state<LandmarkSetInfo[]>([]);
   landmarks = $state<Landmark[]>([]);
   selectedLandmarks = $state<number[]>([]);
@@ -85,8 +89,6 @@ export class App {
   helpOpen = $state(false);
   pins = $state<Pin[]>([]);
   polygonClosed = $state(false);
-  /** Bumped when cells change, so the Cells panel and the view reload them. */
-  cellsVersion = $state(0);
   /** Bumped when the polygon closes (the Selections panel previews it). */
   polygonVersion = $state(0);
   layers = $state({ cloud: true, mesh: true, cells: true, landmarks: true, frame: true });
@@ -115,7 +117,12 @@ export class App {
     this.sim = new SimulationModel(this.api, this.stream);
     this.sim.onFrame = (f) => {
       if (this.sim.frameCount === 1) this.seeInside();
-      this.scene?.setFrame(f, this.sim.colourMode);
+      if (!this.scene) return;
+      // Upload and draw at once, timed: what a frame costs the page (shown in the Simulate panel).
+      const t0 = performance.now();
+      this.scene.setFrame(f, this.sim.colourMode);
+      this.scene.renderNow();
+      this.sim.renderMs = performance.now() - t0;
     };
     this.opt = new OptimiseModel(this.api, this.stream);
   }
@@ -200,6 +207,8 @@ export class App {
   }
 
   setMenu(menu: Menu): void {
+    // A click tool belongs to its panel: leaving the panel leaves the tool.
+    if (menu !== this.menu && this.tool.kind !== 'none') this.setTool({ kind: 'none' });
     this.menu = menu;
     this.saver.change({ menu });
   }
@@ -236,6 +245,13 @@ export class App {
     this.saver.change({ state: ref });
     this.lastPick = null;
     this.clearPolygon();
+    // Nothing of the previous state stays on screen, even when this one fails to load.
+    this.scene?.setCloud(null);
+    this.scene?.setMesh(null);
+    this.scene?.setHighlight(null);
+    this.scene?.setPreviewCells([], 1);
+    this.scene?.setFig8(null);
+    this.cloudInfo = null;
     await this.attempt(async () => {
       this.stateInfo = await this.api.get<Record<string, unknown>>(statePath(ref));
       this.loading = { label: `Voxels of ${ref.series} #${ref.index}`, fraction: 0 };
@@ -251,12 +267,25 @@ export class App {
       if (this.restoredCamera) this.scene?.setPose(this.restoredCamera);
       else this.scene?.fit();
       this.restoredCamera = null;
+      // The first picture now, not at the next animation frame (the benchmark reads this mark).
+      this.scene?.renderNow();
+      performance.mark('boodle:cloud-shown');
       this.loading = { label: 'Tissue mesh', fraction: 0.95 };
       const mesh = await this.api.binary(statePath(ref, '/mesh')).then(decodeMesh, () => null);
       if (sameState(this.state, ref)) this.scene?.setMesh(mesh);
     }).finally(() => (this.loading = null));
     await Promise.all([this.loadLandmarks(), this.loadCellTypes()]);
-    this.cellsVersion++;
+    await this.loadCells();
+  }
+
+  /** Reloads the open state's cells and draws them (after a place, populate or remove). */
+  async loadCells(): Promise<void> {
+    if (!this.state) return;
+    const state = this.state;
+    const list = await this.attempt(() => this.api.get<StoredCell[]>(statePath(state, '/cells')));
+    if (!sameState(this.state, state)) return;
+    this.cells = Array.isArray(list) ? list : [];
+    this.scene?.setCells(this.cells.map((c) => ({ position_um: c.position_um, radius_um: c.radius_um, typeIndex: this.typeIndex(c.type) })));
   }
 
   setColourMode(mode: SimulationModel['colourMode']): void {
@@ -307,17 +336,21 @@ export class App {
     return statePath(this.state!, `/landmarks/${encodeURIComponent(this.landmarkSet)}${rest}`);
   }
 
+  // Bumped by every landmark answer, so a slow reload never overwrites a newer edit's set.
+  private landmarkSeq = 0;
+
   async loadLandmarks(): Promise<void> {
     if (!this.state) return;
     const state = this.state;
+    const mine = ++this.landmarkSeq;
     const sets = await this.attempt(() => this.api.get<LandmarkSetInfo[]>(statePath(state, '/landmarks')));
     this.landmarkSets = Array.isArray(sets) ? sets : [];
     if (!this.landmarkSets.some((s) => s.name === this.landmarkSet) && this.landmarkSets.length)
       this.landmarkSet = this.landmarkSets[0].name;
     const info = this.landmarkSets.find((s) => s.name === this.landmarkSet);
-    if (!info) return this.showLandmarks([], 0, 0);
+    if (!info) return mine === this.landmarkSeq ? this.showLandmarks([], 0, 0) : undefined;
     const set = await this.attempt(() => this.api.get<{ landmarks: Landmark[] }>(this.setPath()));
-    this.showLandmarks(set?.landmarks ?? [], info.undo_depth, info.redo_depth);
+    if (mine === this.landmarkSeq && sameState(state, this.state)) this.showLandmarks(set?.landmarks ?? [], info.undo_depth, info.redo_depth);
   }
 
   chooseSet(name: string): void {
@@ -346,6 +379,7 @@ export class App {
 
   private applyEdit(r: LandmarkEditResult | undefined): void {
     if (!r) return;
+    ++this.landmarkSeq;
     this.showLandmarks(r.set?.landmarks ?? [], r.undo_depth, r.redo_depth);
     const info = this.landmarkSets.find((s) => s.name === this.landmarkSet);
     if (!info) void this.loadLandmarks();
@@ -394,6 +428,13 @@ export class App {
     return hit.hit ? hit : null;
   }
 
+  /** A landmark dragged and dropped at a client-space point: moved to the voxel under it. */
+  async dropLandmark(id: number, clientX: number, clientY: number): Promise<void> {
+    const hit = await this.pick(clientX, clientY);
+    if (hit) await this.editLandmark({ op: 'move', id, position_um: hit.position_um });
+    else this.redrawLandmarks();
+  }
+
   /** A click (not a drag) on the 3D view, by the active tool. */
   async viewClick(clientX: number, clientY: number): Promise<void> {
     const tool = this.tool;
@@ -422,7 +463,7 @@ export class App {
     } else if (tool.kind === 'place-cell') {
       const state = this.state!;
       const cell = await this.attempt(() => this.api.post(statePath(state, '/cells'), { type: tool.type, voxel: hit.voxel }));
-      if (cell) this.cellsVersion++;
+      if (cell) await this.loadCells();
     }
   }
 }

@@ -214,3 +214,32 @@ export function particleCells(frame: Frame, out?: Uint32Array): Uint32Array {
   }
   return owner;
 }
+
+/** Finds a voxel's point in a cloud: a binary search when the indices ascend (the server's
+ *  every-stride-th order), else a hash map built once. A 1 M-point cloud needs no 1 M-entry map. */
+export class VoxelLookup {
+  private readonly voxels: Uint32Array;
+  private readonly map: Map<number, number> | null;
+
+  constructor(voxels: Uint32Array) {
+    this.voxels = voxels;
+    let sorted = true;
+    for (let i = 1; i < voxels.length && sorted; ++i) sorted = voxels[i] > voxels[i - 1];
+    this.map = sorted ? null : new Map(Array.from(voxels, (v, i) => [v, i] as [number, number]));
+  }
+
+  /** The point index of `voxel`, or -1 when the (subsampled) cloud does not hold it. */
+  indexOf(voxel: number): number {
+    if (this.map) return this.map.get(voxel) ?? -1;
+    let lo = 0;
+    let hi = this.voxels.length - 1;
+    while (lo <= hi) {
+      const mid = (lo + hi) >> 1;
+      const x = this.voxels[mid];
+      if (x === voxel) return mid;
+      if (x < voxel) lo = mid + 1;
+      else hi = mid - 1;
+    }
+    return -1;
+  }
+}

@@ -13,7 +13,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
-import { type Cloud, type Frame, type Mesh } from './binary';
+import { VoxelLookup, type Cloud, type Frame, type Mesh } from './binary';
 import { colourFrame, greyColour, kSelectionColour, typeColour, type ColourMode } from './colour';
 import type { CameraPose } from './session';
 import type { HullJson } from './api';
@@ -91,7 +91,7 @@ export class Scene3D {
   private readonly container: HTMLElement;
   private readonly landmarkGroup = new THREE.Group();
   private readonly fig8Group = new THREE.Group();
-  private cloud: { points: THREE.Points; data: Cloud; indexOf: Map<number, number>; rgb: Float32Array } | null = null;
+  private cloud: { points: THREE.Points; data: Cloud; lookup: VoxelLookup; rgb: Float32Array } | null = null;
   private mesh: THREE.Mesh | null = null;
   private cells: THREE.InstancedMesh | null = null;
   private preview: THREE.Points | null = null;
@@ -145,13 +145,16 @@ export class Scene3D {
   requestRender(): void {
     if (this.pending) return;
     this.pending = true;
-    requestAnimationFrame(() => {
+    this.raf = requestAnimationFrame(() => {
       this.pending = false;
       this.renderNow();
     });
   }
+  private raf = 0;
 
   renderNow(): void {
+    if (this.pending) cancelAnimationFrame(this.raf);
+    this.pending = false;
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
   }
@@ -211,9 +214,7 @@ export class Scene3D {
     const pitch = Math.cbrt(Math.max(1, size.x * size.y * size.z) / Math.max(1, data.count));
     // The box overestimates a rounded specimen's volume by about 2×: 0.7 of the pitch leaves gaps.
     const points = this.addPoints(g, Math.max(0.5, pitch * 0.7), true);
-    const indexOf = new Map<number, number>();
-    for (let i = 0; i < data.count; ++i) indexOf.set(data.voxels[i], i);
-    this.cloud = { points, data, indexOf, rgb };
+    this.cloud = { points, data, lookup: new VoxelLookup(data.voxels), rgb };
     this.radiusUm = sphere.radius;
     this.setCloudOpacity(this.cloudOpacity);
     this.recolourCloud();
@@ -274,8 +275,8 @@ export class Scene3D {
     let shown = 0;
     if (this.highlight) {
       for (const v of this.highlight) {
-        const i = c.indexOf.get(v);
-        if (i === undefined) continue;
+        const i = c.lookup.indexOf(v);
+        if (i < 0) continue;
         rgb.set(kSelectionColour, 3 * i);
         ++shown;
       }
@@ -313,6 +314,7 @@ export class Scene3D {
     for (const l of markers) {
       if (!l.visible) continue;
       const m = new THREE.Mesh(geometry.clone(), new THREE.MeshLambertMaterial({ color: l.selected ? 0xffd400 : 0x33c3ff }));
+      m.userData.landmarkId = l.id;
       m.position.set(...l.position);
       const label = document.createElement('div');
       label.className = 'landmark-label' + (l.selected ? ' selected' : '');
@@ -422,12 +424,32 @@ export class Scene3D {
 
   // ---- camera and picking ----------------------------------------------------------------------
 
-  /** The ray under a client-space point, in world µm (what POST /api/v1/pick takes). */
-  rayAt(clientX: number, clientY: number): Ray {
+  private casterAt(clientX: number, clientY: number): THREE.Raycaster {
     const rect = this.renderer.domElement.getBoundingClientRect();
     const ndc = new THREE.Vector2(((clientX - rect.left) / rect.width) * 2 - 1, -((clientY - rect.top) / rect.height) * 2 + 1);
     const caster = new THREE.Raycaster();
     caster.setFromCamera(ndc, this.camera);
+    return caster;
+  }
+
+  /** The id of the landmark sphere under a client-space point, or null (to drag it). */
+  landmarkAt(clientX: number, clientY: number): number | null {
+    if (!this.landmarkGroup.visible) return null;
+    const hits = this.casterAt(clientX, clientY).intersectObjects(this.landmarkGroup.children, false);
+    return hits.length ? (hits[0].object.userData.landmarkId as number) : null;
+  }
+
+  /** Moves a landmark's sphere on screen (while it is dragged; the server has the last word). */
+  previewLandmark(id: number, p: [number, number, number]): void {
+    const m = this.landmarkGroup.children.find((c) => c.userData.landmarkId === id);
+    if (!m) return;
+    m.position.set(...p);
+    this.requestRender();
+  }
+
+  /** The ray under a client-space point, in world µm (what POST /api/v1/pick takes). */
+  rayAt(clientX: number, clientY: number): Ray {
+    const caster = this.casterAt(clientX, clientY);
     const o = caster.ray.origin;
     const d = caster.ray.direction;
     return { origin_um: [o.x, o.y, o.z], direction: [d.x, d.y, d.z] };
@@ -448,6 +470,12 @@ export class Scene3D {
     const hit = new THREE.Vector3();
     const r = new THREE.Ray(new THREE.Vector3(...ray.origin_um), new THREE.Vector3(...ray.direction));
     return r.intersectPlane(plane, hit) ? [hit.x, hit.y, hit.z] : [...ray.origin_um];
+  }
+
+  /** Client-space position of a landmark's sphere, or null when it is not drawn (tests). */
+  landmarkScreen(id: number): { x: number; y: number } | null {
+    const m = this.landmarkGroup.children.find((c) => c.userData.landmarkId === id);
+    return m ? this.toScreen([m.position.x, m.position.y, m.position.z]) : null;
   }
 
   /** Client-space position of a world point (for the polygon overlay). */

@@ -25,7 +25,7 @@ export const kShortcuts: Shortcut[] = [
   { keys: 'Ctrl+S', what: 'Save the session', action: 'save', key: ['s'], ctrl: true },
   { keys: 'A', what: 'Tool: add a landmark where you click', action: 'tool-landmark', key: ['a'] },
   { keys: 'P', what: 'Tool: draw a selection polygon (click the first pin again to close it)', action: 'tool-polygon', key: ['p'] },
-  { keys: 'C', what: 'Tool: place a cell of the chosen type where you click', action: 'tool-cell', key: ['c'] },
+  { keys: 'C', what: 'Tool: place a cell of the type chosen in Cells where you click', action: 'tool-cell', key: ['c'] },
   { keys: 'F', what: 'Fit the view to the voxels', action: 'fit', key: ['f'] },
   { keys: 'M', what: 'Show or hide the tissue mesh', action: 'toggle-mesh', key: ['m'] },
   { keys: 'V', what: 'Show or hide the voxel cloud', action: 'toggle-cloud', key: ['v'] },

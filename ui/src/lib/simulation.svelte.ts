@@ -33,6 +33,8 @@ export class SimulationModel {
   history = $state<HistoryRow[]>([]);
   colourMode = $state<ColourMode>('type');
   frameCount = $state(0);
+  /** Milliseconds the last frame took to upload and draw. */
+  renderMs = $state(0);
   lastFrame: Frame | null = null;
   private latest: ArrayBuffer | null = null;
   private scheduled = false;
