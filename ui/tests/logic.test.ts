@@ -94,3 +94,21 @@ describe('plots', () => {
     expect(pts.map((p) => [p.generation, p.best])).toEqual([[0, 0.2], [1, 0.45], [2, 0.5]]);
   });
 });
+
+describe('OptimiseModel.targetPlot', () => {
+  it('plots the best genome’s cells per target and the target counts', async () => {
+    const { OptimiseModel } = await import('../src/lib/optimise.svelte');
+    const m = new OptimiseModel({} as never, { on: () => () => {} } as never);
+    m.detail = {
+      name: 'r', status: 'done', generations_done: 2,
+      experiment: { targets: [{ time_s: 20, cells: 400 }, { time_s: 40 }] },
+      generations: [0, 1].map((g) => ({
+        generation: g, best_fitness: 1, mean_fitness: 0.5, best: 1,
+        genomes: [{ fitness: 0, targets: [{ time_s: 20, cells: 1 }, { time_s: 40, cells: 2 }] }, { fitness: 1, targets: [{ time_s: 20, cells: 100 + g }, { time_s: 40, cells: 200 + g }] }],
+      })),
+    };
+    const p = m.targetPlot();
+    expect(p.series.map((s) => s.label)).toEqual(['cells at 20 s', 'target at 20 s', 'cells at 40 s']);
+    expect(p.data).toEqual([[0, 1], [100, 101], [400, 400], [200, 201]]);
+  });
+});

@@ -72,6 +72,7 @@
   const current = $derived(opt.current());
   const targets = $derived(opt.detail?.experiment?.targets ?? []);
   const cols = $derived(opt.columns());
+  const targetPlot = $derived(opt.targetPlot());
   const running = $derived(opt.jobId !== null);
 </script>
 
@@ -98,6 +99,11 @@
     </select></label>
 
   <Plot title="Fitness per generation" xLabel="generation" series={[{ label: 'best', colour: '#7fd17f' }, { label: 'mean', colour: '#6fa8ff' }]} data={cols} testid="opt-plot-fitness" />
+  {#if targetPlot.series.length && targetPlot.data[0].length}
+    {#key targetPlot.series.map((s) => s.label).join()}
+      <Plot title="Cells of the best genome against the targets" xLabel="generation" series={targetPlot.series} data={targetPlot.data} testid="opt-plot-targets" />
+    {/key}
+  {/if}
   {#if targets.length && current?.genomes?.length}
     <p class="muted" data-testid="opt-targets">Cells of the best genome against the targets:
       {#each targets as t, i (i)}{@const g = current.genomes[current.best ?? 0]}<span class="badge">t={t.time_s}s: {g?.targets?.[i]?.cells ?? '?'} / {t.cells ?? '?'}</span>{/each}</p>

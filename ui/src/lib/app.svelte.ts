@@ -162,8 +162,10 @@ export class App {
   /** Waits for a job to end (stream events; polls while the stream is away) and returns its
    *  result, or throws its error. */
   async finishJob<T>(id: string): Promise<T> {
+    // Poll each second while the stream is away, and every 5 s anyway (an event the hub dropped).
+    let tick = 0;
     const poll = setInterval(() => {
-      if (this.connected) return;
+      if (this.connected && ++tick % 5 !== 0) return;
       this.api.get<JobStatus>(`/api/v1/jobs/${encodeURIComponent(id)}`).then((s) => this.book.update(s), () => {});
     }, 1000);
     this.book.update({ id, kind: '', state: 'running', stage: '', fraction: 0, ...this.book.jobs.get(id) });

@@ -84,20 +84,27 @@ function canSlice(dv: DataView, offset: number): boolean {
   return kHostLittle && (dv.byteOffset + offset) % 4 === 0;
 }
 
-function f32(dv: DataView, offset: number, n: number): Float32Array {
+type Column = Float32Array | Uint32Array;
+
+interface ColumnType<T> {
+  new (length: number): T;
+  new (buffer: ArrayBuffer): T;
+}
+
+function column<T extends Column>(dv: DataView, offset: number, n: number, Type: ColumnType<T>, get: (at: number) => number): T {
   const start = dv.byteOffset + offset;
-  if (canSlice(dv, offset)) return new Float32Array(dv.buffer.slice(start, start + 4 * n));
-  const out = new Float32Array(n);
-  for (let i = 0; i < n; ++i) out[i] = dv.getFloat32(offset + 4 * i, kLittle);
+  if (canSlice(dv, offset)) return new Type(dv.buffer.slice(start, start + 4 * n) as ArrayBuffer);
+  const out = new Type(n);
+  for (let i = 0; i < n; ++i) out[i] = get(offset + 4 * i);
   return out;
 }
 
+function f32(dv: DataView, offset: number, n: number): Float32Array {
+  return column(dv, offset, n, Float32Array, (at) => dv.getFloat32(at, kLittle));
+}
+
 function u32(dv: DataView, offset: number, n: number): Uint32Array {
-  const start = dv.byteOffset + offset;
-  if (canSlice(dv, offset)) return new Uint32Array(dv.buffer.slice(start, start + 4 * n));
-  const out = new Uint32Array(n);
-  for (let i = 0; i < n; ++i) out[i] = dv.getUint32(offset + 4 * i, kLittle);
-  return out;
+  return column(dv, offset, n, Uint32Array, (at) => dv.getUint32(at, kLittle));
 }
 
 /** BCLD: 32-byte header (magic, version, count, total, grey_min, grey_max, stride, reserved),

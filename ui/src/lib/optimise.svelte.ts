@@ -63,6 +63,28 @@ export class OptimiseModel {
     return g.length ? g[g.length - 1] : null;
   }
 
+  /** Cells of each generation's best genome at each target time, and the target's own count
+   *  where the experiment gives one (a flat line): the paper's "cells against the targets". */
+  targetPlot(): { series: { label: string; colour: string }[]; data: number[][] } {
+    const gens = this.detail?.generations ?? [];
+    const targets = this.detail?.experiment?.targets ?? [];
+    const n = Math.max(targets.length, ...gens.map((g) => g.genomes?.[g.best ?? 0]?.targets?.length ?? 0));
+    const kColours = ['#7fd17f', '#6fa8ff', '#f0a040', '#e070d0'];
+    const series: { label: string; colour: string }[] = [];
+    const data: number[][] = [gens.map((g) => g.generation)];
+    for (let i = 0; i < Math.min(n, kColours.length); ++i) {
+      const t = targets[i]?.time_s ?? gens[0]?.genomes?.[0]?.targets?.[i]?.time_s ?? i;
+      series.push({ label: `cells at ${t} s`, colour: kColours[i] });
+      data.push(gens.map((g) => g.genomes?.[g.best ?? 0]?.targets?.[i]?.cells ?? NaN));
+      const want = targets[i]?.cells;
+      if (typeof want === 'number') {
+        series.push({ label: `target at ${t} s`, colour: kColours[i] + '88' });
+        data.push(gens.map(() => want));
+      }
+    }
+    return { series, data };
+  }
+
   columns(): number[][] {
     return [this.points.map((p) => p.generation), this.points.map((p) => p.best), this.points.map((p) => p.mean)];
   }
