@@ -24,7 +24,7 @@
     );
     if (!r) return;
     for (const w of r.warnings ?? []) app.toast(w, 'info');
-    await app.loadLandmarks();
+    await app.loadLandmarks(true);
   }
 
   function toggleSelected(id: number) {

@@ -21,7 +21,13 @@
   const title = $derived(`${tip}${unit ? ` (unit: ${unit})` : ''}${min !== undefined && max !== undefined ? `, ${min}–${max}` : ''}`);
 
   function set(e: Event) {
-    const v = Number((e.target as HTMLInputElement).value);
+    const raw = (e.target as HTMLInputElement).value;
+    // An emptied box clears an optional parameter (null), rather than setting 0.
+    if (raw.trim() === '') {
+      value = null;
+      return;
+    }
+    const v = Number(raw);
     if (!Number.isFinite(v)) return;
     value = v;
     oninput?.(v);

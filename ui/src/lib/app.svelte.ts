@@ -341,13 +341,15 @@ export class App {
   // Bumped by every landmark answer, so a slow reload never overwrites a newer edit's set.
   private landmarkSeq = 0;
 
-  async loadLandmarks(): Promise<void> {
+  /** Reloads the sets and the chosen set's landmarks; `keepSet` keeps a chosen set that is not
+   *  stored yet (a new one), else an unknown set falls back to the state's first. */
+  async loadLandmarks(keepSet = false): Promise<void> {
     if (!this.state) return;
     const state = this.state;
     const mine = ++this.landmarkSeq;
     const sets = await this.attempt(() => this.api.get<LandmarkSetInfo[]>(statePath(state, '/landmarks')));
     this.landmarkSets = Array.isArray(sets) ? sets : [];
-    if (!this.landmarkSets.some((s) => s.name === this.landmarkSet) && this.landmarkSets.length)
+    if (!keepSet && !this.landmarkSets.some((s) => s.name === this.landmarkSet) && this.landmarkSets.length)
       this.landmarkSet = this.landmarkSets[0].name;
     const info = this.landmarkSets.find((s) => s.name === this.landmarkSet);
     if (!info) return mine === this.landmarkSeq ? this.showLandmarks([], 0, 0) : undefined;
@@ -359,7 +361,7 @@ export class App {
     this.landmarkSet = name;
     this.selectedLandmarks = [];
     this.saver.change({ landmarkSet: name });
-    void this.loadLandmarks();
+    void this.loadLandmarks(true);
   }
 
   showLandmarks(list: Landmark[], undo: number, redo: number): void {
@@ -384,7 +386,7 @@ export class App {
     ++this.landmarkSeq;
     this.showLandmarks(r.set?.landmarks ?? [], r.undo_depth, r.redo_depth);
     const info = this.landmarkSets.find((s) => s.name === this.landmarkSet);
-    if (!info) void this.loadLandmarks();
+    if (!info) void this.loadLandmarks(true);
   }
 
   async editLandmark(body: Record<string, unknown>): Promise<void> {
