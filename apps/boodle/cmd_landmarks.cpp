@@ -140,17 +140,6 @@ int copy(const LandmarksArgs& a) {
   return 0;
 }
 
-// The edit actions and their kinds.
-std::optional<app::LandmarkEditKind> edit_kind(const std::string& action) {
-  using Kind = app::LandmarkEditKind;
-  static constexpr std::pair<std::string_view, Kind> kKinds[] = {
-      {"add", Kind::kAdd},       {"move", Kind::kMove}, {"rename", Kind::kRename},
-      {"remove", Kind::kRemove}, {"show", Kind::kShow}, {"hide", Kind::kHide}};
-  for (const auto& [name, kind] : kKinds)
-    if (name == action) return kind;
-  return std::nullopt;
-}
-
 int edit(const LandmarksArgs& a, app::LandmarkEditKind kind) {
   app::EditLandmarksRequest r{.state = state_ref(a.state), .set = a.set, .kind = kind, .id = a.id,
                               .label = a.label, .all = a.all, .position_um = std::nullopt,
@@ -186,7 +175,7 @@ int run(const LandmarksArgs& a) {
     print_outcome(act, *o, a.json);
     return 0;
   }
-  if (auto kind = edit_kind(act)) return edit(a, *kind);
+  if (auto kind = app::landmark_edit_kind(act)) return edit(a, *kind);
   return report(make_error(ErrorCode::kInvalidArgument, "landmarks",
                            "unknown action '" + act + "'", std::string("one of: ") + kActions));
 }

@@ -25,15 +25,16 @@ constexpr const char* kModes = "sphere, knn, polygon, combine, list, show, delet
 
 // The mode, with --op for combine; nullopt for an unknown mode.
 Expected<std::optional<Mode>> mode_of(const SelectArgs& a) {
-  if (a.mode == "sphere") return std::optional<Mode>(Mode::kSphere);
-  if (a.mode == "knn") return std::optional<Mode>(Mode::kKnn);
-  if (a.mode == "polygon") return std::optional<Mode>(Mode::kPolygon);
-  if (a.mode != "combine") return std::optional<Mode>();
-  if (a.op == "union") return std::optional<Mode>(Mode::kUnion);
-  if (a.op == "intersection") return std::optional<Mode>(Mode::kIntersection);
-  if (a.op == "difference") return std::optional<Mode>(Mode::kDifference);
-  return make_error(ErrorCode::kInvalidArgument, "--op", "'" + a.op + "' is unknown",
-                    "union, intersection or difference");
+  if (a.mode != "combine") {
+    auto mode = app::selection_mode(a.mode);
+    // The set operations are named by --op, not as modes of their own.
+    return mode && app::is_combination(*mode) ? std::optional<Mode>() : mode;
+  }
+  auto op = app::selection_mode(a.op);
+  if (!op || !app::is_combination(*op))
+    return make_error(ErrorCode::kInvalidArgument, "--op", "'" + a.op + "' is unknown",
+                      "union, intersection or difference");
+  return op;
 }
 
 // The polygon's flags: --pins, --view-dir, --depth, --slice-thickness.

@@ -39,6 +39,50 @@ Expected<population::PopulationRules> place_rules(const OpenState& s, const Plac
   return rules;
 }
 
+// A population of the request's selection and its summary (without ids), before storing.
+struct Populated {
+  PopulateResult summary;
+  population::Population population;
+  population::PopulationRules rules;
+};
+
+Expected<Populated> populate_state(const OpenState& s, const PopulateRequest& r,
+                                   Progress* progress) {
+  if (r.selection.empty())
+    return make_error(ErrorCode::kInvalidArgument, "--selection", "missing",
+                      "a stored selection (see boodle select list)");
+  auto rules = rules_of(r);
+  if (!rules) return rules.error();
+  auto sel = s.project.load_selection(s.state.id, r.selection);
+  if (!sel) return sel.error();
+  if (sel->result.empty())
+    return make_error(ErrorCode::kInvalidArgument, "selection '" + r.selection + "' of " + s.name,
+                      "the selection is empty, so no cells were placed",
+                      "a selection with at least one voxel");
+  auto scan = scans::load_scan(s.project, r.state.series, r.state.index);
+  if (!scan) return scan.error();
+  if (auto c = check_stop(progress, kPopulate, "populating"); !c) return c.error();
+  population::PopulateOptions options;
+  options.seed = r.seed;
+  options.target_count = r.count;
+  auto placed = population::populate(scan->cloud, sel->result, *rules, options);
+  if (!placed) return placed.error();
+  Populated out{{}, std::move(placed->population), std::move(*rules)};
+  PopulateResult& sum = out.summary;
+  sum.state_name = s.name;
+  sum.selection = r.selection;
+  for (const auto& c : out.population.cells) ++sum.per_type[c.type];
+  sum.assigned_voxels = placed->assigned_voxels;
+  sum.skipped_voxels = placed->skipped_voxels;
+  sum.covered = placed->covered;
+  sum.gather_radius_um = out.rules.gather_radius();
+  sum.expected_cells = population::expected_cell_count(
+      static_cast<double>(sel->result.size()) * scan->grey.geometry.voxel_volume_um3(),
+      sum.gather_radius_um);
+  sum.seed = r.seed;
+  return out;
+}
+
 }  // namespace
 
 Expected<StoredPopulation> store_population(store::Project& project, std::int64_t state_id,
@@ -61,46 +105,26 @@ Expected<StoredPopulation> store_population(store::Project& project, std::int64_
 }
 
 Expected<PopulateResult> populate_selection(const PopulateRequest& r, Progress* progress) {
-  if (r.selection.empty())
-    return make_error(ErrorCode::kInvalidArgument, "--selection", "missing",
-                      "a stored selection (see boodle select list)");
   auto s = open_state(r.state);
   if (!s) return s.error();
-  auto rules = rules_of(r);
-  if (!rules) return rules.error();
-  auto sel = s->project.load_selection(s->state.id, r.selection);
-  if (!sel) return sel.error();
-  if (sel->result.empty())
-    return make_error(ErrorCode::kInvalidArgument, "selection '" + r.selection + "' of " + s->name,
-                      "the selection is empty, so no cells were placed",
-                      "a selection with at least one voxel");
-  auto scan = scans::load_scan(s->project, r.state.series, r.state.index);
-  if (!scan) return scan.error();
-  if (auto c = check_stop(progress, kPopulate, "populating"); !c) return c.error();
-  population::PopulateOptions options;
-  options.seed = r.seed;
-  options.target_count = r.count;
-  auto placed = population::populate(scan->cloud, sel->result, *rules, options);
+  auto placed = populate_state(*s, r, progress);
   if (!placed) return placed.error();
   // Repopulating a selection replaces its automatic cells, unless `keep`.
   if (auto c = check_stop(progress, kPopulate, "storing the cells"); !c) return c.error();
-  auto stored = store_population(s->project, s->state.id, *rules, placed->population, r.selection,
-                                 !r.keep);
+  auto stored = store_population(s->project, s->state.id, placed->rules, placed->population,
+                                 r.selection, !r.keep);
   if (!stored) return stored.error();
-  PopulateResult out;
-  out.state_name = s->name;
-  out.selection = r.selection;
-  out.ids = std::move(stored->ids);
-  out.per_type = std::move(stored->per_type);
-  out.assigned_voxels = placed->assigned_voxels;
-  out.skipped_voxels = placed->skipped_voxels;
-  out.covered = placed->covered;
-  out.gather_radius_um = rules->gather_radius();
-  out.expected_cells = population::expected_cell_count(
-      static_cast<double>(sel->result.size()) * scan->grey.geometry.voxel_volume_um3(),
-      out.gather_radius_um);
-  out.seed = r.seed;
-  return out;
+  placed->summary.ids = std::move(stored->ids);
+  return std::move(placed->summary);
+}
+
+Expected<PopulationPreview> preview_population(const PopulateRequest& r, Progress* progress) {
+  auto s = open_state(r.state);
+  if (!s) return s.error();
+  auto placed = populate_state(*s, r, progress);
+  if (!placed) return placed.error();
+  return PopulationPreview{std::move(placed->summary), std::move(placed->population),
+                           std::move(placed->rules.cell_types)};
 }
 
 Expected<PlaceCellResult> place_cell(const PlaceCellRequest& r) {

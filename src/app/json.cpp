@@ -39,12 +39,18 @@ json to_json(const LandmarkSetList& list) {
   return j;
 }
 
-json to_json(const LandmarkSetResult& r) { return landmarks::to_json(r.set); }
+json to_json(const LandmarkSetResult& r) {
+  json j = landmarks::to_json(r.set);
+  j["warnings"] = r.warnings;
+  return j;
+}
 
 json to_json(const LandmarkEditResult& r) {
   return {{"set", landmarks::to_json(r.outcome.set)},
           {"undo_depth", r.outcome.undo_depth},
-          {"redo_depth", r.outcome.redo_depth}};
+          {"redo_depth", r.outcome.redo_depth},
+          {"changed", r.changed},
+          {"warnings", r.warnings}};
 }
 
 json to_json(const SelectionResult& r) { return store::to_json(r.info); }
@@ -73,6 +79,18 @@ json to_json(const PopulateResult& r) {
           {"gather_radius_um", r.gather_radius_um},
           {"expected_cells", r.expected_cells},
           {"seed", r.seed}};
+}
+
+json to_json(const PopulationPreview& p) {
+  json j = to_json(p.summary);
+  j["cells"] = p.population.cells.size();
+  json cells = json::array();
+  for (const auto& c : p.population.cells)
+    cells.push_back({{"type", c.type},
+                     {"position_um", {c.position_um.x(), c.position_um.y(), c.position_um.z()}}});
+  j["preview_cells"] = std::move(cells);
+  j["cell_types"] = to_json(CellTypeList{p.summary.state_name, p.cell_types});
+  return j;
 }
 
 json to_json(const PlaceCellResult& r) { return store::to_json(r.cell); }

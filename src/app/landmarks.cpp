@@ -95,6 +95,21 @@ Expected<std::vector<lm::LandmarkEdit>> edits_for(const lm::LandmarkSet& set,
   return edits;
 }
 
+// The set an edit applies to; an add to a set that does not exist yet stores it empty first.
+Expected<lm::LandmarkSet> set_to_edit(OpenState& s, const std::string& name,
+                                      LandmarkEditKind kind, bool& created) {
+  if (kind != LandmarkEditKind::kAdd) return s.project.load_landmark_set(s.state.id, name);
+  auto found = s.project.find_landmark_set(s.state.id, name);
+  if (!found) return found.error();
+  if (*found) return std::move(**found);
+  lm::LandmarkSet empty;
+  empty.name = name;
+  if (auto saved = s.project.save_landmark_set(s.state.id, empty, false); !saved)
+    return saved.error();
+  created = true;
+  return empty;
+}
+
 Expected<LandmarkEditResult> undo_or_redo(const StateRef& ref, const std::string& set, bool redo) {
   auto s = open_state(ref);
   if (!s) return s.error();
@@ -107,6 +122,13 @@ Expected<LandmarkEditResult> undo_or_redo(const StateRef& ref, const std::string
 }
 
 }  // namespace
+
+std::optional<LandmarkEditKind> landmark_edit_kind(std::string_view name) {
+  for (auto kind : {LandmarkEditKind::kAdd, LandmarkEditKind::kMove, LandmarkEditKind::kRename,
+                    LandmarkEditKind::kRemove, LandmarkEditKind::kShow, LandmarkEditKind::kHide})
+    if (name == action_name(kind)) return kind;
+  return std::nullopt;
+}
 
 Expected<LandmarkSetList> list_landmark_sets(const StateRef& ref) {
   return on_state<LandmarkSetList>(
@@ -141,17 +163,23 @@ Expected<LandmarkEditResult> edit_landmarks(const EditLandmarksRequest& r) {
   auto name = resolve_set(*s, r.set);
   if (!name) return name.error();
   // Build the edits against the current set, then apply them in one store transaction.
-  auto set = s->project.load_landmark_set(s->state.id, *name);
+  bool created = false;
+  auto set = set_to_edit(*s, *name, r.kind, created);
   if (!set) return set.error();
+  // A set made for this add goes again when the add fails, so nothing is left behind.
+  auto failed = [&](const Error& e) -> Expected<LandmarkEditResult> {
+    if (created) (void)s->project.delete_landmark_set(s->state.id, *name);
+    return e;
+  };
   auto edits = edits_for(*set, r);
-  if (!edits) return edits.error();
+  if (!edits) return failed(edits.error());
   LandmarkEditResult result{s->name, {}, false, {}};
   if (edits->empty()) {
     result.outcome.set = std::move(*set);
     return result;
   }
   auto o = s->project.edit_landmark_set(s->state.id, *name, *edits);
-  if (!o) return o.error();
+  if (!o) return failed(o.error());
   result.outcome = std::move(*o);
   result.changed = true;
   if (r.kind == LandmarkEditKind::kAdd || r.kind == LandmarkEditKind::kMove)

@@ -9,10 +9,6 @@ namespace {
 namespace lm = landmarks;
 using Mode = SelectionMode;
 
-bool is_combination(Mode mode) {
-  return mode == Mode::kUnion || mode == Mode::kIntersection || mode == Mode::kDifference;
-}
-
 // Labels or ids, in order.
 Expected<std::vector<std::uint64_t>> landmark_ids(const lm::LandmarkSet& set,
                                                   const std::vector<std::string>& names) {
@@ -126,28 +122,56 @@ Expected<void> require_name(const std::string& name) {
                     "the selection's name, e.g. --name bud");
 }
 
+// The request evaluated over the state's voxel cloud, with its stats; nothing is stored.
+Expected<store::StoredSelection> evaluate_request(const OpenState& s, const SelectRequest& r) {
+  auto scan = scans::load_scan(s.project, r.state.series, r.state.index);
+  if (!scan) return scan.error();
+  store::StoredSelection out;
+  out.name = r.name;
+  auto made = is_combination(r.mode) ? combine(s, r, out) : from_landmarks(s, r, scan->cloud, out);
+  if (!made) return made.error();
+  out.stats = lm::selection_stats(out.result, scan->cloud);
+  return out;
+}
+
 }  // namespace
+
+std::optional<SelectionMode> selection_mode(std::string_view name) {
+  static constexpr std::pair<std::string_view, Mode> kModes[] = {
+      {"sphere", Mode::kSphere},        {"knn", Mode::kKnn},
+      {"polygon", Mode::kPolygon},      {"union", Mode::kUnion},
+      {"intersection", Mode::kIntersection}, {"difference", Mode::kDifference}};
+  for (const auto& [n, mode] : kModes)
+    if (n == name) return mode;
+  return std::nullopt;
+}
+
+bool is_combination(SelectionMode mode) {
+  return mode == Mode::kUnion || mode == Mode::kIntersection || mode == Mode::kDifference;
+}
 
 Expected<SelectionResult> make_selection(const SelectRequest& r) {
   auto s = open_state(r.state);
   if (!s) return s.error();
   if (auto n = require_name(r.name); !n) return n.error();
-  auto scan = scans::load_scan(s->project, r.state.series, r.state.index);
-  if (!scan) return scan.error();
-  store::StoredSelection stored;
-  stored.name = r.name;
-  auto made = is_combination(r.mode) ? combine(*s, r, stored)
-                                     : from_landmarks(*s, r, scan->cloud, stored);
-  if (!made) return made.error();
-  if (stored.result.empty())
+  auto stored = evaluate_request(*s, r);
+  if (!stored) return stored.error();
+  if (stored->result.empty())
     return make_error(ErrorCode::kInvalidArgument, "selection '" + r.name + "' of " + s->name,
                       "the selection is empty: no tissue voxel matched, so nothing was stored",
                       "a larger --radius or --k, or landmarks/pins over the tissue");
-  stored.stats = lm::selection_stats(stored.result, scan->cloud);
-  if (auto saved = s->project.save_selection(s->state.id, stored, r.replace); !saved)
+  if (auto saved = s->project.save_selection(s->state.id, *stored, r.replace); !saved)
     return saved.error();
   return SelectionResult{
-      s->name, {stored.name, stored.landmark_set, stored.spec, stored.stats, {}}};
+      s->name, {stored->name, stored->landmark_set, stored->spec, stored->stats, {}}};
+}
+
+Expected<LoadedSelection> preview_selection(const SelectRequest& r) {
+  auto s = open_state(r.state);
+  if (!s) return s.error();
+  auto evaluated = evaluate_request(*s, r);
+  if (!evaluated) return evaluated.error();
+  return LoadedSelection{s->name, std::move(*evaluated)};
 }
 
 Expected<SelectionList> list_selections(const StateRef& ref) {

@@ -20,6 +20,7 @@
 #include "boodle/app/state.hpp"
 #include "boodle/core/parallel.hpp"
 #include "boodle/sim/scene.hpp"
+#include "app_test_util.hpp"
 #include "test_util.hpp"
 
 namespace boodle {
@@ -27,6 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using boodle::testing::TempDir;
+using boodle::testing::Tiny;
 
 // Asks to stop from its `stop_at`-th stop_requested() call on (0: never), and records stages.
 class StopAt final : public Progress {
@@ -46,45 +48,6 @@ class StopAt final : public Progress {
  private:
   int stop_at_;
   mutable int calls_ = 0;
-};
-
-// A one-stage 48³ NRRD phantom (fast to import) and a project folder beside it.
-struct Tiny {
-  TempDir dir{"app"};
-  fs::path project = dir / "project";
-  phantom::PhantomManifest manifest;
-
-  Tiny() {
-    app::PhantomRequest request{dir / "phantom", {}};
-    request.options.size = 48;
-    request.options.stages = 1;
-    request.options.format = volume::Format::kNrrd;
-    auto m = app::write_phantom(request);
-    EXPECT_TRUE(m) << m.error().message();
-    manifest = *m;
-  }
-  [[nodiscard]] scans::ImportRequest import_request(int index = 0) const {
-    scans::ImportRequest r;
-    r.source = manifest.root / manifest.stages[0].path;
-    r.project = project;
-    r.series = "ph";
-    r.index = index;
-    r.params.downsample = 1.2;
-    r.params.segment.tissue_classes = 2;
-    r.params.threads = 1;
-    return r;
-  }
-  [[nodiscard]] app::StateRef state(int index = 0) const { return {project, "ph", index}; }
-  [[nodiscard]] fs::path landmarks_file() const {
-    return manifest.root / manifest.stages[0].landmarks_path;
-  }
-  // Imports stage 0 and its landmarks (set "anatomy").
-  void import_with_landmarks() const {
-    auto imported = app::import_scan(import_request());
-    ASSERT_TRUE(imported) << imported.error().message();
-    auto set = app::import_landmarks({state(), landmarks_file(), {}, "anatomy", false});
-    ASSERT_TRUE(set) << set.error().message();
-  }
 };
 
 std::size_t state_count(const fs::path& project) {

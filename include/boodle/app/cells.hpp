@@ -61,6 +61,19 @@ struct PopulateResult {
 [[nodiscard]] Expected<PopulateResult> populate_selection(const PopulateRequest& request,
                                                           Progress* progress = nullptr);
 
+/// A population computed as populate_selection does, not stored (the UI's preview): the summary
+/// (`summary.ids` empty; per_type counts the cells), the cells with their types and positions,
+/// and the rules' cell types.
+struct PopulationPreview {
+  PopulateResult summary;
+  population::Population population;
+  std::vector<population::CellType> cell_types;
+};
+/// Same request, same seed: the same cells populate_selection would store. `progress` may stop it
+/// before the population (kCancelled).
+[[nodiscard]] Expected<PopulationPreview> preview_population(const PopulateRequest& request,
+                                                             Progress* progress = nullptr);
+
 /// Place one cell by hand, at a position or at a voxel of the state's cloud. The type must be
 /// stored already, or `radius_um` makes it (and overrides a stored type's radius).
 struct PlaceCellRequest {

@@ -22,9 +22,10 @@ namespace boodle::app {
 [[nodiscard]] nlohmann::json to_json(const store::LandmarkSetInfo& info);
 /// An array of the sets.
 [[nodiscard]] nlohmann::json to_json(const LandmarkSetList& list);
-/// The set (landmarks::to_json).
+/// The set (landmarks::to_json) plus "warnings" (lines read as Latin-1, landmarks outside the
+/// volume).
 [[nodiscard]] nlohmann::json to_json(const LandmarkSetResult& result);
-/// {"set", "undo_depth", "redo_depth"}.
+/// {"set", "undo_depth", "redo_depth", "changed", "warnings"}.
 [[nodiscard]] nlohmann::json to_json(const LandmarkEditResult& result);
 /// store::to_json of the selection's info.
 [[nodiscard]] nlohmann::json to_json(const SelectionResult& result);
@@ -35,6 +36,9 @@ namespace boodle::app {
 /// {"selection", "cells", "per_type", "assigned_voxels", "skipped_voxels", "covered",
 /// "gather_radius_um", "expected_cells", "seed"}.
 [[nodiscard]] nlohmann::json to_json(const PopulateResult& result);
+/// The PopulateResult's JSON ("cells" counts the preview's cells) plus "preview_cells": [{"type",
+/// "position_um"}] in population order and "cell_types" (as in to_json(CellTypeList)).
+[[nodiscard]] nlohmann::json to_json(const PopulationPreview& preview);
 /// The cell (store::to_json).
 [[nodiscard]] nlohmann::json to_json(const PlaceCellResult& result);
 /// {"removed"}.

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "boodle/app/state.hpp"
@@ -45,6 +46,12 @@ struct LandmarkSetResult {
 
 enum class LandmarkEditKind { kAdd, kMove, kRename, kRemove, kShow, kHide };
 
+/// The edit named "add", "move", "rename", "remove", "show" or "hide" (the CLI's actions and the
+/// server's "op"), or none for another name.
+[[nodiscard]] std::optional<LandmarkEditKind> landmark_edit_kind(std::string_view name);
+/// The edit names, for error messages.
+inline constexpr const char* kLandmarkEditNames = "add, move, rename, remove, show or hide";
+
 /// One edit of a set; the landmark is named by id or label (add: `label` is the new label).
 struct EditLandmarksRequest {
   StateRef state;
@@ -67,6 +74,8 @@ struct LandmarkEditResult {
   bool changed = true;
   std::vector<std::string> warnings;
 };
+/// An add to a named set that does not exist yet creates the set (removed again when the add
+/// fails); the other edits need an existing set (kNotFound naming the state's sets).
 [[nodiscard]] Expected<LandmarkEditResult> edit_landmarks(const EditLandmarksRequest& request);
 /// Undo or redo the last edit of a set (stored: works across sessions). `set` empty: the only set.
 [[nodiscard]] Expected<LandmarkEditResult> undo_landmark_edit(const StateRef& state,

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "boodle/app/state.hpp"
@@ -13,6 +14,15 @@
 namespace boodle::app {
 
 using SelectionMode = landmarks::SelectionSpec::Mode;
+
+/// The mode named "sphere", "knn", "polygon", "union", "intersection" or "difference" (as a
+/// stored spec's "mode" and the server's requests name it), or none for another name.
+[[nodiscard]] std::optional<SelectionMode> selection_mode(std::string_view name);
+/// Union, intersection or difference: a mode of two stored selections.
+[[nodiscard]] bool is_combination(SelectionMode mode);
+/// The mode names, for error messages.
+inline constexpr const char* kSelectionModeNames =
+    "sphere, knn, polygon, union, intersection or difference";
 
 /// A new stored selection. Which fields count depends on `mode`:
 ///   kSphere: landmarks (default all), radius_um, curve_step_um;  kKnn: landmarks, k;
@@ -55,6 +65,11 @@ struct LoadedSelection {
 };
 [[nodiscard]] Expected<LoadedSelection> load_selection(const StateRef& state,
                                                        const std::string& name);
+
+/// Evaluates a selection as make_selection does but stores nothing (the UI's live preview): the
+/// selection with its name as requested (may be empty; no updated_utc) and its voxels. An empty
+/// result is a preview of 0 voxels, not an error.
+[[nodiscard]] Expected<LoadedSelection> preview_selection(const SelectRequest& request);
 
 [[nodiscard]] Expected<void> delete_selection(const StateRef& state, const std::string& name);
 
