@@ -96,8 +96,8 @@ Expected<std::vector<lm::LandmarkEdit>> edits_for(const lm::LandmarkSet& set,
 }
 
 // The set an edit applies to; an add to a set that does not exist yet stores it empty first.
-Expected<lm::LandmarkSet> set_to_edit(OpenState& s, const std::string& name,
-                                      LandmarkEditKind kind, bool& created) {
+Expected<lm::LandmarkSet> set_to_edit(OpenState& s, const std::string& name, LandmarkEditKind kind,
+                                      bool& created) {
   if (kind != LandmarkEditKind::kAdd) return s.project.load_landmark_set(s.state.id, name);
   auto found = s.project.find_landmark_set(s.state.id, name);
   if (!found) return found.error();

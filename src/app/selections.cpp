@@ -138,9 +138,12 @@ Expected<store::StoredSelection> evaluate_request(const OpenState& s, const Sele
 
 std::optional<SelectionMode> selection_mode(std::string_view name) {
   static constexpr std::pair<std::string_view, Mode> kModes[] = {
-      {"sphere", Mode::kSphere},        {"knn", Mode::kKnn},
-      {"polygon", Mode::kPolygon},      {"union", Mode::kUnion},
-      {"intersection", Mode::kIntersection}, {"difference", Mode::kDifference}};
+      {"sphere", Mode::kSphere},
+      {"knn", Mode::kKnn},
+      {"polygon", Mode::kPolygon},
+      {"union", Mode::kUnion},
+      {"intersection", Mode::kIntersection},
+      {"difference", Mode::kDifference}};
   for (const auto& [n, mode] : kModes)
     if (n == name) return mode;
   return std::nullopt;
@@ -162,8 +165,8 @@ Expected<SelectionResult> make_selection(const SelectRequest& r) {
                       "a larger --radius or --k, or landmarks/pins over the tissue");
   if (auto saved = s->project.save_selection(s->state.id, *stored, r.replace); !saved)
     return saved.error();
-  return SelectionResult{
-      s->name, {stored->name, stored->landmark_set, stored->spec, stored->stats, {}}};
+  return SelectionResult{s->name,
+                         {stored->name, stored->landmark_set, stored->spec, stored->stats, {}}};
 }
 
 Expected<LoadedSelection> preview_selection(const SelectRequest& r) {

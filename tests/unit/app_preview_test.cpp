@@ -62,11 +62,8 @@ TEST(AppPreview, SelectionPreviewIsWhatMakeSelectionStoresAndStoresNothing) {
 TEST(AppPreview, PopulationPreviewIsWhatPopulateStoresAndStoresNothing) {
   const Tiny t;
   t.import_with_landmarks();
-  ASSERT_TRUE(app::make_selection(sphere(t, "tissue", 400.0)));
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  ASSERT_TRUE(app::make_selection(t.tissue_sphere()));
+  auto pop = t.tissue_population();
   pop.seed = 3;
   auto preview = app::preview_population(pop);
   ASSERT_TRUE(preview) << preview.error().message();

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "app_test_util.hpp"
 #include "boodle/app/cells.hpp"
 #include "boodle/app/demo_project.hpp"
 #include "boodle/app/json.hpp"
@@ -20,7 +21,6 @@
 #include "boodle/app/state.hpp"
 #include "boodle/core/parallel.hpp"
 #include "boodle/sim/scene.hpp"
-#include "app_test_util.hpp"
 #include "test_util.hpp"
 
 namespace boodle {
@@ -197,30 +197,17 @@ TEST(AppLandmarks, EditUndoRedoAcrossCalls) {
   EXPECT_EQ(missing.error().code, ErrorCode::kNotFound);
 }
 
-// A sphere about every landmark large enough to hold the whole tissue.
-app::SelectRequest tissue_sphere(const Tiny& t) {
-  app::SelectRequest r;
-  r.state = t.state();
-  r.name = "tissue";
-  r.mode = app::SelectionMode::kSphere;
-  r.radius_um = 400.0;
-  return r;
-}
-
 TEST(AppCells, SphereSelectionPopulatePlaceAndRemove) {
   const Tiny t;
   t.import_with_landmarks();
-  auto sel = app::make_selection(tissue_sphere(t));
+  auto sel = app::make_selection(t.tissue_sphere());
   ASSERT_TRUE(sel) << sel.error().message();
   EXPECT_GT(sel->info.stats.voxel_count, 0u);
   auto listed = app::list_selections(t.state());
   ASSERT_TRUE(listed);
   ASSERT_EQ(listed->selections.size(), 1u);
 
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  auto pop = t.tissue_population();
   pop.seed = 3;
   auto populated = app::populate_selection(pop);
   ASSERT_TRUE(populated) << populated.error().message();
@@ -264,11 +251,8 @@ TEST(AppCells, SphereSelectionPopulatePlaceAndRemove) {
 TEST(AppCancel, PopulateStoppedBeforeStoringLeavesTheCellsUnchanged) {
   const Tiny t;
   t.import_with_landmarks();
-  ASSERT_TRUE(app::make_selection(tissue_sphere(t)));
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  ASSERT_TRUE(app::make_selection(t.tissue_sphere()));
+  auto pop = t.tissue_population();
   auto first = app::populate_selection(pop);
   ASSERT_TRUE(first) << first.error().message();
   const auto before = app::list_cells({t.state(), ""});
@@ -439,11 +423,8 @@ TEST(AppSimulate, AStoredStateJoinsTheSceneWithItsTissueCollider) {
   EXPECT_EQ(empty.error().code, ErrorCode::kNotFound);
   EXPECT_NE(empty.error().what.find("has no cells"), std::string::npos);
 
-  ASSERT_TRUE(app::make_selection(tissue_sphere(t)));
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  ASSERT_TRUE(app::make_selection(t.tissue_sphere()));
+  auto pop = t.tissue_population();
   pop.particles = 1;
   pop.seed = 3;
   auto populated = app::populate_selection(pop);

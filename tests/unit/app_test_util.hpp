@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include "boodle/app/cells.hpp"
 #include "boodle/app/landmarks.hpp"
 #include "boodle/app/phantom.hpp"
 #include "boodle/app/scans.hpp"
+#include "boodle/app/selections.hpp"
 #include "test_util.hpp"
 
 namespace boodle::testing {
@@ -40,6 +42,23 @@ struct Tiny {
   [[nodiscard]] app::StateRef state(int index = 0) const { return {project, "ph", index}; }
   [[nodiscard]] std::filesystem::path landmarks_file() const {
     return manifest.root / manifest.stages[0].landmarks_path;
+  }
+  // A sphere about every landmark large enough to hold the whole tissue: selection "tissue".
+  [[nodiscard]] app::SelectRequest tissue_sphere() const {
+    app::SelectRequest r;
+    r.state = state();
+    r.name = "tissue";
+    r.mode = app::SelectionMode::kSphere;
+    r.radius_um = 400.0;
+    return r;
+  }
+  // Populating "tissue" with one type of 20 µm cells.
+  [[nodiscard]] app::PopulateRequest tissue_population() const {
+    app::PopulateRequest r;
+    r.state = state();
+    r.selection = "tissue";
+    r.radius_um = 20.0;
+    return r;
   }
   // Imports stage 0 and its landmarks (set "anatomy").
   void import_with_landmarks() const {
