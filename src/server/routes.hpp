@@ -18,5 +18,12 @@ struct ApiContext {
 
 /// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel.
 void add_session_routes(Router& router, ApiContext& context);
+/// STATE/landmarks: the sets; get, import, edit, undo and redo one (routes_landmarks.cpp).
+void add_landmark_routes(Router& router, ApiContext& context);
+/// STATE/selections: list, get, create or preview, delete (routes_selections.cpp).
+void add_selection_routes(Router& router, ApiContext& context);
+/// STATE/cells, STATE/cell-types, STATE/populate: list, place, remove, populate or preview
+/// (routes_cells.cpp).
+void add_cell_routes(Router& router, ApiContext& context);
 
 }  // namespace boodle::server

@@ -25,5 +25,5 @@ boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.
   optimize_experiment_test.cpp
   optimize_codec_test.cpp
   LIBS boodle::optimize)
-boodle_add_test(test_server SOURCES server_test.cpp LIBS boodle::server)
+boodle_add_test(test_server SOURCES server_test.cpp server_edit_test.cpp LIBS boodle::server)
 target_include_directories(test_server PRIVATE ${PROJECT_SOURCE_DIR}/src/server)

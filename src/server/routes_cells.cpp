@@ -1,0 +1,128 @@
+// Cells of a state: list (by type), cell types, place by hand, remove, and populate a selection
+// or preview the population without storing it (docs/protocol.md, "Cells and population").
+#include "boodle/app/cells.hpp"
+#include "decode.hpp"
+#include "routes.hpp"
+
+namespace boodle::server {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::string_view kState = "/api/v1/states/{series}/{index}";
+constexpr double kMaxRadiusUm = 1e6;
+constexpr std::int64_t kMaxParticles = 1 << 20;
+constexpr std::int64_t kMaxU32 = 0xffffffffLL;
+
+std::string path(std::string_view suffix) { return std::string(kState) + std::string(suffix); }
+
+Expected<app::PlaceCellRequest> decode_place(const json& body, app::StateRef state) {
+  app::PlaceCellRequest r;
+  r.state = std::move(state);
+  std::optional<std::int64_t> voxel, particles;
+  if (auto e = first_error({only_fields(body, {"type", "at_um", "voxel", "radius_um", "particles"}),
+                            require(body, "type", "a cell type's name"),
+                            read_string(body, "type", r.type), read_vec3(body, "at_um", r.at_um),
+                            read_integer(body, "voxel", 0, kMaxU32, voxel),
+                            read_number(body, "radius_um", 0.0, kMaxRadiusUm, r.radius_um),
+                            read_integer(body, "particles", 1, kMaxParticles, particles)});
+      !e)
+    return e.error();
+  if (voxel) r.voxel = static_cast<std::uint32_t>(*voxel);
+  if (particles) r.particles = static_cast<std::uint32_t>(*particles);
+  if (!r.at_um && !r.voxel)
+    return require(body, "at_um", "[x, y, z] in LPS µm, or \"voxel\": an index into the cloud")
+        .error();
+  return r;
+}
+
+Expected<app::RemoveCellsRequest> decode_remove(const json& body, app::StateRef state) {
+  app::RemoveCellsRequest r;
+  r.state = std::move(state);
+  if (auto e = first_error(
+          {only_fields(body, {"all", "selection", "ids"}), read_bool(body, "all", r.all),
+           read_string(body, "selection", r.selection), read_id_list(body, "ids", r.ids)});
+      !e)
+    return e.error();
+  if (!r.all && r.selection.empty() && r.ids.empty())
+    return make_error(ErrorCode::kInvalidArgument, "request body", "which cells?",
+                      "\"all\": true, \"selection\": NAME or \"ids\": [...]");
+  return r;
+}
+
+// The population rules of the body's "rules" (the JSON of `boodle populate --rules`), when given.
+Expected<void> read_rules(const json& body, std::optional<population::PopulationRules>& out) {
+  auto it = body.find("rules");
+  if (it == body.end() || it->is_null()) return ok();
+  auto rules = population::rules_from_json(*it, "request body");
+  if (!rules) {
+    // The reader names pointers from the rules' root; in the body they sit under /rules.
+    Error e = rules.error();
+    const std::string root = "request body#";
+    if (e.where.starts_with(root)) e.where = body_field("rules") + e.where.substr(root.size());
+    return e;
+  }
+  out = std::move(*rules);
+  return ok();
+}
+
+// The request, and whether it is a preview.
+Expected<std::pair<app::PopulateRequest, bool>> decode_populate(const json& body,
+                                                                app::StateRef state) {
+  app::PopulateRequest r;
+  r.state = std::move(state);
+  bool preview = false;
+  std::optional<double> radius;
+  std::optional<std::int64_t> particles, count, seed;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  if (auto e = first_error({only_fields(body, {"selection", "rules", "type", "radius_um",
+                                               "particles", "count", "seed", "keep", "preview"}),
+                            require(body, "selection", "the stored selection to fill"),
+                            read_string(body, "selection", r.selection), read_rules(body, r.rules),
+                            read_string(body, "type", r.type),
+                            read_number(body, "radius_um", 0.0, kMaxRadiusUm, radius),
+                            read_integer(body, "particles", 1, kMaxParticles, particles),
+                            read_integer(body, "count", 1, kMax, count),
+                            read_integer(body, "seed", 0, kMax, seed),
+                            read_bool(body, "keep", r.keep), read_bool(body, "preview", preview)});
+      !e)
+    return e.error();
+  if (radius) r.radius_um = *radius;
+  if (particles) r.particles = static_cast<std::uint32_t>(*particles);
+  if (count) r.count = static_cast<std::size_t>(*count);
+  if (seed) r.seed = static_cast<std::uint64_t>(*seed);
+  return std::pair{std::move(r), preview};
+}
+
+}  // namespace
+
+void add_cell_routes(Router& router, ApiContext& context) {
+  const auto& project = context.options.project;
+  router.add("GET", path("/cells"), state_route(project, Body::kNone, [](const StateRequest& on) {
+               return answer(
+                   app::list_cells({on.state, std::string(on.request.param("type").value_or(""))}));
+             }));
+  router.add("GET", path("/cell-types"),
+             state_route(project, Body::kNone, [](const StateRequest& on) {
+               return answer(app::list_cell_types(on.state));
+             }));
+  router.add("POST", path("/cells"), state_route(project, Body::kJson, [](const StateRequest& on) {
+               auto r = decode_place(on.body, on.state);
+               return r ? answer(app::place_cell(*r)) : error_response(r.error());
+             }));
+  router.add("POST", path("/cells/remove"),
+             state_route(project, Body::kJson, [](const StateRequest& on) {
+               auto r = decode_remove(on.body, on.state);
+               return r ? answer(app::remove_cells(*r)) : error_response(r.error());
+             }));
+  router.add("POST", path("/populate"),
+             state_route(project, Body::kJson, [](const StateRequest& on) {
+               auto r = decode_populate(on.body, on.state);
+               if (!r) return error_response(r.error());
+               const auto& [populate, preview] = *r;
+               return preview ? answer(app::preview_population(populate))
+                              : answer(app::populate_selection(populate));
+             }));
+}
+
+}  // namespace boodle::server
