@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "app_test_util.hpp"
 #include "boodle/app/cells.hpp"
 #include "boodle/app/demo_project.hpp"
 #include "boodle/app/json.hpp"
@@ -27,6 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using boodle::testing::TempDir;
+using boodle::testing::Tiny;
 
 // Asks to stop from its `stop_at`-th stop_requested() call on (0: never), and records stages.
 class StopAt final : public Progress {
@@ -46,45 +48,6 @@ class StopAt final : public Progress {
  private:
   int stop_at_;
   mutable int calls_ = 0;
-};
-
-// A one-stage 48³ NRRD phantom (fast to import) and a project folder beside it.
-struct Tiny {
-  TempDir dir{"app"};
-  fs::path project = dir / "project";
-  phantom::PhantomManifest manifest;
-
-  Tiny() {
-    app::PhantomRequest request{dir / "phantom", {}};
-    request.options.size = 48;
-    request.options.stages = 1;
-    request.options.format = volume::Format::kNrrd;
-    auto m = app::write_phantom(request);
-    EXPECT_TRUE(m) << m.error().message();
-    manifest = *m;
-  }
-  [[nodiscard]] scans::ImportRequest import_request(int index = 0) const {
-    scans::ImportRequest r;
-    r.source = manifest.root / manifest.stages[0].path;
-    r.project = project;
-    r.series = "ph";
-    r.index = index;
-    r.params.downsample = 1.2;
-    r.params.segment.tissue_classes = 2;
-    r.params.threads = 1;
-    return r;
-  }
-  [[nodiscard]] app::StateRef state(int index = 0) const { return {project, "ph", index}; }
-  [[nodiscard]] fs::path landmarks_file() const {
-    return manifest.root / manifest.stages[0].landmarks_path;
-  }
-  // Imports stage 0 and its landmarks (set "anatomy").
-  void import_with_landmarks() const {
-    auto imported = app::import_scan(import_request());
-    ASSERT_TRUE(imported) << imported.error().message();
-    auto set = app::import_landmarks({state(), landmarks_file(), {}, "anatomy", false});
-    ASSERT_TRUE(set) << set.error().message();
-  }
 };
 
 std::size_t state_count(const fs::path& project) {
@@ -234,30 +197,17 @@ TEST(AppLandmarks, EditUndoRedoAcrossCalls) {
   EXPECT_EQ(missing.error().code, ErrorCode::kNotFound);
 }
 
-// A sphere about every landmark large enough to hold the whole tissue.
-app::SelectRequest tissue_sphere(const Tiny& t) {
-  app::SelectRequest r;
-  r.state = t.state();
-  r.name = "tissue";
-  r.mode = app::SelectionMode::kSphere;
-  r.radius_um = 400.0;
-  return r;
-}
-
 TEST(AppCells, SphereSelectionPopulatePlaceAndRemove) {
   const Tiny t;
   t.import_with_landmarks();
-  auto sel = app::make_selection(tissue_sphere(t));
+  auto sel = app::make_selection(t.tissue_sphere());
   ASSERT_TRUE(sel) << sel.error().message();
   EXPECT_GT(sel->info.stats.voxel_count, 0u);
   auto listed = app::list_selections(t.state());
   ASSERT_TRUE(listed);
   ASSERT_EQ(listed->selections.size(), 1u);
 
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  auto pop = t.tissue_population();
   pop.seed = 3;
   auto populated = app::populate_selection(pop);
   ASSERT_TRUE(populated) << populated.error().message();
@@ -301,11 +251,8 @@ TEST(AppCells, SphereSelectionPopulatePlaceAndRemove) {
 TEST(AppCancel, PopulateStoppedBeforeStoringLeavesTheCellsUnchanged) {
   const Tiny t;
   t.import_with_landmarks();
-  ASSERT_TRUE(app::make_selection(tissue_sphere(t)));
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  ASSERT_TRUE(app::make_selection(t.tissue_sphere()));
+  auto pop = t.tissue_population();
   auto first = app::populate_selection(pop);
   ASSERT_TRUE(first) << first.error().message();
   const auto before = app::list_cells({t.state(), ""});
@@ -476,11 +423,8 @@ TEST(AppSimulate, AStoredStateJoinsTheSceneWithItsTissueCollider) {
   EXPECT_EQ(empty.error().code, ErrorCode::kNotFound);
   EXPECT_NE(empty.error().what.find("has no cells"), std::string::npos);
 
-  ASSERT_TRUE(app::make_selection(tissue_sphere(t)));
-  app::PopulateRequest pop;
-  pop.state = t.state();
-  pop.selection = "tissue";
-  pop.radius_um = 20.0;
+  ASSERT_TRUE(app::make_selection(t.tissue_sphere()));
+  auto pop = t.tissue_population();
   pop.particles = 1;
   pop.seed = 3;
   auto populated = app::populate_selection(pop);
