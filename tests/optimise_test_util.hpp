@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "boodle/app/demo_project.hpp"
+
 namespace boodle::testing {
 
 /// The mock experiment's scene (scenes/mock-experiment-scene.json in the source tree).
@@ -21,6 +23,37 @@ inline nlohmann::json frozen_morphogen_genome() {
             {"emission_rate", 0},
             {"morphogen_reactivity", false},
             {"morphogen_reaction", 0}}}};
+}
+
+/// The small demo project (48 voxels a side, one thread) that the optimiser's and the server's
+/// tests run on: phantom/ and project/ inside `out`.
+inline Expected<void> build_small_demo(const std::filesystem::path& out) {
+  demo::DemoOptions options;
+  options.out = out;
+  options.size = 48;
+  options.threads = 1;
+  auto r = app::build_demo_project(options);
+  if (!r) return r.error();
+  return ok();
+}
+
+/// A short mock experiment on the small demo (targets at 0.5, 1 and 1.5 s; 4 genomes, 3
+/// generations), with `changes` merged in (a JSON merge patch).
+inline nlohmann::json small_experiment(const nlohmann::json& changes = nlohmann::json::object()) {
+  nlohmann::json e = {
+      {"boodle_experiment", 1},
+      {"name", "small"},
+      {"scene", mock_scene_path()},
+      {"initial", {{"series", "phantom"}, {"index", 0}}},
+      {"targets",
+       {{{"series", "phantom"}, {"index", 1}, {"time_s", 0.5}, {"cells", 554}},
+        {{"series", "phantom"}, {"index", 2}, {"time_s", 1.0}, {"cells", 889}},
+        {{"series", "phantom"}, {"index", 3}, {"time_s", 1.5}, {"cells", 1296}}}},
+      {"genome", frozen_morphogen_genome()},
+      {"ga", {{"population", 4}, {"generations", 3}, {"tournament_size", 2}, {"seed", 3}}},
+      {"fitness", {{"samples", 300}}}};
+  e.merge_patch(changes);
+  return e;
 }
 
 }  // namespace boodle::testing

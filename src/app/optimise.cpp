@@ -329,7 +329,8 @@ Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) 
     opt::GenerationReport report = opt::evaluate_generation(
         prep.setup, checkpoint, evaluator,
         [&](std::size_t) { p.update(static_cast<double>(++finished) / static_cast<double>(n)); });
-    auto next = opt::breed(ga, prep.experiment.fitness.rating_weight, report);
+    const opt::Ratings ratings = r.ratings ? r.ratings(report) : opt::Ratings{};
+    auto next = opt::breed(ga, prep.experiment.fitness.rating_weight, report, ratings);
     if (!next) return next.error();
     const json history = opt::history_json(report, prep.setup.genotype);
     if (auto ok = project->append_generation(result.run, {g, history.dump()},

@@ -21,6 +21,7 @@ boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_sc
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 boodle_add_test(test_app SOURCES app_test.cpp app_optimise_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_report SOURCES app_report_test.cpp LIBS boodle::app)
+boodle_add_test(test_app_live SOURCES app_live_simulation_test.cpp app_session_test.cpp LIBS boodle::app)
 boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.cpp optimize_fitness_test.cpp
   optimize_experiment_test.cpp
   optimize_codec_test.cpp

@@ -11,7 +11,9 @@
 
 #include "boodle/app/demo_project.hpp"
 #include "boodle/app/optimise.hpp"
+#include "boodle/app/ratings.hpp"
 #include "boodle/app/selections.hpp"
+#include "boodle/optimize/ga.hpp"
 #include "test_util.hpp"
 #include "optimise_test_util.hpp"
 
@@ -27,11 +29,7 @@ class AppOptimise : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir("app-optimise");
-    demo::DemoOptions options;
-    options.out = dir_->path();
-    options.size = 48;
-    options.threads = 1;
-    auto r = app::build_demo_project(options);
+    auto r = testing::build_small_demo(dir_->path());
     ASSERT_TRUE(r) << r.error().message();
   }
   static void TearDownTestSuite() {
@@ -42,19 +40,7 @@ class AppOptimise : public ::testing::Test {
 
   /// A short mock experiment (targets at 0.5, 1 and 1.5 s) written into the project's folder.
   static fs::path write_experiment(const std::string& name, const json& changes = json::object()) {
-    json e = {
-        {"boodle_experiment", 1},
-        {"name", "small"},
-        {"scene", testing::mock_scene_path()},
-        {"initial", {{"series", "phantom"}, {"index", 0}}},
-        {"targets",
-         {{{"series", "phantom"}, {"index", 1}, {"time_s", 0.5}, {"cells", 554}},
-          {{"series", "phantom"}, {"index", 2}, {"time_s", 1.0}, {"cells", 889}},
-          {{"series", "phantom"}, {"index", 3}, {"time_s", 1.5}, {"cells", 1296}}}},
-        {"genome", testing::frozen_morphogen_genome()},
-        {"ga", {{"population", 4}, {"generations", 3}, {"tournament_size", 2}, {"seed", 3}}},
-        {"fitness", {{"samples", 300}}}};
-    e.merge_patch(changes);
+    const json e = testing::small_experiment(changes);
     const fs::path path = dir_->path() / (name + ".json");
     std::ofstream(path) << e.dump(2);
     return path;
@@ -157,6 +143,65 @@ TEST_F(AppOptimise, AStoppedRunResumesToTheSameHistory) {
   auto again = app::optimise(request(e, "whole"));
   ASSERT_FALSE(again);
   EXPECT_EQ(again.error().code, ErrorCode::kConflict);
+}
+
+TEST_F(AppOptimise, ARatingChangesTheNextGeneration) {
+  const fs::path e = write_experiment("rated", {{"ga", {{"generations", 2}}}});
+  ASSERT_TRUE(app::optimise(request(e, "unrated")));
+  app::OptimiseRequest rated = request(e, "rated");
+  int asked = 0;
+  // The person likes generation 0's worst phenotype best.
+  rated.ratings = [&](const optimize::GenerationReport& report) {
+    ++asked;
+    optimize::Ratings r;
+    if (report.generation != 0) return r;
+    std::size_t worst = 0;
+    for (std::size_t i = 0; i < report.fitness.size(); ++i) {
+      r[i] = 0.0;
+      if (report.fitness[i] < report.fitness[worst]) worst = i;
+    }
+    r[worst] = 1.0;
+    return r;
+  };
+  ASSERT_TRUE(app::optimise(rated));
+  EXPECT_EQ(asked, 2);
+  const json plain = history("unrated"), with = history("rated");
+  ASSERT_EQ(with.size(), 2U);
+  EXPECT_EQ(with[0]["genomes"][0]["bits"], plain[0]["genomes"][0]["bits"]);  // same start
+  EXPECT_TRUE(with[0]["genomes"][0].contains("rating"));
+  EXPECT_FALSE(plain[0]["genomes"][0].contains("rating"));
+  EXPECT_NE(with[1]["genomes"].dump(), plain[1]["genomes"].dump());
+}
+
+TEST_F(AppOptimise, RatingsOfAStoredGenerationCarryOnByGenome) {
+  const fs::path e = write_experiment("book", {{"ga", {{"generations", 1}}}});
+  ASSERT_TRUE(app::optimise(request(e, "book")));
+  app::RatingBook book;
+  auto rated = app::rate_genomes(project(), "book", 0, {{2, 0.75, {}}}, book, "request body#");
+  ASSERT_TRUE(rated) << rated.error().message();
+  EXPECT_TRUE(rated->stored);
+  auto being_evaluated = app::rate_genomes(project(), "book", 1, {{0, 0.25, {}}}, book);
+  ASSERT_TRUE(being_evaluated);
+  EXPECT_FALSE(being_evaluated->stored);
+  // Generation 1 holds generation 0's genome 2 at index 3, and its own rating of genome 0.
+  const json h = history("book");
+  optimize::GenerationReport next;
+  next.generation = 1;
+  for (int i = 0; i < 4; ++i)
+    next.genomes.push_back(
+        *optimize::from_text(h[0]["genomes"][i == 3 ? 2 : 0]["bits"].get<std::string>(), 50));
+  const optimize::Ratings r = book.for_report(next);
+  EXPECT_EQ(r, (optimize::Ratings{{0, 0.25}, {3, 0.75}}));
+  auto where = [&](std::int64_t g, app::GenomeRating rating) {
+    auto bad = app::rate_genomes(project(), "book", g, {rating}, book, "request body#");
+    EXPECT_FALSE(bad);
+    return bad ? std::string() : bad.error().where;
+  };
+  EXPECT_EQ(where(2, {0, 0.5, {}}), "request body#/generation");
+  EXPECT_EQ(where(0, {99, 0.5, {}}), "request body#/ratings/0/genome");
+  EXPECT_EQ(where(0, {0, 1.5, {}}), "request body#/ratings/0/rating");
+  EXPECT_EQ(book.size(), 2U);
+  EXPECT_FALSE(app::rate_genomes(project(), "no-such-run", 0, {}, book));
 }
 
 TEST_F(AppOptimise, BadInputIsRefusedAndTheStoreStaysAsItWas) {

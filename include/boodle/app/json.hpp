@@ -6,8 +6,13 @@
 
 #include "boodle/app/cells.hpp"
 #include "boodle/app/landmarks.hpp"
+#include "boodle/app/live_simulation.hpp"
+#include "boodle/app/optimise.hpp"
+#include "boodle/app/ratings.hpp"
+#include "boodle/app/report.hpp"
 #include "boodle/app/scans.hpp"
 #include "boodle/app/selections.hpp"
+#include "boodle/app/session.hpp"
 #include "boodle/app/simulate.hpp"
 #include "boodle/demo/demo.hpp"
 
@@ -47,6 +52,30 @@ namespace boodle::app {
 /// "particles", "bonds", "divisions", "deaths", "state_hash", "stats_csv", "pvd" (null without
 /// frames)}.
 [[nodiscard]] nlohmann::json to_json(const SimulateResult& result);
+
+// The live simulation, GA runs and the session (src/app/json_live.cpp; docs/protocol.md).
+/// {"step", "time_s", "cells", "mean_stress", "max_stress"}.
+[[nodiscard]] nlohmann::json to_json(const LiveHistoryRow& row);
+/// {"status", "step", "time_s", "cells", "particles", "steps_per_s", "speed": {"steps_per_s"
+/// (null: as fast as it goes), "frame_every"}, "history_stride", "last": row, "history": [rows]
+/// (only when the status has a history)}.
+[[nodiscard]] nlohmann::json to_json(const LiveSimulationStatus& status);
+/// {"run", "generations", "evaluated", "best_fitness", "best_bits", "best_values", "wall_s"}.
+[[nodiscard]] nlohmann::json to_json(const OptimiseResult& result);
+/// A generation as it is reported live: {"run", "generation", "generations" (in all), "best",
+/// "mean", "best_genome", "wall_s", "rated", "genomes": [{"fitness", "rating" (when rated),
+/// "diverged", "cells": [per target]}], "expected_cells": [per target], "target_times_s"}.
+[[nodiscard]] nlohmann::json to_json(const optimize::GenerationReport& report,
+                                     const PreparedExperiment& prepared);
+/// {"run", "generation", "rated", "stored"}.
+[[nodiscard]] nlohmann::json to_json(const RateResult& result);
+/// Fig. 8's view of a run's best phenotype: {"run", "generation", "genome", "bits", "fitness",
+/// "reproduced", "targets": [{"name", "time_s", "F", "d", "size_um", "cells", "expected_cells",
+/// "reached", "hull": {"vertices": [[x,y,z],...], "triangles": [[a,b,c],...]}, "target_hull":
+/// {...}, "segments": [[[x,y,z], [x,y,z]], ...]}]} (um).
+[[nodiscard]] nlohmann::json to_json(const BestPhenotype& best);
+/// {"saved": true, "project", "session_file" (null when none), "series", "states", "runs"}.
+[[nodiscard]] nlohmann::json to_json(const SaveResult& result);
 /// The demo project's counts: {"project", "phantom", "stages": [...], "cell_radius_um", ...}.
 [[nodiscard]] nlohmann::json to_json(const demo::DemoResult& result);
 

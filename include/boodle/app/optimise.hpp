@@ -56,6 +56,10 @@ struct OptimiseRequest {
   optimize::Evaluator* evaluator = nullptr;
   /// Called after each stored generation (live progress, the server's plots).
   std::function<void(const optimize::GenerationReport&, const PreparedExperiment&)> on_generation;
+  /// Called on the run's thread when a generation has been evaluated, before it is bred: a
+  /// person's ratings of its genomes (index -> [0, 1]) that optimize::breed weighs in (the
+  /// human in the loop; app::RatingBook collects them from another thread). May be empty.
+  std::function<optimize::Ratings(const optimize::GenerationReport&)> ratings;
 };
 
 struct OptimiseResult {
