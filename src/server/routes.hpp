@@ -16,7 +16,12 @@ struct ApiContext {
   Jobs jobs;  ///< after hub: destroyed (joined) before it
 };
 
-/// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel.
+/// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel;
+/// GET/PUT /api/v1/session; POST /api/v1/save.
 void add_session_routes(Router& router, ApiContext& context);
+/// /api/v1/simulation and its controls (routes_simulation.cpp).
+void add_simulation_routes(Router& router, ApiContext& context);
+/// /api/v1/runs: GA runs, ratings, the best phenotype (routes_runs.cpp).
+void add_run_routes(Router& router, ApiContext& context);
 
 }  // namespace boodle::server

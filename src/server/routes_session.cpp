@@ -1,7 +1,48 @@
+#include "boodle/app/json.hpp"
+#include "boodle/app/session.hpp"
 #include "boodle/core/version.hpp"
+#include "decode_sim.hpp"
 #include "routes.hpp"
 
 namespace boodle::server {
+
+namespace {
+
+namespace d = sim_decode;
+
+/// POST /api/v1/save's body: none, or {"session"?: object}.
+Expected<std::optional<nlohmann::json>> decode_save(const Request& request) {
+  auto body = d::body_or_empty(request);
+  if (!body) return body.error();
+  if (auto ok = d::only_keys(*body, "", {"session"}); !ok) return ok.error();
+  const nlohmann::json* session = d::find(*body, "session");
+  if (session == nullptr) return std::optional<nlohmann::json>{};
+  if (!session->is_object())
+    return d::field_error("/session", session->dump(), "the UI's session, a JSON object");
+  return std::optional<nlohmann::json>(*session);
+}
+
+/// GET/PUT /api/v1/session and POST /api/v1/save: the UI's saved session (app/session.hpp).
+void add_ui_session_routes(Router& router, ApiContext& context) {
+  router.add("GET", "/api/v1/session", [&context](const Request&, const RouteArgs&) {
+    auto session = app::read_ui_session(context.options.project);
+    return session ? json_response(*session) : error_response(session.error());
+  });
+  router.add("PUT", "/api/v1/session", [&context](const Request& request, const RouteArgs&) {
+    auto body = parse_body(request);
+    if (!body) return error_response(body.error());
+    auto saved = app::save_session(context.options.project, *body);
+    return saved ? json_response(app::to_json(*saved)) : error_response(saved.error());
+  });
+  router.add("POST", "/api/v1/save", [&context](const Request& request, const RouteArgs&) {
+    auto session = decode_save(request);
+    if (!session) return error_response(session.error());
+    auto saved = app::save_session(context.options.project, *session);
+    return saved ? json_response(app::to_json(*saved)) : error_response(saved.error());
+  });
+}
+
+}  // namespace
 
 void add_session_routes(Router& router, ApiContext& context) {
   router.add("GET", "/api/v1/version", [](const Request&, const RouteArgs&) {
@@ -21,6 +62,7 @@ void add_session_routes(Router& router, ApiContext& context) {
       return error_response(make_error(ErrorCode::kNotFound, "job " + args.at("id"), "no such job"));
     return json_response(*context.jobs.status(args.at("id")), 202);
   });
+  add_ui_session_routes(router, context);
 }
 
 }  // namespace boodle::server
