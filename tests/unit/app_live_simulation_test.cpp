@@ -58,7 +58,8 @@ TEST(AppLiveSimulation, PausingDoesNotChangeTheWorld) {
   // Free running, paused wherever it happens to be: the same world as that many steps by hand.
   auto free = live(options);
   ASSERT_TRUE(free->start());
-  while (free->status().step < 5) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (int i = 0; i < 60000 && free->status().step < 5; ++i)  // bounded: 60 s at most
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ASSERT_TRUE(free->pause());
   const auto at = free->status();
   EXPECT_EQ(at.status, app::LiveStatus::kPaused);
