@@ -17,6 +17,8 @@ Api::Api(ApiOptions options) : impl_(std::make_unique<Impl>(std::move(options)))
   add_landmark_routes(impl_->router, impl_->context);
   add_selection_routes(impl_->router, impl_->context);
   add_cell_routes(impl_->router, impl_->context);
+  add_simulation_routes(impl_->router, impl_->context);
+  add_run_routes(impl_->router, impl_->context);
 }
 
 Api::~Api() = default;
