@@ -290,6 +290,40 @@ Expected<SourceInfo> inspect_source(const fs::path& path, const ReadOptions& opt
 }
 
 namespace {
+bool has_dicom_preamble(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char magic[4] = {};
+  in.seekg(128);
+  in.read(magic, 4);
+  return in.gcount() == 4 && std::string(magic, 4) == "DICM";
+}
+
+Format guess_file_format(const fs::path& file) {
+  const Format f = format_from_extension(file);
+  if (f != Format::kAuto) return f;
+  return has_dicom_preamble(file) ? Format::kDicom : Format::kAuto;
+}
+}  // namespace
+
+Format guess_format(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_directory(path, ec)) {
+    return fs::is_regular_file(path, ec) ? guess_file_format(path) : Format::kAuto;
+  }
+  // As inspect_source decides: TIFF slices first, then a DICOM series.
+  bool dicom = false;
+  int looked = 0;
+  for (const auto& entry : fs::directory_iterator(path, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    const Format f = guess_file_format(entry.path());
+    if (f == Format::kTiff) return Format::kTiff;
+    dicom = dicom || f == Format::kDicom;
+    if (++looked == kGuessFilesLooked) break;
+  }
+  return dicom ? Format::kDicom : Format::kAuto;
+}
+
+namespace {
 /// Boodle's own check of a NRRD, MetaImage or NIfTI header and the memory budget, before ITK
 /// parses the header or allocates (see header_check.hpp for why).
 Expected<void> check_header(const fs::path& path, Format format, const ReadOptions& options) {

@@ -65,6 +65,14 @@ struct SourceInfo {
 [[nodiscard]] Expected<SourceInfo> inspect_source(const std::filesystem::path& path,
                                                   const ReadOptions& options = {});
 
+/// What `path` looks like to a folder browser, cheaply and without decoding: a file by its
+/// extension (or the DICOM "DICM" preamble for a file without one), a folder as a TIFF stack or a
+/// DICOM series when one of its first kGuessFilesLooked files is a .tif/.tiff or a DICOM file.
+/// kAuto: it does not look like a volume. A guess: inspect_source and read_volume decide.
+[[nodiscard]] Format guess_format(const std::filesystem::path& path);
+/// The files of a folder that guess_format looks at.
+inline constexpr int kGuessFilesLooked = 64;
+
 /// Reads a 3D volume. Rejects 2D images, 4D images, zero or negative spacing, gantry-tilted
 /// DICOM, and slices of different sizes, each with a clear message. NRRD and MetaImage headers
 /// are checked by Boodle before ITK sees them (dimension, sizes, type, components, spacing, the
