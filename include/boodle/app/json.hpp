@@ -9,6 +9,7 @@
 #include "boodle/app/scans.hpp"
 #include "boodle/app/selections.hpp"
 #include "boodle/app/simulate.hpp"
+#include "boodle/app/view.hpp"
 #include "boodle/demo/demo.hpp"
 
 namespace boodle::app {
@@ -49,5 +50,21 @@ namespace boodle::app {
 [[nodiscard]] nlohmann::json to_json(const SimulateResult& result);
 /// The demo project's counts: {"project", "phantom", "stages": [...], "cell_radius_um", ...}.
 [[nodiscard]] nlohmann::json to_json(const demo::DemoResult& result);
+
+// The viewer's results (view.hpp), encoded in src/app/json_view.cpp; docs/protocol.md
+// "Project, states, import and picking" shows them.
+/// {"project": path, "exists", "catalogue": store::to_json(Catalogue)}.
+[[nodiscard]] nlohmann::json to_json(const ProjectOverview& overview);
+/// {"series", "index", "name", "time_h" (or null), "label", "state_id", "scan_id",
+/// "source_path", "cache_key", "stats", "voxels", "mesh": {"vertices", "triangles"}, "grid":
+/// {"size", "spacing_um", "origin_um", "axes"}, "bounds_um": {"min", "max"}, "grey": {"min",
+/// "max"}}.
+[[nodiscard]] nlohmann::json to_json(const StateSummary& summary);
+/// {"state", "hit", "voxel", "position_um", "entry_um", "grey", "distance_um"}; on a miss every
+/// field but "state" and "hit" is null.
+[[nodiscard]] nlohmann::json to_json(const PickResult& result);
+/// {"path", "parent" (or null), "roots", "entries": [{"name", "kind": "dir"|"file", "format"
+/// (or null)}]}.
+[[nodiscard]] nlohmann::json to_json(const BrowseListing& listing);
 
 }  // namespace boodle::app
