@@ -1,6 +1,7 @@
 # module server: the REST API over the workflow layer (no network code), and the network layer
 # (Boost.Beast, in beast_server.cpp only) of `boodle serve`.
-add_library(boodle_server STATIC http.cpp hub.cpp router.cpp jobs.cpp api.cpp routes_session.cpp)
+add_library(boodle_server STATIC http.cpp hub.cpp router.cpp jobs.cpp api.cpp routes_session.cpp
+  routes_project.cpp decode.cpp binary.cpp)
 add_library(boodle::server ALIAS boodle_server)
 target_link_libraries(boodle_server PUBLIC boodle::core boodle::app nlohmann_json::nlohmann_json)
 boodle_target_defaults(boodle_server)

@@ -14,6 +14,7 @@ struct Api::Impl {
 
 Api::Api(ApiOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {
   add_session_routes(impl_->router, impl_->context);
+  add_project_routes(impl_->router, impl_->context);
 }
 
 Api::~Api() = default;

@@ -18,5 +18,8 @@ struct ApiContext {
 
 /// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel.
 void add_session_routes(Router& router, ApiContext& context);
+/// GET /api/v1/project, STATE, STATE/cloud, STATE/mesh, STATE/thumbnail, /api/v1/browse;
+/// POST /api/v1/pick, /api/v1/import (routes_project.cpp).
+void add_project_routes(Router& router, ApiContext& context);
 
 }  // namespace boodle::server

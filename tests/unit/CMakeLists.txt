@@ -21,9 +21,12 @@ boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_sc
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 boodle_add_test(test_app SOURCES app_test.cpp app_optimise_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_report SOURCES app_report_test.cpp LIBS boodle::app)
+boodle_add_test(test_app_view SOURCES app_view_test.cpp LIBS boodle::app)
 boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.cpp optimize_fitness_test.cpp
   optimize_experiment_test.cpp
   optimize_codec_test.cpp
   LIBS boodle::optimize)
 boodle_add_test(test_server SOURCES server_test.cpp LIBS boodle::server)
 target_include_directories(test_server PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
+boodle_add_test(test_server_project SOURCES server_project_test.cpp LIBS boodle::server)
+target_include_directories(test_server_project PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
