@@ -42,12 +42,15 @@ json to_json(const StateSummary& s) {
 
 json to_json(const PickResult& r) {
   if (!r.hit)
-    return {{"state", r.state_name}, {"hit", false},      {"voxel", nullptr},
+    return {{"state", r.state_name},  {"hit", false},        {"voxel", nullptr},
             {"position_um", nullptr}, {"entry_um", nullptr}, {"grey", nullptr},
             {"distance_um", nullptr}};
-  return {{"state", r.state_name},          {"hit", true},
-          {"voxel", r.voxel},               {"position_um", vec3(r.position_um)},
-          {"entry_um", vec3(r.entry_um)},   {"grey", r.grey},
+  return {{"state", r.state_name},
+          {"hit", true},
+          {"voxel", r.voxel},
+          {"position_um", vec3(r.position_um)},
+          {"entry_um", vec3(r.entry_um)},
+          {"grey", r.grey},
           {"distance_um", r.distance_um}};
 }
 

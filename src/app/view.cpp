@@ -91,13 +91,13 @@ Expected<VoxelCloudView> voxel_cloud(const StateRef& ref, std::size_t max_points
   const std::size_t n = cloud.size();
   // The binary format counts in u32; a cloud that large does not reach a browser anyway.
   if (n > std::numeric_limits<std::uint32_t>::max())
-    return make_error(ErrorCode::kUnsupported, loaded->open.name,
-                      std::to_string(n) + " voxels", "at most 2^32 - 1 voxels");
+    return make_error(ErrorCode::kUnsupported, loaded->open.name, std::to_string(n) + " voxels",
+                      "at most 2^32 - 1 voxels");
   VoxelCloudView out;
   out.state_name = loaded->open.name;
   out.total = static_cast<std::uint32_t>(n);
-  out.stride = static_cast<std::uint32_t>(std::max<std::size_t>(
-      1, n / max_points + (n % max_points != 0 ? 1 : 0)));
+  out.stride = static_cast<std::uint32_t>(
+      std::max<std::size_t>(1, n / max_points + (n % max_points != 0 ? 1 : 0)));
   std::tie(out.grey_min, out.grey_max) = grey_range(cloud);
   const std::size_t count = (n + out.stride - 1) / out.stride;
   out.positions_um.reserve(3 * count);
@@ -160,8 +160,10 @@ Thumbnail project_max_intensity(const preprocess::VoxelCloud& cloud, const volum
   const double u0 = *u_lo - half[ua], v0 = *v_lo - half[va];
   const double du = *u_hi - u0 + half[ua], dv = *v_hi - v0 + half[va];
   const double scale = size / std::max(du, dv);  // pixels per µm
-  out.width = std::clamp<std::uint32_t>(static_cast<std::uint32_t>(std::lround(du * scale)), 1, size);
-  out.height = std::clamp<std::uint32_t>(static_cast<std::uint32_t>(std::lround(dv * scale)), 1, size);
+  out.width =
+      std::clamp<std::uint32_t>(static_cast<std::uint32_t>(std::lround(du * scale)), 1, size);
+  out.height =
+      std::clamp<std::uint32_t>(static_cast<std::uint32_t>(std::lround(dv * scale)), 1, size);
   out.pixels.assign(static_cast<std::size_t>(out.width) * out.height, 0);
   const auto [g_lo, g_hi] = grey_range(cloud);
   const double g_span = static_cast<double>(g_hi) - g_lo;
@@ -186,8 +188,8 @@ Expected<Thumbnail> thumbnail(const ThumbnailRequest& r) {
                       "8 to 1024 pixels");
   auto loaded = load_state(r.state);
   if (!loaded) return loaded.error();
-  Thumbnail out = project_max_intensity(loaded->scan.cloud, loaded->scan.labels.geometry, r.axis,
-                                        r.size);
+  Thumbnail out =
+      project_max_intensity(loaded->scan.cloud, loaded->scan.labels.geometry, r.axis, r.size);
   out.state_name = loaded->open.name;
   return out;
 }
@@ -240,12 +242,18 @@ Expected<fs::path> resolve_within_roots(const fs::path& path, const std::vector<
 
 std::string_view browse_format_name(volume::Format format) {
   switch (format) {
-    case volume::Format::kDicom: return "dicom";
-    case volume::Format::kNrrd: return "nrrd";
-    case volume::Format::kNifti: return "nifti";
-    case volume::Format::kMeta: return "metaimage";
-    case volume::Format::kTiff: return "tiff";
-    case volume::Format::kAuto: break;
+    case volume::Format::kDicom:
+      return "dicom";
+    case volume::Format::kNrrd:
+      return "nrrd";
+    case volume::Format::kNifti:
+      return "nifti";
+    case volume::Format::kMeta:
+      return "metaimage";
+    case volume::Format::kTiff:
+      return "tiff";
+    case volume::Format::kAuto:
+      break;
   }
   return "";
 }

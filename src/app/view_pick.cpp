@@ -51,8 +51,8 @@ Walk start_walk(const Eigen::Vector3d& o, const Eigen::Vector3d& v, double t,
   const Eigen::Vector3d p = o + t * v;
   for (int a = 0; a < 3; ++a) {
     // At the entry face the point may round to just outside: clamp into the grid.
-    w.cell[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(p[a])), 0,
-                                         size[a] - 1);
+    w.cell[a] =
+        std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(p[a])), 0, size[a] - 1);
     w.step[a] = v[a] > 0 ? 1 : (v[a] < 0 ? -1 : 0);
     w.t_delta[a] = v[a] != 0 ? 1.0 / std::abs(v[a]) : kInf;
     const double boundary = static_cast<double>(w.cell[a] + (v[a] > 0 ? 1 : 0));
@@ -72,15 +72,15 @@ std::uint32_t cloud_rank(const std::vector<std::uint8_t>& labels, std::int64_t a
 }  // namespace
 
 Expected<PickResult> pick_voxel(const preprocess::ProcessedScan& scan,
-                                const Eigen::Vector3d& origin_um, const Eigen::Vector3d& direction) {
+                                const Eigen::Vector3d& origin_um,
+                                const Eigen::Vector3d& direction) {
   if (!origin_um.allFinite())
     return make_error(ErrorCode::kInvalidArgument, "origin_um", "not finite", "[x, y, z] in µm");
   if (!direction.allFinite() || direction.norm() == 0)
     return make_error(ErrorCode::kInvalidArgument, "direction", "zero or not finite",
                       "a non-zero [x, y, z]");
   const auto& g = scan.labels.geometry;
-  const Eigen::Matrix3d to_index =
-      g.spacing_um.cwiseInverse().asDiagonal() * g.direction.inverse();
+  const Eigen::Matrix3d to_index = g.spacing_um.cwiseInverse().asDiagonal() * g.direction.inverse();
   const Eigen::Vector3d d = direction.normalized();
   const Eigen::Vector3d o = to_index * (origin_um - g.origin_um) + Eigen::Vector3d::Constant(0.5);
   const Eigen::Vector3d v = to_index * d;

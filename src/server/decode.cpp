@@ -68,7 +68,8 @@ Error BodyFields::missing(std::string_view key, std::string_view expected) const
 
 Error BodyFields::wrong(std::string_view key, std::string_view expected) const {
   const json* v = find(key);
-  const std::string got = v == nullptr ? "missing" : v->dump(-1, ' ', false, json::error_handler_t::replace);
+  const std::string got =
+      v == nullptr ? "missing" : v->dump(-1, ' ', false, json::error_handler_t::replace);
   return make_error(ErrorCode::kInvalidArgument, where(key), got, std::string(expected));
 }
 
@@ -110,7 +111,8 @@ Expected<std::optional<std::int64_t>> BodyFields::optional_integer(std::string_v
                                                                    std::int64_t max) const {
   const json* v = find(key);
   if (v == nullptr) return std::optional<std::int64_t>();
-  const std::string expected = "an integer from " + std::to_string(min) + " to " + std::to_string(max);
+  const std::string expected =
+      "an integer from " + std::to_string(min) + " to " + std::to_string(max);
   const auto i = as_integer(*v);
   if (!i || *i < min || *i > max) return wrong(key, expected);
   return std::optional<std::int64_t>(*i);

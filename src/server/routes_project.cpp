@@ -29,7 +29,8 @@ std::vector<fs::path> allowed_roots(const ApiOptions& options) {
 
 template <class T>
 Response answer(const Expected<T>& result, int status = 200) {
-  return json_or_error(result, [](const T& value) { return app::to_json(value); }, status);
+  return json_or_error(
+      result, [](const T& value) { return app::to_json(value); }, status);
 }
 
 Response get_state(const ApiContext& context, const RouteArgs& args) {
@@ -41,8 +42,8 @@ Response get_state(const ApiContext& context, const RouteArgs& args) {
 Response get_cloud(const ApiContext& context, const Request& request, const RouteArgs& args) {
   auto state = state_from_path(args, context.options.project);
   if (!state) return error_response(state.error());
-  auto max_points = query_integer(request, "max_points", 1'000'000, 1,
-                                  std::numeric_limits<std::uint32_t>::max());
+  auto max_points =
+      query_integer(request, "max_points", 1'000'000, 1, std::numeric_limits<std::uint32_t>::max());
   if (!max_points) return error_response(max_points.error());
   auto cloud = app::voxel_cloud(*state, static_cast<std::size_t>(*max_points));
   if (!cloud) return error_response(cloud.error());
@@ -155,11 +156,11 @@ void add_project_routes(Router& router, ApiContext& context) {
   router.add("GET", kState, [&context](const Request&, const RouteArgs& args) {
     return get_state(context, args);
   });
-  router.add("GET", std::string(kState) + "/cloud",
-             [&context](const Request& r, const RouteArgs& args) { return get_cloud(context, r, args); });
-  router.add("GET", std::string(kState) + "/mesh", [&context](const Request&, const RouteArgs& args) {
-    return get_mesh(context, args);
-  });
+  router.add(
+      "GET", std::string(kState) + "/cloud",
+      [&context](const Request& r, const RouteArgs& args) { return get_cloud(context, r, args); });
+  router.add("GET", std::string(kState) + "/mesh",
+             [&context](const Request&, const RouteArgs& args) { return get_mesh(context, args); });
   router.add("GET", std::string(kState) + "/thumbnail",
              [&context](const Request& r, const RouteArgs& args) {
                return get_thumbnail(context, r, args);

@@ -21,6 +21,7 @@
 #include "boodle/core/parallel.hpp"
 #include "boodle/sim/scene.hpp"
 #include "test_util.hpp"
+#include "tiny_phantom.hpp"
 
 namespace boodle {
 namespace {
@@ -55,24 +56,12 @@ struct Tiny {
   phantom::PhantomManifest manifest;
 
   Tiny() {
-    app::PhantomRequest request{dir / "phantom", {}};
-    request.options.size = 48;
-    request.options.stages = 1;
-    request.options.format = volume::Format::kNrrd;
-    auto m = app::write_phantom(request);
+    auto m = boodle::testing::write_tiny_phantom(dir / "phantom");
     EXPECT_TRUE(m) << m.error().message();
     manifest = *m;
   }
   [[nodiscard]] scans::ImportRequest import_request(int index = 0) const {
-    scans::ImportRequest r;
-    r.source = manifest.root / manifest.stages[0].path;
-    r.project = project;
-    r.series = "ph";
-    r.index = index;
-    r.params.downsample = 1.2;
-    r.params.segment.tissue_classes = 2;
-    r.params.threads = 1;
-    return r;
+    return boodle::testing::tiny_import_request(manifest, project, index);
   }
   [[nodiscard]] app::StateRef state(int index = 0) const { return {project, "ph", index}; }
   [[nodiscard]] fs::path landmarks_file() const {

@@ -15,7 +15,7 @@
 
 #include "boodle/app/view.hpp"
 #include "boodle/scans/scans.hpp"
-#include "view_test_util.hpp"
+#include "tiny_phantom.hpp"
 
 namespace boodle {
 namespace {
@@ -45,7 +45,8 @@ preprocess::ProcessedScan oblique_scan() {
 
 // The first tissue cell along the ray by testing every cell's box: (cloud index, t) or none.
 std::optional<std::pair<std::uint32_t, double>> brute_force_pick(
-    const preprocess::ProcessedScan& scan, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) {
+    const preprocess::ProcessedScan& scan, const Eigen::Vector3d& origin,
+    const Eigen::Vector3d& dir) {
   const auto& g = scan.labels.geometry;
   const Eigen::Vector3d d = dir.normalized();
   std::optional<std::pair<std::uint32_t, double>> best;
@@ -57,7 +58,8 @@ std::optional<std::pair<std::uint32_t, double>> brute_force_pick(
         // The cell in index space is [c - ½, c + ½]; intersect the ray with its slabs.
         const Eigen::Vector3d o = g.world_to_index(origin);
         const Eigen::Vector3d v = g.world_to_index(origin + d) - o;
-        const Eigen::Vector3d c(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+        const Eigen::Vector3d c(static_cast<double>(i), static_cast<double>(j),
+                                static_cast<double>(k));
         double t0 = 0, t1 = std::numeric_limits<double>::infinity();
         for (int a = 0; a < 3; ++a) {
           double lo = (c[a] - 0.5 - o[a]) / v[a], hi = (c[a] + 0.5 - o[a]) / v[a];
@@ -99,7 +101,8 @@ TEST(AppPick, MatchesABruteForceRayBoxTestOnAnObliqueGrid) {
     // A ray through a shared edge or corner may name either cell, at the same distance: the
     // entry point then lies on the named cell's box.
     if (got->voxel != want->first) {
-      const Eigen::Vector3d off = g.world_to_index(got->entry_um) - g.world_to_index(got->position_um);
+      const Eigen::Vector3d off =
+          g.world_to_index(got->entry_um) - g.world_to_index(got->position_um);
       EXPECT_LE(off.cwiseAbs().maxCoeff(), 0.5 + 1e-9) << "ray " << n;
     }
     const auto& c = scan.cloud;

@@ -14,7 +14,7 @@
 
 #include "binary.hpp"
 #include "boodle/server/api.hpp"
-#include "view_test_util.hpp"
+#include "tiny_phantom.hpp"
 
 namespace boodle::server {
 namespace {
@@ -239,7 +239,8 @@ TEST_F(ServerProject, TheCloudMatchesTheStatesVoxelsAndGreyRange) {
     EXPECT_EQ(d.grey[i], c.grey[d.voxels[i]]);
     EXPECT_EQ(d.positions[3 * i], c.positions[3 * d.voxels[i]]);
   }
-  const auto bad = json::parse(api_.handle(get("/api/v1/states/ph/0/cloud", {{"max_points", "0"}})).body);
+  const auto bad =
+      json::parse(api_.handle(get("/api/v1/states/ph/0/cloud", {{"max_points", "0"}})).body);
   EXPECT_EQ(bad["error"]["where"], "query ?max_points");
 }
 
@@ -260,7 +261,8 @@ TEST_F(ServerProject, MeshAndThumbnailDecode) {
   EXPECT_EQ(*std::max_element(image.pixels.begin(), image.pixels.end()), 255);
   const auto normal = decode_image(api_.handle(get("/api/v1/states/ph/0/thumbnail")).body);
   EXPECT_EQ(std::max(normal.width, normal.height), 96u);
-  for (auto query : std::vector<std::pair<std::string, std::string>>{{"size", "2"}, {"axis", "w"}}) {
+  for (auto query :
+       std::vector<std::pair<std::string, std::string>>{{"size", "2"}, {"axis", "w"}}) {
     auto e = api_.handle(get("/api/v1/states/ph/0/thumbnail", {query}));
     EXPECT_EQ(e.status, 400);
     EXPECT_EQ(json::parse(e.body)["error"]["where"], "query ?" + query.first);
@@ -277,10 +279,9 @@ TEST_F(ServerProject, PickHitsTheTopmostVoxelFromAboveAndMissesPointingAway) {
     if (c.positions[3 * i + 2] > c.positions[3 * top + 2]) top = i;
   const double x = c.positions[3 * top], y = c.positions[3 * top + 1], z = c.positions[3 * top + 2];
   const json state = {{"series", "ph"}, {"index", 0}};
-  auto down = api_.handle(post("/api/v1/pick", json{{"state", state},
-                                                    {"origin_um", {x, y, z + 1000}},
-                                                    {"direction", {0, 0, -2}}}
-                                                   .dump()));
+  auto down = api_.handle(post(
+      "/api/v1/pick",
+      json{{"state", state}, {"origin_um", {x, y, z + 1000}}, {"direction", {0, 0, -2}}}.dump()));
   ASSERT_EQ(down.status, 200) << down.body;
   const auto hit = json::parse(down.body);
   ASSERT_TRUE(hit["hit"]);
@@ -291,10 +292,9 @@ TEST_F(ServerProject, PickHitsTheTopmostVoxelFromAboveAndMissesPointingAway) {
   const double half_voxel = s["grid"]["spacing_um"][2].get<double>() / 2;
   EXPECT_NEAR(hit["distance_um"].get<double>(), 1000 - half_voxel, 1e-3);
 
-  auto up = api_.handle(post("/api/v1/pick", json{{"state", state},
-                                                  {"origin_um", {x, y, z + 1000}},
-                                                  {"direction", {0, 0, 1}}}
-                                                 .dump()));
+  auto up = api_.handle(post(
+      "/api/v1/pick",
+      json{{"state", state}, {"origin_um", {x, y, z + 1000}}, {"direction", {0, 0, 1}}}.dump()));
   ASSERT_EQ(up.status, 200);
   const auto miss = json::parse(up.body);
   EXPECT_FALSE(miss["hit"]);
@@ -326,7 +326,8 @@ TEST_F(ServerProject, PickRefusesBadBodiesNamingTheField) {
     EXPECT_FALSE(e["message"].get<std::string>().empty());
   }
   auto unknown = api_.handle(post(
-      "/api/v1/pick", R"({"state": {"series": "ph", "index": 4}, "origin_um": [0, 0, 0], "direction": [0, 0, 1]})"));
+      "/api/v1/pick",
+      R"({"state": {"series": "ph", "index": 4}, "origin_um": [0, 0, 0], "direction": [0, 0, 1]})"));
   EXPECT_EQ(unknown.status, 404);
   EXPECT_NE(unknown.body.find("ph #4"), std::string::npos);
 }
@@ -405,8 +406,9 @@ TEST(ServerImport, RefusesBadFieldsAndPathsOutsideTheRoots) {
   }
   auto not_json = api.handle(post("/api/v1/import", "path=x"));
   EXPECT_EQ(not_json.status, 400);
-  EXPECT_NE(json::parse(not_json.body)["error"]["message"].get<std::string>().find("not valid JSON"),
-            std::string::npos);
+  EXPECT_NE(
+      json::parse(not_json.body)["error"]["message"].get<std::string>().find("not valid JSON"),
+      std::string::npos);
   EXPECT_EQ(json::parse(api.handle(get("/api/v1/jobs")).body).size(), 0u);  // none started
 }
 
@@ -415,8 +417,12 @@ TEST(ServerImport, RunsAsAJobWithStageEventsAndReimportIsCached) {
   TempDir dir("import");
   Api api({dir / "project", {t.dir.path()}, 1});
   auto events = api.hub().subscribe(nullptr);
-  const json body = {{"path", t.source().string()}, {"series", "s"}, {"index", 0},
-                     {"time_h", 12.5},              {"label", "first"}, {"downsample", 2.0}};
+  const json body = {{"path", t.source().string()},
+                     {"series", "s"},
+                     {"index", 0},
+                     {"time_h", 12.5},
+                     {"label", "first"},
+                     {"downsample", 2.0}};
   const auto first = wait_for_job(api, start_import(api, body));
   ASSERT_EQ(first["state"], "done") << first.dump();
   EXPECT_EQ(first["kind"], "import");
@@ -451,10 +457,11 @@ TEST(ServerImport, ARealCtSeriesImportsAndItsCloudDecodes) {
   if (!fs::exists(real / "dicom-ct-philips")) GTEST_SKIP() << "no real data at " << real;
   TempDir dir("import");
   Api api({dir / "project", {real}, 2});
-  const auto job = wait_for_job(api, start_import(api, {{"path", (real / "dicom-ct-philips").string()},
-                                                        {"series", "ct"},
-                                                        {"index", 0},
-                                                        {"downsample", 2.2}}));
+  const auto job =
+      wait_for_job(api, start_import(api, {{"path", (real / "dicom-ct-philips").string()},
+                                           {"series", "ct"},
+                                           {"index", 0},
+                                           {"downsample", 2.2}}));
   ASSERT_EQ(job["state"], "done") << job.dump();
   EXPECT_EQ(job["result"]["input_voxels"].get<std::int64_t>(), 512LL * 512 * 6);
   auto r = api.handle(get("/api/v1/states/ct/0/cloud", {{"max_points", "20000"}}));

@@ -32,15 +32,15 @@ struct ProjectOverview {
 struct StateSummary {
   std::string state_name;  ///< "series #index"
   store::StateRecord state;
-  std::string source_path;                ///< the scan's input as imported
+  std::string source_path;  ///< the scan's input as imported
   std::string cache_key;
-  nlohmann::json stats;                   ///< the scan's stored statistics (scans::stats_to_json + grid)
-  volume::Geometry grid;                  ///< the processed grid
-  std::size_t voxels = 0;                 ///< tissue voxels of the state's voxel cloud
+  nlohmann::json stats;    ///< the scan's stored statistics (scans::stats_to_json + grid)
+  volume::Geometry grid;   ///< the processed grid
+  std::size_t voxels = 0;  ///< tissue voxels of the state's voxel cloud
   std::size_t mesh_vertices = 0, mesh_triangles = 0;
   Eigen::Vector3d bounds_min_um = Eigen::Vector3d::Zero();  ///< of the voxel centres (0 if none)
   Eigen::Vector3d bounds_max_um = Eigen::Vector3d::Zero();
-  float grey_min = 0, grey_max = 0;       ///< over the voxel cloud (0 if empty)
+  float grey_min = 0, grey_max = 0;  ///< over the voxel cloud (0 if empty)
 };
 [[nodiscard]] Expected<StateSummary> state_summary(const StateRef& state);
 
@@ -48,7 +48,7 @@ struct StateSummary {
 /// max_points; structure of arrays in cloud order.
 struct VoxelCloudView {
   std::string state_name;
-  std::uint32_t total = 0;   ///< voxels of the state
+  std::uint32_t total = 0;  ///< voxels of the state
   std::uint32_t stride = 1;
   float grey_min = 0, grey_max = 0;  ///< over every voxel of the state (0 if empty)
   std::vector<float> positions_um;   ///< x, y, z per voxel
@@ -100,7 +100,7 @@ struct PickRequest {
 struct PickResult {
   std::string state_name;
   bool hit = false;
-  std::uint32_t voxel = 0;  ///< index into the state's voxel cloud
+  std::uint32_t voxel = 0;                                ///< index into the state's voxel cloud
   Eigen::Vector3d position_um = Eigen::Vector3d::Zero();  ///< the voxel's centre
   Eigen::Vector3d entry_um = Eigen::Vector3d::Zero();     ///< where the ray enters its cell
   float grey = 0;
@@ -125,10 +125,10 @@ struct BrowseEntry {
   volume::Format format = volume::Format::kAuto;  ///< volume::guess_format; kAuto: none
 };
 struct BrowseListing {
-  std::filesystem::path path;                  ///< canonical
-  std::optional<std::filesystem::path> parent; ///< none at a root
-  std::vector<std::filesystem::path> roots;    ///< canonical
-  std::vector<BrowseEntry> entries;            ///< folders first, then files, each by name
+  std::filesystem::path path;                   ///< canonical
+  std::optional<std::filesystem::path> parent;  ///< none at a root
+  std::vector<std::filesystem::path> roots;     ///< canonical
+  std::vector<BrowseEntry> entries;             ///< folders first, then files, each by name
 };
 /// Lists a folder inside the roots (names starting with '.' are left out). Errors: a path outside
 /// every root (kInvalidArgument naming the path and the roots), a missing path (kNotFound), a
