@@ -19,6 +19,7 @@ Api::Api(ApiOptions options) : impl_(std::make_unique<Impl>(std::move(options)))
   add_cell_routes(impl_->router, impl_->context);
   add_simulation_routes(impl_->router, impl_->context);
   add_run_routes(impl_->router, impl_->context);
+  add_project_routes(impl_->router, impl_->context);
 }
 
 Api::~Api() = default;

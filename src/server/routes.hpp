@@ -30,5 +30,8 @@ void add_cell_routes(Router& router, ApiContext& context);
 void add_simulation_routes(Router& router, ApiContext& context);
 /// /api/v1/runs: GA runs, ratings, the best phenotype (routes_runs.cpp).
 void add_run_routes(Router& router, ApiContext& context);
+/// GET /api/v1/project, STATE, STATE/cloud, STATE/mesh, STATE/thumbnail, /api/v1/browse;
+/// POST /api/v1/pick, /api/v1/import (routes_project.cpp).
+void add_project_routes(Router& router, ApiContext& context);
 
 }  // namespace boodle::server

@@ -1,6 +1,6 @@
 #pragma once
-// A small real project for the workflow-layer and server tests: a one-stage 48³ NRRD phantom,
-// imported on demand with its landmarks.
+// A small real project for the workflow-layer and server tests: the tiny phantom (tiny_phantom.hpp)
+// in a folder of its own, imported on demand with its landmarks.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include "boodle/app/scans.hpp"
 #include "boodle/app/selections.hpp"
 #include "test_util.hpp"
+#include "tiny_phantom.hpp"
 
 namespace boodle::testing {
 
@@ -20,24 +21,12 @@ struct Tiny {
   phantom::PhantomManifest manifest;
 
   Tiny() {
-    app::PhantomRequest request{dir / "phantom", {}};
-    request.options.size = 48;
-    request.options.stages = 1;
-    request.options.format = volume::Format::kNrrd;
-    auto m = app::write_phantom(request);
+    auto m = write_tiny_phantom(dir / "phantom");
     EXPECT_TRUE(m) << m.error().message();
     manifest = *m;
   }
   [[nodiscard]] scans::ImportRequest import_request(int index = 0) const {
-    scans::ImportRequest r;
-    r.source = manifest.root / manifest.stages[0].path;
-    r.project = project;
-    r.series = "ph";
-    r.index = index;
-    r.params.downsample = 1.2;
-    r.params.segment.tissue_classes = 2;
-    r.params.threads = 1;
-    return r;
+    return tiny_import_request(manifest, project, index);
   }
   [[nodiscard]] app::StateRef state(int index = 0) const { return {project, "ph", index}; }
   [[nodiscard]] std::filesystem::path landmarks_file() const {
