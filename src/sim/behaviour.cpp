@@ -21,7 +21,7 @@ CounterRng BehaviourContext::rng(std::uint32_t cell, std::uint64_t purpose) cons
                     hash_key(world.cells.slot[cell], 0x100 + behaviour, purpose));
 }
 
-bool request_division(const BehaviourContext& ctx, std::uint32_t cell, DivisionCause cause) {
+bool request_division(const BehaviourContext& ctx, std::uint32_t cell, std::uint32_t cause) {
   World& w = ctx.world;
   StepScratch& s = w.scratch;
   if (s.divide[cell] != kNoDivision || s.remove_flag[cell]) return false;
@@ -34,7 +34,7 @@ bool request_division(const BehaviourContext& ctx, std::uint32_t cell, DivisionC
 }
 
 DivisionCause division_request(const BehaviourContext& ctx, std::uint32_t cell) {
-  return static_cast<DivisionCause>(ctx.world.scratch.divide[cell]);
+  return static_cast<DivisionCause>(ctx.world.scratch.divide[cell] & ~std::uint32_t{kDivisionRandomAxis});
 }
 
 void request_removal(const BehaviourContext& ctx, std::uint32_t cell) {
@@ -68,22 +68,7 @@ bool field_ok(const Ctx& ctx, float field) {
 // ---- growth: the rest volume rises; rest lengths and radii follow (scale ~ V0^(1/3)); the
 // density stays, so the mass grows with the volume.
 void run_growth(const Ctx& ctx, std::uint32_t i) {
-  const float rate = ctx.params[param::growth::kRate];
-  if (rate == 0) return;
-  World& w = ctx.world;
-  Cells& c = w.cells;
-  Particles& p = w.particles;
-  const CellType& type = ctx.model.types[c.type[i]];
-  const ShellTemplate& t = ctx.model.shells[type.shell];
-  c.rest_volume_um3[i] *= static_cast<float>(std::exp(static_cast<double>(rate) * ctx.dt_s));
-  c.scale_um[i] = static_cast<float>(std::cbrt(c.rest_volume_um3[i] / t.volume_unit));
-  const float radius = c.scale_um[i] * t.particle_radius_unit;
-  const float inv_mass =
-      static_cast<float>(t.particles) / (type.density_pg_per_um3 * c.rest_volume_um3[i]);
-  for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) {
-    p.radius_um[k] = radius;
-    p.inv_mass[k] = inv_mass;
-  }
+  detail::grow_cell(ctx.model, ctx.world, i, ctx.params[param::growth::kRate], ctx.dt_s);
 }
 
 // ---- apoptosis: removal with probability rate * dt per step.
@@ -112,11 +97,7 @@ void run_chemical_division(const Ctx& ctx, std::uint32_t i) {
 // ---- bi-directional division: a cell dividing by stress takes the partner across its most
 // tense bond with it.
 void run_bidirectional_division(const Ctx& ctx, std::uint32_t i) {
-  if (division_request(ctx, i) != kDivisionByStress) return;
-  const Bonds& b = ctx.world.bonds;
-  const std::uint32_t k = detail::most_tense_bond(b, i);
-  if (k != kNoIndex)
-    request_division(ctx, b.cell_a[k] == i ? b.cell_b[k] : b.cell_a[k], kDivisionByPartner);
+  detail::divide_bond_partner(ctx, i);
 }
 
 // ---- chemotaxis: an active acceleration along (attraction) or against (repulsion) the
@@ -124,13 +105,8 @@ void run_bidirectional_division(const Ctx& ctx, std::uint32_t i) {
 void run_chemotaxis(const Ctx& ctx, std::uint32_t i) {
   namespace p = param::chemotaxis;
   if (!field_ok(ctx, ctx.params[p::kField])) return;
-  const auto f = static_cast<std::size_t>(ctx.params[p::kField]);
-  const Vec3f g = gradient(ctx.model.fields[f], ctx.world.fields[f], centre(ctx.world, i));
-  const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-  if (len < 1e-12f) return;
-  const float dv = (ctx.params[p::kAttraction] != 0 ? 1.0f : -1.0f) * ctx.params[p::kAccel] *
-                   static_cast<float>(ctx.dt_s) / len;
-  add_velocity(ctx.world, i, dv * g[0], dv * g[1], dv * g[2]);
+  detail::chemotaxis_cell(ctx.model, ctx.world, i, static_cast<std::size_t>(ctx.params[p::kField]),
+                          ctx.params[p::kAttraction] != 0, ctx.params[p::kAccel], ctx.dt_s);
 }
 
 // ---- migration: a persistent random walk with a bias. The cell pulls itself along its
@@ -171,10 +147,59 @@ void run_migration(const Ctx& ctx, std::uint32_t i) {
 // ---- emission: the cell adds its rate per tick at its centre.
 void run_emission(const Ctx& ctx, std::uint32_t i) {
   namespace p = param::emission;
-  if (ctx.params[p::kRate] <= 0 || !field_ok(ctx, ctx.params[p::kField])) return;
-  const auto f = static_cast<std::size_t>(ctx.params[p::kField]);
-  deposit(ctx.model.fields[f], ctx.world.fields[f], centre(ctx.world, i), ctx.params[p::kRate]);
+  if (!field_ok(ctx, ctx.params[p::kField])) return;
+  detail::emit_cell(ctx.model, ctx.world, i, static_cast<std::size_t>(ctx.params[p::kField]),
+                    ctx.params[p::kRate]);
 }
+
+}  // namespace
+
+// The actions the built-in behaviours and behaviour graphs share (internal.hpp): one home for
+// their arithmetic, so a graph reproduces a built-in bit for bit.
+namespace detail {
+
+void grow_cell(const Model& model, World& w, std::uint32_t i, float rate, double dt_s) {
+  if (rate == 0) return;
+  Cells& c = w.cells;
+  Particles& p = w.particles;
+  const CellType& type = model.types[c.type[i]];
+  const ShellTemplate& t = model.shells[type.shell];
+  c.rest_volume_um3[i] *= static_cast<float>(std::exp(static_cast<double>(rate) * dt_s));
+  c.scale_um[i] = static_cast<float>(std::cbrt(c.rest_volume_um3[i] / t.volume_unit));
+  const float radius = c.scale_um[i] * t.particle_radius_unit;
+  const float inv_mass =
+      static_cast<float>(t.particles) / (type.density_pg_per_um3 * c.rest_volume_um3[i]);
+  for (std::uint32_t k = c.begin[i]; k < c.begin[i] + c.count[i]; ++k) {
+    p.radius_um[k] = radius;
+    p.inv_mass[k] = inv_mass;
+  }
+}
+
+void divide_bond_partner(const BehaviourContext& ctx, std::uint32_t i) {
+  if (division_request(ctx, i) != kDivisionByStress) return;
+  const Bonds& b = ctx.world.bonds;
+  const std::uint32_t k = most_tense_bond(b, i);
+  if (k != kNoIndex)
+    request_division(ctx, b.cell_a[k] == i ? b.cell_b[k] : b.cell_a[k], kDivisionByPartner);
+}
+
+void chemotaxis_cell(const Model& model, World& w, std::uint32_t i, std::size_t f,
+                     bool attraction, float accel, double dt_s) {
+  const Vec3f g = gradient(model.fields[f], w.fields[f], centre(w, i));
+  const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (len < 1e-12f) return;
+  const float dv = (attraction ? 1.0f : -1.0f) * accel * static_cast<float>(dt_s) / len;
+  add_velocity(w, i, dv * g[0], dv * g[1], dv * g[2]);
+}
+
+void emit_cell(const Model& model, World& w, std::uint32_t i, std::size_t f, float rate) {
+  if (rate <= 0) return;
+  deposit(model.fields[f], w.fields[f], centre(w, i), rate);
+}
+
+}  // namespace detail
+
+namespace {
 
 ParamSpec real(std::string name, double lo, double hi, double def, std::string unit,
                std::string doc) {

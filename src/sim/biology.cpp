@@ -93,6 +93,11 @@ void split_attributes(const Model& model, World& world, std::uint32_t a, std::ui
       }
     }
   }
+  const GraphProgram& graph = model.types[world.cells.type[a]].graph;
+  for (std::size_t k = 0; k < graph.states.size(); ++k) {
+    if (graph.states[k].reset_on_division)
+      v[b * stride + graph.state_offset + k] = graph.states[k].initial;
+  }
 }
 
 /// Splits `cell` into daughter A (in place, keeps the handle) and daughter B (appended).
@@ -108,7 +113,9 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
   const std::uint32_t type_index = c.type[cell];
   const CellType& type = model.types[type_index];
   const ShellTemplate& t = model.shells[type.shell];
-  const Vec3f a = division_axis(world, cell);
+  const Vec3f a = (world.scratch.divide[cell] & kDivisionRandomAxis)
+                      ? random_unit(world.seed, world.step_index, c.slot[cell])
+                      : division_axis(world, cell);
   const std::uint32_t b = c.begin[cell], n = c.count[cell];
   const float cx = c.cx[cell], cy = c.cy[cell], cz = c.cz[cell];
   const float rest_volume = 0.5f * c.rest_volume_um3[cell];
@@ -211,6 +218,22 @@ void run_phase(const Model& model, World& world, Phase phase) {
       beh.run(ctx, i);
     }
   }
+  run_graph_phase(model, world, phase);
+}
+
+/// Each cell's role in this step's divisions (World::scratch.division_role), for the graphs'
+/// division events: set as the engine divides, then carried through the death compaction.
+void mark_division(World& world, std::uint32_t mother) {
+  std::vector<std::uint8_t>& role = world.scratch.division_role;
+  role.resize(world.cells.size(), 0);
+  role[mother] = 1;
+  role.back() = 2;
+}
+void compact_division_roles(World& world) {
+  std::vector<std::uint8_t>& role = world.scratch.division_role;
+  const std::vector<std::uint32_t>& order = world.scratch.order;  // kept cells, ascending
+  for (std::size_t k = 0; k < order.size(); ++k) role[k] = role[order[k]];
+  role.resize(order.size());
 }
 
 }  // namespace
@@ -239,9 +262,11 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
   // The engine executes the requests in dense order (so deterministically).
   bool any_division = false, any_death = false;
   for (std::uint32_t i = 0; i < n; ++i) any_death = any_death || s.remove_flag[i] != 0;
+  s.division_role.assign(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!s.divide[i]) continue;
     if (!divide_cell(model, world, i)) break;
+    mark_division(world, i);
     any_division = true;
     ++ctx.divisions;
   }
@@ -256,7 +281,9 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
     s.remove_flag.resize(c.size(), 0);
     for (std::uint32_t f : s.remove_flag) ctx.deaths += f ? 1 : 0;
     compact(world, model.attribute_stride);
+    compact_division_roles(world);
   }
+  s.division_role.resize(c.size(), 0);
 
   // Forces and emission on the new population; requests made now are ignored.
   s.divide.assign(c.size(), 0);

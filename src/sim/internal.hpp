@@ -20,6 +20,22 @@ void parallel(const ParallelFor& pool, std::size_t n, std::size_t grain, Body&& 
   pool.run(n, grain, std::ref(body));
 }
 
+/// Actions shared by the built-in behaviours (behaviour.cpp) and behaviour graphs
+/// (graph_exec.cpp), so both do the same arithmetic in the same order.
+/// Growth: rest volume *= exp(rate dt); the shell scale, particle radii and masses follow.
+void grow_cell(const Model& model, World& world, std::uint32_t cell, float rate_per_s,
+               double dt_s);
+/// Bi-directional division: a cell dividing by stress takes its most tense bond's partner.
+void divide_bond_partner(const BehaviourContext& ctx, std::uint32_t cell);
+/// Chemotaxis: an acceleration along (attraction) or against the gradient of field f.
+void chemotaxis_cell(const Model& model, World& world, std::uint32_t cell, std::size_t f,
+                     bool attraction, float accel_um_per_s2, double dt_s);
+/// Emission: `rate` added to field f at the cell's centre (nothing when rate <= 0).
+void emit_cell(const Model& model, World& world, std::uint32_t cell, std::size_t f, float rate);
+/// The biology stage's graph programs of `phase` for every cell type that has one
+/// (graph_exec.cpp), after the phase's registered behaviours.
+void run_graph_phase(const Model& model, World& world, Phase phase);
+
 std::uint32_t alloc_slot(World& world);
 /// Appends the cell record (not its particles) for particles [begin, begin + count): every
 /// column of for_each_cell_column at its initial value, the given placement and size, and the

@@ -248,6 +248,8 @@ Expected<void> compile_model(Model& model) {
       inst.attribute_offset = type.attribute_count;
       type.attribute_count += static_cast<std::uint32_t>(b.attributes.size());
     }
+    type.graph.state_offset = type.attribute_count;
+    type.attribute_count += static_cast<std::uint32_t>(type.graph.states.size());
     model.attribute_stride = std::max(model.attribute_stride, type.attribute_count);
   }
   return ok();

@@ -12,6 +12,7 @@
 
 #include "boodle/core/fs.hpp"
 #include "boodle/core/json_reader.hpp"
+#include "graph_read.hpp"
 #include "spec_check.hpp"
 
 namespace boodle::sim {
@@ -33,7 +34,7 @@ constexpr const char* kTypeKeys =
     "stiffness, max_clusters, stress_division, stress_level, bidirectional_division, "
     "chemical_division, division_signal_strength, emission_rate, morphogen_reactivity, "
     "morphogen_reaction, growth_rate_per_s, apoptosis_rate_per_s, min_division_interval_s, "
-    "chemotaxis_accel_um_per_s2, field, shape_model, behaviours";
+    "chemotaxis_accel_um_per_s2, field, shape_model, behaviours, graph, graph_mode";
 
 /// One entry of a type's "behaviours" list: {"name": ..., <parameter>: value, ...}. The
 /// behaviour's ParamSpec table gives each parameter's JSON type; an unknown behaviour is left to
@@ -107,6 +108,20 @@ CellTypeSpec read_type(Reader& r, const BehaviourRegistry& registry) {
   read_type_values(r, t);
   r.each("behaviours", false,
          [&](Reader& br) { t.behaviours.push_back(read_behaviour(br, registry)); });
+  if (const json* g = r.get("graph")) {
+    if (g->is_string()) {
+      t.graph = GraphSpec{};
+      t.graph->path = g->get<std::string>();
+    } else if (g->is_object()) {
+      Reader gr = r.child(*g, r.at("graph"));
+      t.graph = detail::read_graph_object(gr);
+    } else {
+      r.fail(r.at("graph"), "is " + std::string(g->type_name()),
+             "a graph file's path (\"graphs/NAME.json\") or an inline graph object");
+    }
+  }
+  if (auto k = r.choice("graph_mode", {"add", "replace"}, "\"add\" or \"replace\""))
+    t.graph_mode = *k == 0 ? GraphMode::kAdd : GraphMode::kReplace;
   r.finish(kTypeKeys);
   return t;
 }
@@ -376,7 +391,10 @@ Expected<SceneSpec> read_scene_spec_file(const std::filesystem::path& path, std:
   auto j = parse_json(*text, path.string(), "a JSON scene document");
   if (!j) return j.error();
   const std::string origin = where.empty() ? path.string() : std::string(where);
-  return read_scene_spec(*j, origin, behaviours);
+  auto spec = read_scene_spec(*j, origin, behaviours);
+  if (!spec) return spec;
+  if (auto loaded = load_graph_files(*spec, path.parent_path()); !loaded) return loaded.error();
+  return spec;
 }
 
 Expected<Model> load_scene(const std::filesystem::path& path, const SceneOptions& options) {

@@ -11,6 +11,7 @@
 
 #include "boodle/sim/fields.hpp"
 #include "boodle/sim/spec.hpp"
+#include "graph_compile.hpp"
 #include "kernels/geometry.hpp"
 #include "spec_check.hpp"
 
@@ -229,6 +230,8 @@ void compile_table1(Checker& c, const std::string& ptr, const CellTypeSpec& s, c
   const float accel = table1_value(c, at(ptr, "chemotaxis_accel_um_per_s2"), m, "chemotaxis",
                                    param::chemotaxis::kAccel, s.chemotaxis_accel_um_per_s2);
   const auto field = static_cast<float>(t.field);
+  // A graph in "replace" mode stands in for the behaviours these keys enable.
+  if (s.graph && s.graph_mode == GraphMode::kReplace) return;
   auto needs_field = [&](const char* key) {
     if (m.fields.empty()) c.fail(at(ptr, key), "needs a morphogen field", "an entry in /fields");
     return !m.fields.empty();
@@ -368,6 +371,47 @@ void compile_types(Checker& c, const SceneSpec& s, Model& m) {
         c.fail(at(ptr, "name"), "duplicate cell type '" + t.name + "'", "a unique name");
     }
     m.types.push_back(std::move(t));
+  }
+}
+
+/// The graph of type `i`, read from its file when the spec holds only the path.
+std::optional<GraphSpec> graph_of(Checker& c, const std::string& ptr, const GraphSpec& g,
+                                  const CompileOptions& options) {
+  if (g.loaded) return g;
+  std::filesystem::path path = g.path;
+  if (path.is_relative() && !options.base_dir.empty()) path = options.base_dir / path;
+  auto read = read_graph_file(path);
+  if (!read) {
+    c.fail(ptr, "cannot read the graph: " + read.error().message(),
+           "a behaviour graph file (docs/graphs.md), relative to the scene file's folder");
+    return std::nullopt;
+  }
+  return std::move(*read);
+}
+
+/// Each type's graph, compiled once every type and field is known (graphs name them).
+void compile_graphs(Checker& c, const SceneSpec& s, const CompileOptions& options, Model& m) {
+  std::vector<std::string> names;
+  for (const CellType& t : m.types) names.push_back(t.name);
+  for (std::size_t i = 0; i < s.cell_types.size() && !c.failed(); ++i) {
+    if (!s.cell_types[i].graph) continue;
+    const std::string ptr = item("cell_types", i) + "/graph";
+    const std::optional<GraphSpec> g = graph_of(c, ptr, *s.cell_types[i].graph, options);
+    if (!g) return;
+    CellType& t = m.types[i];
+    const detail::GraphEnv env{m.fields, t.field < m.fields.size() ? t.field : kNoField, names,
+                               m.behaviours};
+    auto program = detail::compile_graph(*g, env);
+    if (!program) {
+      const Error& e = program.error();
+      return c.fail(ptr + e.where, e.what, e.expected);
+    }
+    // make_world reserves the registers for max_cells cells (8 bytes each).
+    if (std::uint64_t{program->registers} * m.max_cells > (std::uint64_t{1} << 27))
+      return c.fail(ptr, std::to_string(program->registers) + " registers per cell for " +
+                             std::to_string(m.max_cells) + " cells",
+                    "registers * max_cells <= 134217728 (1 GiB of registers)");
+    t.graph = std::move(*program);
   }
 }
 
@@ -613,6 +657,7 @@ Expected<Model> compile(const SceneSpec& spec, const CompileOptions& options) {
   for (std::size_t i = 0; i < spec.reactions.size() && !c.failed(); ++i)
     compile_reaction(c, item("reactions", i), spec.reactions[i], m);
   if (!c.failed()) compile_types(c, spec, m);
+  if (!c.failed()) compile_graphs(c, spec, options, m);
   if (!c.failed()) compile_cells(c, spec, m);
   for (std::size_t i = 0; i < spec.populate.size() && !c.failed(); ++i) {
     const PopulateSpec& p = spec.populate[i];

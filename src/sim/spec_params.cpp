@@ -134,10 +134,11 @@ std::string unescape(std::string_view token) {
   return out;
 }
 
-/// A parsed parameter path: "cell_types/<type>/<key>" or
-/// "cell_types/<type>/behaviours/<behaviour>/<param>".
+/// A parsed parameter path: "cell_types/<type>/<key>",
+/// "cell_types/<type>/behaviours/<behaviour>/<param>" or "cell_types/<type>/graph/<node>/<param>".
 struct ParamPath {
   std::string type, key, behaviour, param;
+  bool graph = false;  ///< behaviour holds the node id
 };
 
 Expected<ParamPath> parse_path(std::string_view path) {
@@ -150,12 +151,14 @@ Expected<ParamPath> parse_path(std::string_view path) {
   }
   const bool table1 = tokens.size() == 3;
   const bool behaviour = tokens.size() == 5 && tokens[2] == "behaviours";
-  if (tokens[0] != "cell_types" || !(table1 || behaviour))
+  const bool graph = tokens.size() == 5 && tokens[2] == "graph";
+  if (tokens[0] != "cell_types" || !(table1 || behaviour || graph))
     return make_error(ErrorCode::kInvalidArgument, std::string(path), "is not a parameter path",
-                      "cell_types/<type>/<Table 1 key> or "
-                      "cell_types/<type>/behaviours/<behaviour>/<parameter>");
-  if (table1) return ParamPath{tokens[1], tokens[2], "", ""};
-  return ParamPath{tokens[1], "", tokens[3], tokens[4]};
+                      "cell_types/<type>/<Table 1 key>, "
+                      "cell_types/<type>/behaviours/<behaviour>/<parameter> or "
+                      "cell_types/<type>/graph/<node id>/<parameter>");
+  if (table1) return ParamPath{tokens[1], tokens[2], "", "", false};
+  return ParamPath{tokens[1], "", tokens[3], tokens[4], graph};
 }
 
 const Table1Key* table1_key(std::string_view key) {
@@ -173,19 +176,36 @@ Error not_found(std::string_view path, std::string what, std::string expected) {
   return make_error(ErrorCode::kNotFound, std::string(path), std::move(what), std::move(expected));
 }
 
-/// The parameter at `path`: a Table 1 key, or a behaviour entry and its ParamSpec.
+/// The parameter at `path`: a Table 1 key, a behaviour entry and its ParamSpec, or a gene
+/// parameter of the type's graph.
 struct Target {
   const Table1Key* key = nullptr;
   const BehaviourSpec* entry = nullptr;
   const ParamSpec* spec = nullptr;
+  const GraphParam* graph = nullptr;
 };
+
+/// The gene-annotated parameter p.param of node p.behaviour in the type's graph.
+Expected<Target> find_graph_target(const CellTypeSpec& t, const ParamPath& p,
+                                   std::string_view path) {
+  const GraphNodeSpec* node = t.graph && t.graph->loaded ? t.graph->node(p.behaviour) : nullptr;
+  if (!node)
+    return not_found(path, "cell type '" + p.type + "' has no graph node '" + p.behaviour + "'",
+                     "a node of the type's graph (a graph file is read by read_scene_spec_file)");
+  const GraphParam* gp = node->param(p.param);
+  if (!gp || !gp->gene)
+    return not_found(path, "'" + p.param + "' is not a gene of node '" + p.behaviour + "'",
+                     "a parameter with a gene annotation");
+  return Target{nullptr, nullptr, nullptr, gp};
+}
 
 Expected<Target> find_target(const SceneSpec& spec, const ParamPath& p, std::string_view path,
                              const BehaviourRegistry& registry) {
   const CellTypeSpec* t = spec.cell_type(p.type);
   if (!t) return not_found(path, "no cell type named '" + p.type + "'", "a type of the spec");
+  if (p.graph) return find_graph_target(*t, p, path);
   if (p.behaviour.empty()) {
-    if (const Table1Key* k = table1_key(p.key)) return Target{k, nullptr, nullptr};
+    if (const Table1Key* k = table1_key(p.key)) return Target{k, nullptr, nullptr, nullptr};
     return not_found(path, "'" + p.key + "' is not an optimisable Table 1 key",
                      "a key listed by optimisable_parameters");
   }
@@ -198,7 +218,7 @@ Expected<Target> find_target(const SceneSpec& spec, const ParamPath& p, std::str
   if (!k || !is_gene(b->params[*k]))
     return not_found(path, "'" + p.param + "' is not a gene of behaviour '" + p.behaviour + "'",
                      "a parameter listed by optimisable_parameters");
-  return Target{nullptr, entry, &b->params[*k]};
+  return Target{nullptr, entry, &b->params[*k], nullptr};
 }
 
 }  // namespace
@@ -229,6 +249,16 @@ std::vector<SpecParameter> optimisable_parameters(const SceneSpec& spec,
                        kind_of(ps.kind), ps.min, ps.max, s ? s->value : ps.default_value});
       }
     }
+    if (!t.graph || !t.graph->loaded) continue;
+    for (const GraphNodeSpec& node : t.graph->nodes) {
+      for (const GraphParam& gp : node.params) {
+        if (!gp.gene) continue;
+        out.push_back({base + "graph/" + detail::escape_pointer(node.id) + "/" +
+                           detail::escape_pointer(gp.name),
+                       gp.boolean ? SpecParameterKind::kBool : SpecParameterKind::kReal,
+                       gp.gene->min, gp.gene->max, gp.value});
+      }
+    }
   }
   return out;
 }
@@ -240,6 +270,11 @@ Expected<void> set_parameter(SceneSpec& spec, std::string_view path, double valu
   auto target = find_target(spec, *p, path, registry_or_builtin(registry));
   if (!target) return target.error();
   CellTypeSpec& t = *spec.cell_type(p->type);
+  if (target->graph) {
+    GraphParam& gp = *t.graph->node(p->behaviour)->param(p->param);
+    gp.value = gp.boolean ? (value != 0 ? 1.0 : 0.0) : value;
+    return ok();
+  }
   if (target->key)
     write(t, target->key->member, value);
   else
@@ -253,6 +288,7 @@ Expected<double> get_parameter(const SceneSpec& spec, std::string_view path,
   if (!p) return p.error();
   auto target = find_target(spec, *p, path, registry_or_builtin(registry));
   if (!target) return target.error();
+  if (target->graph) return target->graph->value;
   if (target->key) return read(*spec.cell_type(p->type), target->key->member);
   const ParamSetting* s = target->entry->find(p->param);
   return s ? s->value : target->spec->default_value;

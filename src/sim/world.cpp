@@ -50,6 +50,9 @@ void push_cell_record(const Model& model, World& world, std::uint32_t type, std:
     for (std::size_t k = 0; k < b.attributes.size(); ++k)
       c.attributes[row + inst.attribute_offset + k] = b.attributes[k].initial;
   }
+  const GraphProgram& graph = model.types[type].graph;
+  for (std::size_t k = 0; k < graph.states.size(); ++k)
+    c.attributes[row + graph.state_offset + k] = graph.states[k].initial;
 }
 
 void split_cell_columns(Cells& c, std::uint32_t a, std::uint32_t b) {
@@ -128,6 +131,11 @@ void reserve_world(const Model& model, World& world) {
   s.cell_bucket_start.reserve(4 * cells + 4097);  // dense grid <= max(4n, 4096) buckets
   s.partner.reserve(cells * kMaxBondsPerCell);
   reserve_all(cells, s.divide, s.remove_flag, s.remap, s.order, s.old_begin, s.new_begin);
+  reserve_all(cells, s.graph_cells, s.division_role);
+  std::size_t graph_registers = 0;
+  for (const CellType& t : model.types)
+    graph_registers = std::max<std::size_t>(graph_registers, t.graph.registers);
+  s.graph_registers.reserve(cells * graph_registers);
   s.sort_keys.reserve(cells);
   s.tmp_f.reserve(std::max(parts, cells * model.attribute_stride));
   reserve_all(std::max(parts, cells), s.tmp_u, s.tmp_h);

@@ -202,11 +202,15 @@ enum DivisionCause : std::uint32_t {
   kDivisionByStress = 2,   ///< stress division (the one bi-directional division propagates)
   kDivisionByPartner = 3,  ///< bi-directional division
   kDivisionByOther = 4,    ///< user behaviours
+  /// Or-ed into a request's cause: divide along a random axis rather than the stress axis
+  /// (a graph's divide node with "axis": "random"). division_request returns the cause without it.
+  kDivisionRandomAxis = 0x100,
 };
 
 /// Asks the engine to divide `cell`. Refused (false) while the cell is refractory
 /// (CellType::min_division_interval_s since its last division), dying, or already dividing.
-bool request_division(const BehaviourContext& ctx, std::uint32_t cell, DivisionCause cause);
+/// `cause` may carry kDivisionRandomAxis.
+bool request_division(const BehaviourContext& ctx, std::uint32_t cell, std::uint32_t cause);
 /// The cell's pending division request (kNoDivision when none).
 [[nodiscard]] DivisionCause division_request(const BehaviourContext& ctx, std::uint32_t cell);
 /// Asks the engine to remove `cell` (apoptosis). A dying cell does not divide.

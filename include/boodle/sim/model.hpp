@@ -15,6 +15,7 @@
 
 #include "boodle/core/error.hpp"
 #include "boodle/sim/behaviour.hpp"
+#include "boodle/sim/graph.hpp"
 
 namespace boodle::sim {
 
@@ -74,7 +75,10 @@ struct CellType {
   /// The type's biology: instances of Model::behaviours with their parameter values (Table 1's
   /// switches compile into built-in behaviours; see behaviour.hpp and docs/model.md).
   std::vector<BehaviourInstance> behaviours;
-  std::uint32_t attribute_count = 0;  ///< per-cell attributes its behaviours keep
+  /// The type's behaviour graph, compiled (empty: none). It runs after the behaviours of each
+  /// phase (graph.hpp); its state registers follow the behaviours' attributes in the row.
+  GraphProgram graph;
+  std::uint32_t attribute_count = 0;  ///< per-cell attributes its behaviours and graph keep
 
   // Compiled from the above.
   float cohesion_distance_um = 0;

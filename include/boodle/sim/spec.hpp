@@ -20,6 +20,7 @@
 
 #include "boodle/core/error.hpp"
 #include "boodle/sim/behaviour.hpp"
+#include "boodle/sim/graph.hpp"
 #include "boodle/sim/model.hpp"
 
 namespace boodle::sim {
@@ -102,6 +103,11 @@ struct CellTypeSpec {
   std::optional<std::string> field;  ///< the type's morphogen field; nullopt: the first field
   ShapeModel shape_model = ShapeModel::kVolume;
   std::vector<BehaviourSpec> behaviours;  ///< further behaviours, by name
+  /// A behaviour graph (docs/graphs.md): inline, or a file by path (GraphSpec::path).
+  std::optional<GraphSpec> graph;
+  /// kAdd: the graph runs beside the behaviours the Table 1 keys enable; kReplace: instead of
+  /// them (their values are still checked). The behaviours list runs in both modes.
+  GraphMode graph_mode = GraphMode::kAdd;
 
   /// The entry of behaviour `name`, or nullptr.
   [[nodiscard]] const BehaviourSpec* behaviour(std::string_view name) const;
@@ -199,12 +205,18 @@ struct SceneSpec {
 /// returned, its `where` naming `spec.origin` and the field's JSON pointer.
 [[nodiscard]] Expected<Model> compile(const SceneSpec& spec, const CompileOptions& options = {});
 
+/// Reads the graph files that the spec's cell types name by path only (GraphSpec::loaded false),
+/// relative to `base_dir` (a scene file's folder). read_scene_spec_file calls it; compile reads
+/// such files itself through CompileOptions::base_dir. Errors: the graph reader's, at the file.
+[[nodiscard]] Expected<void> load_graph_files(SceneSpec& spec, const std::filesystem::path& base_dir);
+
 /// What an optimisable parameter is.
 enum class SpecParameterKind : std::uint8_t { kReal, kInteger, kBool, kChoice };
 
 /// One parameter a genome may set: a stable path into the spec and its range.
 struct SpecParameter {
-  /// "cell_types/<type>/<key>" (Table 1) or "cell_types/<type>/behaviours/<behaviour>/<param>".
+  /// "cell_types/<type>/<key>" (Table 1), "cell_types/<type>/behaviours/<behaviour>/<param>"
+  /// or "cell_types/<type>/graph/<node id>/<param>" (a graph parameter with a gene annotation).
   std::string path;
   SpecParameterKind kind = SpecParameterKind::kReal;
   double min = 0, max = 1;  ///< kBool: [0, 1]; kChoice: 0 attraction, 1 repulsion
@@ -212,8 +224,10 @@ struct SpecParameter {
 };
 
 /// The spec's optimisable parameters: Table 1 per cell type with the paper's ranges, then the
-/// gene parameters (ParamSpec::gene, kind != kField) of each type's behaviours list, in type and
-/// list order. `registry` nullptr: BehaviourRegistry::builtin().
+/// gene parameters (ParamSpec::gene, kind != kField) of each type's behaviours list, then the
+/// gene-annotated parameters of its graph (in node and parameter order, the gene's range; a
+/// graph known by path only, not yet read, lists none), in type and list order. `registry`
+/// nullptr: BehaviourRegistry::builtin().
 [[nodiscard]] std::vector<SpecParameter> optimisable_parameters(
     const SceneSpec& spec, const BehaviourRegistry* registry = nullptr);
 /// Writes `value` at `path` (a SpecParameter path; a cell type name is escaped as a JSON

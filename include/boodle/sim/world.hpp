@@ -190,6 +190,12 @@ struct StepScratch {
   // biology; cell reordering (deaths, spatial sort)
   std::vector<std::uint32_t> divide, remove_flag, remap;
   std::vector<std::uint32_t> order, old_begin, new_begin;
+  // behaviour graphs: the cells of the type being run, their registers (register-major: the
+  // value of register r for the j-th cell at r * cells + j) and, in the act phase, each cell's
+  // role in a division of this step (0 none, 1 mother, 2 daughter)
+  std::vector<std::uint32_t> graph_cells;
+  std::vector<double> graph_registers;
+  std::vector<std::uint8_t> division_role;
   struct SortKey {
     std::uint64_t key;
     std::uint32_t cell;
