@@ -40,19 +40,14 @@ std::string list_names(const std::vector<PortDef>& ports) {
 }
 
 const char* type_name(PortType t) {
-  switch (t) {
-    case PortType::kNumber:
-      return "number";
-    case PortType::kBool:
-      return "bool";
-    case PortType::kVec3:
-      return "vec3";
-    case PortType::kCellType:
-      return "cell type";
-    case PortType::kEvent:
-      return "event";
-  }
-  return "?";
+  static const char* const kNames[] = {"number", "bool", "vec3", "cell type", "event"};
+  return kNames[static_cast<std::size_t>(t)];
+}
+
+/// "a number", "an event".
+std::string a_type(PortType t) {
+  const std::string n = type_name(t);
+  return (n[0] == 'e' ? "an " : "a ") + n;
 }
 
 const char* phase_name(int p) {
@@ -81,8 +76,9 @@ class GraphCompiler {
 
   Expected<GraphProgram> run() {
     if (g_.nodes.size() > kMaxGraphNodes || g_.edges.size() > 4 * kMaxGraphNodes)
-      fail("/nodes", std::to_string(g_.nodes.size()) + " nodes and " +
-                         std::to_string(g_.edges.size()) + " edges",
+      fail("/nodes",
+           std::to_string(g_.nodes.size()) + " nodes and " + std::to_string(g_.edges.size()) +
+               " edges",
            "at most " + std::to_string(kMaxGraphNodes) + " nodes and 4 edges per node");
     if (!error_) resolve_nodes();
     if (!error_) resolve_edges();
@@ -114,6 +110,8 @@ class GraphCompiler {
   void resolve_nodes();
   void resolve_params(std::size_t i);
   double text_param(std::size_t i, const ParamDef& d, const GraphParam& p, const std::string& at);
+  double number_param(std::size_t i, const GraphParam& p, double lo, double hi, bool want_bool,
+                      const std::string& at);
   void check_gene(std::size_t i, const GraphParam& p, double lo, double hi, const std::string& at);
   void resolve_edges();
   void check_inputs();
@@ -130,7 +128,7 @@ class GraphCompiler {
   const GraphEnv& env_;
   std::vector<NodeState> n_;
   std::vector<std::vector<std::uint16_t>> out_reg_;  ///< per node, per output: this phase's
-  std::vector<std::vector<char>> used_;  ///< per node, per output: read in this phase
+  std::vector<std::vector<char>> used_;              ///< per node, per output: read in this phase
   std::vector<std::size_t> topo_;
   std::uint32_t regs_ = 0;
   GraphProgram prog_;
@@ -141,8 +139,9 @@ void GraphCompiler::resolve_nodes() {
   n_.resize(g_.nodes.size());
   for (std::size_t i = 0; i < g_.nodes.size() && !error_; ++i) {
     const GraphNodeSpec& s = g_.nodes[i];
-    if (s.id.empty()) return fail(node_at(i) + "/id", "node " + std::to_string(i) + " has no id",
-                                  "a non-empty id, unique in the graph");
+    if (s.id.empty())
+      return fail(node_at(i) + "/id", "node " + std::to_string(i) + " has no id",
+                  "a non-empty id, unique in the graph");
     for (std::size_t j = 0; j < i; ++j) {
       if (g_.nodes[j].id == s.id)
         return fail_node(i, {}, "duplicate id (node " + std::to_string(j) + " has it)",
@@ -172,11 +171,9 @@ void GraphCompiler::resolve_params(std::size_t i) {
   const NodeDef& d = *n_[i].def;
   NodeState& ns = n_[i];
   ns.params.clear();
-  for (const ParamDef& p : d.params) ns.params.push_back(p.default_value);
+  for (const ParamDef& p : d.params)
+    ns.params.push_back(p.type == ParamType::kField ? env_.type_field : p.default_value);
   ns.fallback.assign(d.inputs.size(), std::nan(""));
-  for (const ParamDef& p : d.params) {
-    if (p.type == ParamType::kField) ns.params[static_cast<std::size_t>(&p - d.params.data())] = env_.type_field;
-  }
   const GraphNodeSpec& s = g_.nodes[i];
   for (const GraphParam& p : s.params) {
     const std::string at = "/params/" + escape_pointer(p.name);
@@ -185,24 +182,16 @@ void GraphCompiler::resolve_params(std::size_t i) {
       return fail_node(i, p.name, "parameter given twice", "each parameter once", at);
     const int k = index_of(d.params, p.name);
     const int port = index_of(d.inputs, p.name);
-    double lo = 0, hi = 0;
-    bool want_bool = false;
-    if (k >= 0 && d.params[static_cast<std::size_t>(k)].type != ParamType::kNumber &&
-        d.params[static_cast<std::size_t>(k)].type != ParamType::kBool) {
-      ns.params[static_cast<std::size_t>(k)] =
-          text_param(i, d.params[static_cast<std::size_t>(k)], p, at);
-      if (p.gene) fail_node(i, p.name, "a text parameter cannot be a gene", "a number or switch",
-                            at + "/gene");
-      if (error_) return;
-      continue;
-    }
     if (k >= 0) {
-      lo = d.params[static_cast<std::size_t>(k)].min;
-      hi = d.params[static_cast<std::size_t>(k)].max;
-      want_bool = d.params[static_cast<std::size_t>(k)].type == ParamType::kBool;
-    } else if (port >= 0 && d.inputs[static_cast<std::size_t>(port)].fallback == InputDefault::kParam) {
-      lo = d.inputs[static_cast<std::size_t>(port)].min;
-      hi = d.inputs[static_cast<std::size_t>(port)].max;
+      const ParamDef& def = d.params[static_cast<std::size_t>(k)];
+      const bool numeric = def.type == ParamType::kNumber || def.type == ParamType::kBool;
+      ns.params[static_cast<std::size_t>(k)] =
+          numeric ? number_param(i, p, def.min, def.max, def.type == ParamType::kBool, at)
+                  : text_param(i, def, p, at);
+    } else if (port >= 0 &&
+               d.inputs[static_cast<std::size_t>(port)].fallback == InputDefault::kParam) {
+      const PortDef& def = d.inputs[static_cast<std::size_t>(port)];
+      ns.fallback[static_cast<std::size_t>(port)] = number_param(i, p, def.min, def.max, false, at);
     } else {
       std::string known;
       for (const ParamDef& x : d.params) known += (known.empty() ? "" : ", ") + x.name;
@@ -211,26 +200,33 @@ void GraphCompiler::resolve_params(std::size_t i) {
       return fail_node(i, p.name, "unknown parameter of a '" + d.type + "' node",
                        "one of: " + (known.empty() ? std::string("(none)") : known), at);
     }
-    if (p.text || (want_bool && !p.boolean && p.value != 0 && p.value != 1))
-      return fail_node(i, p.name, p.text ? "is a text" : "is not a switch",
-                       want_bool ? "true or false" : "a number", at);
-    if (!std::isfinite(p.value) || p.value < lo || p.value > hi)
-      return fail_node(i, p.name, "value " + fmt_num(p.value) + " is out of range",
-                       "a finite number in [" + fmt_num(lo) + ", " + fmt_num(hi) + "]", at);
-    if (p.gene) check_gene(i, p, lo, hi, at);
-    // Parameters are single precision, as the built-in behaviours' are.
-    const double v = static_cast<double>(static_cast<float>(p.value));
-    if (k >= 0)
-      ns.params[static_cast<std::size_t>(k)] = v;
-    else
-      ns.fallback[static_cast<std::size_t>(port)] = v;
+    if (error_) return;
   }
+}
+
+/// A number or switch parameter: finite, in [lo, hi], its gene inside; rounded to float, as the
+/// built-in behaviours' parameters are.
+double GraphCompiler::number_param(std::size_t i, const GraphParam& p, double lo, double hi,
+                                   bool want_bool, const std::string& at) {
+  if (p.text || (want_bool && !p.boolean && p.value != 0 && p.value != 1)) {
+    fail_node(i, p.name, p.text ? "is a text" : "is not a switch",
+              want_bool ? "true or false" : "a number", at);
+    return 0;
+  }
+  if (!std::isfinite(p.value) || p.value < lo || p.value > hi) {
+    fail_node(i, p.name, "value " + fmt_num(p.value) + " is out of range",
+              "a finite number in [" + fmt_num(lo) + ", " + fmt_num(hi) + "]", at);
+    return 0;
+  }
+  if (p.gene) check_gene(i, p, lo, hi, at);
+  return static_cast<double>(static_cast<float>(p.value));
 }
 
 double GraphCompiler::text_param(std::size_t i, const ParamDef& d, const GraphParam& p,
                                  const std::string& at) {
-  if (!p.text) {
-    fail_node(i, p.name, "is a number", "a string", at);
+  if (!p.text || p.gene) {
+    fail_node(i, p.name, p.gene ? "a text parameter cannot be a gene" : "is a number", "a string",
+              at);
     return 0;
   }
   const std::string& t = *p.text;
@@ -264,10 +260,9 @@ void GraphCompiler::check_gene(std::size_t i, const GraphParam& p, double lo, do
                                const std::string& at) {
   const GraphGene& g = *p.gene;
   if (!std::isfinite(g.min) || !std::isfinite(g.max) || g.min > g.max || g.min < lo || g.max > hi)
-    return fail_node(i, p.name,
-                     "gene range [" + fmt_num(g.min) + ", " + fmt_num(g.max) + "] is invalid",
-                     "min <= max within [" + fmt_num(lo) + ", " + fmt_num(hi) + "]",
-                     at + "/gene/range");
+    return fail_node(
+        i, p.name, "gene range [" + fmt_num(g.min) + ", " + fmt_num(g.max) + "] is invalid",
+        "min <= max within [" + fmt_num(lo) + ", " + fmt_num(hi) + "]", at + "/gene/range");
   if (p.value < g.min || p.value > g.max)
     return fail_node(i, p.name, "value " + fmt_num(p.value) + " is outside its gene range",
                      "a value in [" + fmt_num(g.min) + ", " + fmt_num(g.max) + "]", at);
@@ -302,13 +297,13 @@ void GraphCompiler::resolve_edges() {
     const PortType tb = db.inputs[static_cast<std::size_t>(pb)].type;
     if (ta != tb)
       return fail_node(bi, e.to_port,
-                       std::string("a ") + type_name(ta) + " output ('" + e.from_node + "." +
-                           e.from_port + "', edge " + std::to_string(k) + ") is connected to a " +
-                           type_name(tb) + " input",
-                       std::string("a ") + type_name(tb) + " output");
+                       a_type(ta) + " output ('" + e.from_node + "." + e.from_port + "', edge " +
+                           std::to_string(k) + ") is connected to " + a_type(tb) + " input",
+                       a_type(tb) + " output");
     Source& s = n_[bi].inputs[static_cast<std::size_t>(pb)];
     if (s.node >= 0)
-      return fail_node(bi, e.to_port, "has two edges (edge " + std::to_string(k) + " is the second)",
+      return fail_node(bi, e.to_port,
+                       "has two edges (edge " + std::to_string(k) + " is the second)",
                        "one edge per input");
     if (!std::isnan(n_[bi].fallback[static_cast<std::size_t>(pb)]))
       return fail_node(bi, e.to_port, "is connected and given a parameter value",
@@ -324,7 +319,7 @@ void GraphCompiler::check_inputs() {
       if (n_[i].inputs[k].node >= 0) continue;
       if (d.inputs[k].fallback == InputDefault::kRequired)
         return fail_node(i, d.inputs[k].name, "unconnected required input",
-                         std::string("an edge from a ") + type_name(d.inputs[k].type) + " output");
+                         "an edge from " + a_type(d.inputs[k].type) + " output");
       if (d.inputs[k].fallback == InputDefault::kParam && std::isnan(n_[i].fallback[k]))
         return fail_node(i, d.inputs[k].name, "unconnected required input",
                          "an edge, or the parameter '" + d.inputs[k].name + "'");
@@ -358,14 +353,13 @@ void GraphCompiler::order() {
     for (std::size_t k = 0; k < n_[i].inputs.size(); ++k) {
       const int src = n_[i].inputs[k].node;
       if (src >= 0 && indegree[static_cast<std::size_t>(src)] > 0)
-        return fail_node(i, n_[i].def->inputs[k].name,
-                         "is on a cycle (through node '" + g_.nodes[static_cast<std::size_t>(src)].id +
-                             "')",
-                         "an acyclic graph; a cycle must pass through a state node");
+        return fail_node(
+            i, n_[i].def->inputs[k].name,
+            "is on a cycle (through node '" + g_.nodes[static_cast<std::size_t>(src)].id + "')",
+            "an acyclic graph; a cycle must pass through a state node");
     }
   }
 }
-
 
 /// The nodes whose outputs phase `phase` reads: the input cone of its sinks (actions, and in
 /// the act phase the state nodes' stores). A state node read as a source is a load only: its
@@ -410,7 +404,8 @@ std::uint16_t GraphCompiler::alloc(std::uint16_t n) {
 /// given as a parameter; kAlways for an unconnected trigger or condition).
 std::uint16_t GraphCompiler::input_register(std::size_t i, std::size_t k, int phase) {
   const Source s = n_[i].inputs[k];
-  if (s.node >= 0) return out_reg_[static_cast<std::size_t>(s.node)][static_cast<std::size_t>(s.port)];
+  if (s.node >= 0)
+    return out_reg_[static_cast<std::size_t>(s.node)][static_cast<std::size_t>(s.port)];
   if (n_[i].def->inputs[k].fallback == InputDefault::kTrue) return kAlways;
   GraphInstr c;
   c.op = static_cast<std::uint16_t>(GraphOp::kConst);
@@ -498,7 +493,7 @@ void GraphCompiler::emit_sink(std::size_t i, int phase) {
   GraphInstr ins;
   ins.op = static_cast<std::uint16_t>(d.op);
   if (n_[i].state >= 0) {
-    ins.in = {kAlways, kAlways, input_register(i, 0, phase)};
+    ins.in = {input_register(i, 1, phase), kAlways, input_register(i, 0, phase)};
   } else {
     for (std::size_t k = 0; k < d.inputs.size() && k < 3; ++k)
       ins.in[k] = input_register(i, k, phase);

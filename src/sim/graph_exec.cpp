@@ -56,17 +56,16 @@ bool run_input(const Batch& b, const GraphInstr& in, GraphOp op) {
       each(b, o, [&](std::uint32_t i) { return b.world.scratch.division_role[i] == in.aux; });
       return true;
     case GraphOp::kStress:
-      each(b, o, [&](std::uint32_t i) { return c.stress[i]; });
-      return true;
     case GraphOp::kTensileStress:
-      each(b, o, [&](std::uint32_t i) { return c.tensile_stress[i]; });
-      return true;
     case GraphOp::kVolume:
-      each(b, o, [&](std::uint32_t i) { return c.volume_um3[i]; });
+    case GraphOp::kRestVolume: {
+      const std::vector<float>& v = op == GraphOp::kStress          ? c.stress
+                                    : op == GraphOp::kTensileStress ? c.tensile_stress
+                                    : op == GraphOp::kVolume        ? c.volume_um3
+                                                                    : c.rest_volume_um3;
+      each(b, o, [&](std::uint32_t i) { return v[i]; });
       return true;
-    case GraphOp::kRestVolume:
-      each(b, o, [&](std::uint32_t i) { return c.rest_volume_um3[i]; });
-      return true;
+    }
     case GraphOp::kAge:
       each(b, o, [&](std::uint32_t i) { return b.world.time_s - double{c.last_division_s[i]}; });
       return true;
@@ -126,7 +125,8 @@ bool run_sampled(const Batch& b, const GraphInstr& in, GraphOp op) {
       return true;
     case GraphOp::kLength: {
       const double *x = b.r(in.in[0]), *y = x + b.n, *z = y + b.n;
-      for (std::size_t j = 0; j < b.n; ++j) o[j] = std::sqrt(x[j] * x[j] + y[j] * y[j] + z[j] * z[j]);
+      for (std::size_t j = 0; j < b.n; ++j)
+        o[j] = std::sqrt(x[j] * x[j] + y[j] * y[j] + z[j] * z[j]);
       return true;
     }
     case GraphOp::kCopy:

@@ -15,8 +15,8 @@ using Op = GraphOp;
 PortDef out(std::string name, PortType type, GraphOp op, std::uint16_t component = 0) {
   return {std::move(name), type, D::kRequired, -1e30, 1e30, op, component};
 }
-PortDef in(std::string name, PortType type, InputDefault fallback = D::kRequired,
-           double lo = -1e30, double hi = 1e30) {
+PortDef in(std::string name, PortType type, InputDefault fallback = D::kRequired, double lo = -1e30,
+           double hi = 1e30) {
   return {std::move(name), type, fallback, lo, hi, Op::kCopy, 0};
 }
 /// An action's trigger (an event) and condition, both true when unconnected.
@@ -26,7 +26,7 @@ std::vector<PortDef> when(std::vector<PortDef> more = {}) {
   return v;
 }
 ParamDef choice(std::string name, std::vector<std::string> choices) {
-  return {std::move(name), ParamType::kChoice, 0, static_cast<double>(choices.size() - 1), 0,
+  return {std::move(name),   ParamType::kChoice, 0, static_cast<double>(choices.size() - 1), 0,
           std::move(choices)};
 }
 ParamDef field() { return {"field", ParamType::kField, 0, 0, 0, {}}; }
@@ -45,33 +45,32 @@ NodeDef node(std::string type, std::string family, std::vector<PortDef> inputs,
 void events_and_inputs(std::vector<NodeDef>& v) {
   v.push_back(node("on_tick", "events", {}, {out("out", P::kEvent, Op::kConst)}, {}));
   NodeDef division = node("on_division", "events", {}, {out("out", P::kEvent, Op::kDivisionRole)},
-                   {choice("role", {"mother", "daughter"})});
+                          {choice("role", {"mother", "daughter"})});
   division.act_only = true;
   v.push_back(division);
-  v.push_back(node("cell", "inputs", {},
-               {out("stress", P::kNumber, Op::kStress),
-                out("tensile_stress", P::kNumber, Op::kTensileStress),
-                out("volume", P::kNumber, Op::kVolume),
-                out("rest_volume", P::kNumber, Op::kRestVolume),
-                out("age", P::kNumber, Op::kAge), out("type", P::kCellType, Op::kType),
-                out("bond_count", P::kNumber, Op::kBondCount),
-                out("position", P::kVec3, Op::kPosition)}));
-  v.push_back(node("morphogen", "inputs", {},
-               {out("concentration", P::kNumber, Op::kMorphogen),
-                out("gradient", P::kVec3, Op::kGradient)},
-               {field()}));
+  v.push_back(node(
+      "cell", "inputs", {},
+      {out("stress", P::kNumber, Op::kStress),
+       out("tensile_stress", P::kNumber, Op::kTensileStress),
+       out("volume", P::kNumber, Op::kVolume), out("rest_volume", P::kNumber, Op::kRestVolume),
+       out("age", P::kNumber, Op::kAge), out("type", P::kCellType, Op::kType),
+       out("bond_count", P::kNumber, Op::kBondCount), out("position", P::kVec3, Op::kPosition)}));
+  v.push_back(node(
+      "morphogen", "inputs", {},
+      {out("concentration", P::kNumber, Op::kMorphogen), out("gradient", P::kVec3, Op::kGradient)},
+      {field()}));
   v.push_back(node("time", "inputs", {},
                    {out("time_s", P::kNumber, Op::kTime), out("dt_s", P::kNumber, Op::kDt)}));
   v.push_back(node("constant", "inputs", {}, {out("out", P::kNumber, Op::kConst)},
-               {{"value", ParamType::kNumber, -1e30, 1e30, 0, {}}}));
+                   {{"value", ParamType::kNumber, -1e30, 1e30, 0, {}}}));
   v.push_back(node("switch", "inputs", {}, {out("out", P::kBool, Op::kConst)},
-               {{"value", ParamType::kBool, 0, 1, 0, {}}}));
+                   {{"value", ParamType::kBool, 0, 1, 0, {}}}));
 }
 
 void math(std::vector<NodeDef>& v) {
   auto binary = [&](const char* type, GraphOp op) {
     v.push_back(node(type, "math", {in("a", P::kNumber, D::kParam), in("b", P::kNumber, D::kParam)},
-                 {out("out", P::kNumber, op)}, {}));
+                     {out("out", P::kNumber, op)}, {}));
   };
   binary("add", Op::kAdd);
   binary("sub", Op::kSub);
@@ -79,43 +78,50 @@ void math(std::vector<NodeDef>& v) {
   binary("div", Op::kDiv);
   binary("min", Op::kMin);
   binary("max", Op::kMax);
-  v.push_back(node("compare", "math", {in("a", P::kNumber, D::kParam), in("b", P::kNumber, D::kParam)},
-               {out("out", P::kBool, Op::kCompare)},
-               {choice("op", {"<", "<=", ">", ">=", "==", "!="})}));
-  NodeDef threshold = node("threshold", "math", {in("x", P::kNumber), in("level", P::kNumber, D::kParam)},
-                    {out("out", P::kBool, Op::kCompare)}, {});
+  v.push_back(node(
+      "compare", "math", {in("a", P::kNumber, D::kParam), in("b", P::kNumber, D::kParam)},
+      {out("out", P::kBool, Op::kCompare)}, {choice("op", {"<", "<=", ">", ">=", "==", "!="})}));
+  NodeDef threshold =
+      node("threshold", "math", {in("x", P::kNumber), in("level", P::kNumber, D::kParam)},
+           {out("out", P::kBool, Op::kCompare)}, {});
   threshold.aux = kGreaterEqual;
   v.push_back(threshold);
   v.push_back(node("and", "math", {in("a", P::kBool), in("b", P::kBool)},
-               {out("out", P::kBool, Op::kAnd)}, {}));
+                   {out("out", P::kBool, Op::kAnd)}, {}));
   v.push_back(node("or", "math", {in("a", P::kBool), in("b", P::kBool)},
-               {out("out", P::kBool, Op::kOr)}, {}));
+                   {out("out", P::kBool, Op::kOr)}, {}));
   v.push_back(node("not", "math", {in("a", P::kBool)}, {out("out", P::kBool, Op::kNot)}, {}));
-  v.push_back(node("select", "math",
-               {in("cond", P::kBool), in("a", P::kNumber, D::kParam), in("b", P::kNumber, D::kParam)},
-               {out("out", P::kNumber, Op::kSelect)}, {}));
-  v.push_back(node("clamp", "math",
-               {in("x", P::kNumber), in("lo", P::kNumber, D::kParam), in("hi", P::kNumber, D::kParam)},
-               {out("out", P::kNumber, Op::kClamp)}, {}));
-  v.push_back(node("smoothstep", "math",
-               {in("x", P::kNumber), in("edge0", P::kNumber, D::kParam),
-                in("edge1", P::kNumber, D::kParam)},
-               {out("out", P::kNumber, Op::kSmoothstep)}, {}));
+  v.push_back(
+      node("select", "math",
+           {in("cond", P::kBool), in("a", P::kNumber, D::kParam), in("b", P::kNumber, D::kParam)},
+           {out("out", P::kNumber, Op::kSelect)}, {}));
+  v.push_back(
+      node("clamp", "math",
+           {in("x", P::kNumber), in("lo", P::kNumber, D::kParam), in("hi", P::kNumber, D::kParam)},
+           {out("out", P::kNumber, Op::kClamp)}, {}));
+  v.push_back(node(
+      "smoothstep", "math",
+      {in("x", P::kNumber), in("edge0", P::kNumber, D::kParam), in("edge1", P::kNumber, D::kParam)},
+      {out("out", P::kNumber, Op::kSmoothstep)}, {}));
   v.push_back(node("random", "math", {}, {out("out", P::kNumber, Op::kRandom)},
-               {{"stream_of", ParamType::kBehaviour, 0, 0, 0, {}}}));
+                   {{"stream_of", ParamType::kBehaviour, 0, 0, 0, {}}}));
   v.push_back(node("vec3_split", "math", {in("v", P::kVec3)},
-               {out("x", P::kNumber, Op::kCopy, 0), out("y", P::kNumber, Op::kCopy, 1),
-                out("z", P::kNumber, Op::kCopy, 2)}, {}));
-  v.push_back(node("length", "math", {in("v", P::kVec3)}, {out("out", P::kNumber, Op::kLength)}, {}));
-  v.push_back(node("is_type", "math", {in("type", P::kCellType)}, {out("out", P::kBool, Op::kIsType)},
-               {{"type", ParamType::kTypeName, 0, 0, 0, {}}}));
+                   {out("x", P::kNumber, Op::kCopy, 0), out("y", P::kNumber, Op::kCopy, 1),
+                    out("z", P::kNumber, Op::kCopy, 2)},
+                   {}));
+  v.push_back(
+      node("length", "math", {in("v", P::kVec3)}, {out("out", P::kNumber, Op::kLength)}, {}));
+  v.push_back(node("is_type", "math", {in("type", P::kCellType)},
+                   {out("out", P::kBool, Op::kIsType)},
+                   {{"type", ParamType::kTypeName, 0, 0, 0, {}}}));
 }
 
 void state_and_actions(std::vector<NodeDef>& v) {
-  NodeDef state = node("state", "state", {in("value", P::kNumber)},
-                {out("out", P::kNumber, Op::kStateLoad)},
-                {{"initial", ParamType::kNumber, -1e30, 1e30, 0, {}},
-                 choice("on_division", {"copy", "reset"})});
+  NodeDef state =
+      node("state", "state", {in("value", P::kNumber), in("trigger", P::kEvent, D::kTrue)},
+           {out("out", P::kNumber, Op::kStateLoad)},
+           {{"initial", ParamType::kNumber, -1e30, 1e30, 0, {}},
+            choice("on_division", {"copy", "reset"})});
   state.op = Op::kStateStore;
   state.phase = static_cast<int>(Phase::kAct);
   v.push_back(state);

@@ -24,9 +24,9 @@ struct PortDef {
   std::string name;
   PortType type = PortType::kNumber;
   InputDefault fallback = InputDefault::kRequired;  ///< inputs only
-  double min = -1e30, max = 1e30;  ///< inputs given as parameters: their range
-  GraphOp op = GraphOp::kCopy;     ///< outputs: the instruction that computes it
-  std::uint16_t component = 0;     ///< outputs of kCopy: which register of the first input
+  double min = -1e30, max = 1e30;                   ///< inputs given as parameters: their range
+  GraphOp op = GraphOp::kCopy;                      ///< outputs: the instruction that computes it
+  std::uint16_t component = 0;  ///< outputs of kCopy: which register of the first input
 };
 
 enum class ParamType : std::uint8_t {

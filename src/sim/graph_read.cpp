@@ -3,6 +3,8 @@
 /// pointer ("table1.json#/nodes/3/params/rate") and the expected form, as the scene reader's
 /// do. Node types, ports, ranges and cycles are the compiler's (graph_compile.cpp).
 
+#include "graph_read.hpp"
+
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -11,7 +13,6 @@
 #include "boodle/core/json_reader.hpp"
 #include "boodle/sim/graph.hpp"
 #include "boodle/sim/spec.hpp"
-#include "graph_read.hpp"
 
 namespace boodle::sim {
 
@@ -75,8 +76,7 @@ GraphNodeSpec read_node(Reader& r) {
   r.string("type", n.type, true);
   r.integer("version", n.version);
   if (const json* pos = r.get("position")) {
-    if (!pos->is_array() || pos->size() != 2 || !(*pos)[0].is_number() ||
-        !(*pos)[1].is_number())
+    if (!pos->is_array() || pos->size() != 2 || !(*pos)[0].is_number() || !(*pos)[1].is_number())
       r.fail(r.at("position"), "is not 2 numbers", "[x, y] (the editor's layout)");
     else
       n.position = {(*pos)[0].get<double>(), (*pos)[1].get<double>()};
@@ -114,24 +114,30 @@ GraphEdgeSpec read_edge(Reader& r) {
 
 }  // namespace
 
-const GraphParam* GraphNodeSpec::param(std::string_view name) const {
-  for (const GraphParam& p : params) {
-    if (p.name == name) return &p;
+namespace {
+
+/// The element of `list` whose `key` is `name`, or nullptr (const or not, as `list`).
+template <class List, class Key>
+auto find_by(List& list, Key key, std::string_view name) -> decltype(&list[0]) {
+  for (auto& x : list) {
+    if (x.*key == name) return &x;
   }
   return nullptr;
-}
-GraphParam* GraphNodeSpec::param(std::string_view name) {
-  return const_cast<GraphParam*>(std::as_const(*this).param(name));
 }
 
+}  // namespace
+
+const GraphParam* GraphNodeSpec::param(std::string_view name) const {
+  return find_by(params, &GraphParam::name, name);
+}
+GraphParam* GraphNodeSpec::param(std::string_view name) {
+  return find_by(params, &GraphParam::name, name);
+}
 const GraphNodeSpec* GraphSpec::node(std::string_view id) const {
-  for (const GraphNodeSpec& n : nodes) {
-    if (n.id == id) return &n;
-  }
-  return nullptr;
+  return find_by(nodes, &GraphNodeSpec::id, id);
 }
 GraphNodeSpec* GraphSpec::node(std::string_view id) {
-  return const_cast<GraphNodeSpec*>(std::as_const(*this).node(id));
+  return find_by(nodes, &GraphNodeSpec::id, id);
 }
 
 GraphSpec detail::read_graph_object(JsonReader& top) {

@@ -173,6 +173,16 @@ float Collider::sphere_radius_at(double t_s) const {
   return static_cast<float>(std::cbrt(v * 3.0 / (4.0 * std::numbers::pi)));
 }
 
+namespace {
+
+/// Places the graph's state registers after the behaviours' attributes; returns their count.
+std::uint32_t graph_state_row(CellType& type) {
+  type.graph.state_offset = type.attribute_count;
+  return static_cast<std::uint32_t>(type.graph.states.size());
+}
+
+}  // namespace
+
 Expected<void> compile_model(Model& model) {
   if (model.colliders.size() > kMaxColliders)
     return make_error(ErrorCode::kInvalidArgument, "colliders",
@@ -248,8 +258,7 @@ Expected<void> compile_model(Model& model) {
       inst.attribute_offset = type.attribute_count;
       type.attribute_count += static_cast<std::uint32_t>(b.attributes.size());
     }
-    type.graph.state_offset = type.attribute_count;
-    type.attribute_count += static_cast<std::uint32_t>(type.graph.states.size());
+    type.attribute_count += graph_state_row(type);
     model.attribute_stride = std::max(model.attribute_stride, type.attribute_count);
   }
   return ok();

@@ -10,7 +10,9 @@
 #include <random>
 #include <string>
 
+#include "boodle/sim/graph.hpp"
 #include "boodle/sim/scene.hpp"
+#include "boodle/sim/spec.hpp"
 #include "boodle/sim/step.hpp"
 
 namespace {
@@ -105,6 +107,28 @@ TEST(SimAlloc, StepAllocatesNothingAfterWarmUp) {
   with_1_and_2_threads(*model, [&](World& world, StepContext& ctx, int threads) {
     EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 30, 30), 0u) << threads << " thread(s)";
     EXPECT_GT(world.bonds.size(), 0u);
+  });
+}
+
+// Behaviour graphs run in reserved registers: the Table 1 graph in place of the built-ins, with
+// emission into a field, chemotaxis and random draws (apoptosis at rate 0), no division.
+TEST(SimAlloc, GraphStepAllocatesNothingAfterWarmUp) {
+  const std::string scenes = std::string(BOODLE_SOURCE_DIR) + "/scenes/";
+  auto spec = read_scene_spec_file(scenes + "fig3-growing-sphere.json");
+  ASSERT_TRUE(spec.has_value()) << spec.error().message();
+  auto graph = read_graph_file(scenes + "graphs/table1.json");
+  ASSERT_TRUE(graph.has_value()) << graph.error().message();
+  spec->fields.push_back(FieldSpec{"m", {-40, -40, -40}, 5, {17, 17, 17}, 20, 0.1f});
+  spec->cell_types[0].graph = *graph;
+  spec->cell_types[0].graph_mode = GraphMode::kReplace;
+  const std::string base = "cell_types/epithelial/graph/";
+  ASSERT_TRUE(set_parameter(*spec, base + "emission_rate/value", 10).has_value());
+  ASSERT_TRUE(set_parameter(*spec, base + "morphogen_reactivity/value", 1).has_value());
+  auto model = compile(*spec);
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  ASSERT_GT(model->types[0].graph.instructions(), 0u);
+  with_1_and_2_threads(*model, [&](World& world, StepContext& ctx, int threads) {
+    EXPECT_EQ(allocations_after_warm_up(*model, world, ctx, 30, 30), 0u) << threads << " thread(s)";
   });
 }
 

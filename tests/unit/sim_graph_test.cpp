@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -183,10 +184,297 @@ TEST(SimGraph, SwitchGeneChangesTheRun) {
   use_table1_graph(spec);
   World on, off;
   (void)run(spec, 240, 1, &on);
-  ASSERT_TRUE(set_parameter(spec, "cell_types/epithelial/graph/stress_division/value", 0).has_value());
+  ASSERT_TRUE(
+      set_parameter(spec, "cell_types/epithelial/graph/stress_division/value", 0).has_value());
   (void)run(spec, 240, 1, &off);
   EXPECT_GT(on.divisions, 0u);
   EXPECT_EQ(off.divisions, 0u);
+}
+
+// ---- errors: a JSON pointer, the node id and the port
+
+/// A one-type scene of two centre-based cells (x = 0 and x = 20) with a field and `graph` inline.
+json scene_with(const json& graph, const std::string& mode = "add") {
+  json j = json::parse(R"({"boodle_scene": 1, "damping_per_s": 5,
+    "fields": [{"name": "m", "origin_um": [-20, -20, -20], "spacing_um": 5, "dims": [12, 12, 12],
+                "diffusion_um2_per_s": 0}],
+    "cell_types": [{"name": "a", "particles": 1, "max_clusters": 0}],
+    "cells": [{"type": "a", "position_um": [0, 0, 0]}, {"type": "a", "position_um": [20, 0, 0]}]})");
+  j["cell_types"][0]["graph"] = graph;
+  j["cell_types"][0]["graph_mode"] = mode;
+  return j;
+}
+/// A graph of `nodes` and `edges` (arrays; a single node or edge may be given bare, as brace
+/// initialisation of one object makes the object, not an array of it).
+json graph_of(const json& nodes, const json& edges = json::array()) {
+  auto list = [](const json& x) { return x.is_object() ? json::array({x}) : x; };
+  return {{"boodle_graph", 1}, {"nodes", list(nodes)}, {"edges", list(edges)}};
+}
+json edge(const char* a, const char* pa, const char* b, const char* pb) {
+  return {{"from", {a, pa}}, {"to", {b, pb}}};
+}
+Error compile_error(const json& scene) {
+  auto m = compile_scene(scene, "scene.json");
+  EXPECT_FALSE(m.has_value());
+  return m ? Error{} : m.error();
+}
+/// The error names `where` exactly and `what` contains `part`.
+void expect_error(const json& scene, const std::string& where, const std::string& part) {
+  const Error e = compile_error(scene);
+  EXPECT_EQ(e.where, where) << e.message();
+  EXPECT_NE(e.what.find(part), std::string::npos) << e.message();
+}
+
+TEST(SimGraph, ReaderErrorsArePointers) {
+  json g = graph_of({{{"id", "t"}, {"type", "threshold"}, {"params", {{"level", json::array()}}}}});
+  expect_error(scene_with(g), "scene.json#/cell_types/0/graph/nodes/0/params/level", "is array");
+  g = graph_of(json::array());
+  g["boodle_graph"] = 2;
+  expect_error(scene_with(g), "scene.json#/cell_types/0/graph/boodle_graph", "version 2");
+  g = graph_of({{{"id", "t"}, {"type", "die"}, {"colour", "red"}}});
+  expect_error(scene_with(g), "scene.json#/cell_types/0/graph/nodes/0/colour", "unknown key");
+  g = graph_of({{{"id", "t"}, {"type", "die"}}}, {{{"from", {"t"}}, {"to", {"t", "when"}}}});
+  expect_error(scene_with(g), "scene.json#/cell_types/0/graph/edges/0/from", "node id, port");
+  // A graph file's errors name the file.
+  const std::string file = ::testing::TempDir() + "bad_graph.json";
+  {
+    std::ofstream(file) << R"({"boodle_graph": 1, "nodes": [{"id": "g", "type": "grow",
+        "params": {"rate": {"value": 1, "gene": {"range": [0]}}}}]})";
+  }
+  auto read = read_graph_file(file);
+  ASSERT_FALSE(read.has_value());
+  EXPECT_EQ(read.error().where, file + "#/nodes/0/params/rate/gene/range");
+  json j = scene_with("no/such/graph.json");
+  expect_error(j, "scene.json#/cell_types/0/graph", "cannot read the graph");
+}
+
+TEST(SimGraph, CompilerErrorsNameNodeAndPort) {
+  const std::string at = "scene.json#/cell_types/0/graph";
+  json die = {{"id", "d"}, {"type", "die"}};
+  expect_error(scene_with(graph_of({{{"id", "n"}, {"type", "teleport"}}})), at + "/nodes/0/type",
+               "node 'n': unknown node type 'teleport'");
+  expect_error(scene_with(graph_of({{{"id", "n"}, {"type", "die"}, {"version", 2}}})),
+               at + "/nodes/0/version", "node 'n': type 'die' has no version 2");
+  expect_error(scene_with(graph_of({die, die})), at + "/nodes/1/id", "node 'd': duplicate id");
+  // Port types: a cell type is not a number.
+  json cell = {{"id", "c"}, {"type", "cell"}};
+  json sum = {{"id", "sum"}, {"type", "add"}, {"params", {{"b", 1}}}};
+  expect_error(scene_with(graph_of({cell, sum}, {edge("c", "type", "sum", "a")})), at + "/nodes/1",
+               "node 'sum', port 'a': a cell type output");
+  // An event is not a bool, nor a bool an event.
+  json tick = {{"id", "tick"}, {"type", "on_tick"}};
+  expect_error(scene_with(graph_of({tick, die}, {edge("tick", "out", "d", "when")})),
+               at + "/nodes/1", "node 'd', port 'when': an event output");
+  expect_error(
+      scene_with(graph_of({{{"id", "t"}, {"type", "threshold"}, {"params", {{"level", 1}}}}, die},
+                          {edge("t", "out", "d", "when")})),
+      at + "/nodes/0", "node 't', port 'x': unconnected required input");
+  expect_error(scene_with(graph_of({sum, die}, {edge("sum", "out", "d", "nope")})),
+               at + "/edges/0/to", "node 'd' has no input 'nope'");
+  expect_error(scene_with(graph_of({sum, die}, {edge("ghost", "out", "d", "when")})),
+               at + "/edges/0/from", "no node 'ghost'");
+  expect_error(scene_with(graph_of({{{"id", "g"}, {"type", "grow"}, {"params", {{"rate", 20}}}}})),
+               at + "/nodes/0/params/rate", "node 'g', port 'rate': value 20 is out of range");
+  expect_error(scene_with(graph_of({{{"id", "g"}, {"type", "grow"}, {"params", {{"speed", 1}}}}})),
+               at + "/nodes/0/params/speed", "unknown parameter");
+  expect_error(
+      scene_with(graph_of({{{"id", "x"}, {"type", "divide"}, {"params", {{"axis", "sideways"}}}}})),
+      at + "/nodes/0/params/axis", "no choice 'sideways'");
+  expect_error(scene_with(graph_of(
+                   {{{"id", "e"}, {"type", "emit"}, {"params", {{"rate", 1}, {"field", "q"}}}}})),
+               at + "/nodes/0/params/field", "no field 'q'");
+  // Division events exist in the act phase only.
+  json born = {{"id", "born"}, {"type", "on_division"}, {"params", {{"role", "daughter"}}}};
+  expect_error(scene_with(graph_of({born, die}, {edge("born", "out", "d", "trigger")})),
+               at + "/nodes/0", "node 'born', port 'out': division events exist only in the act");
+}
+
+TEST(SimGraph, CyclesPassOnlyThroughStateNodes) {
+  json a = {{"id", "a"}, {"type", "add"}, {"params", {{"b", 1}}}};
+  json b = {{"id", "b"}, {"type", "add"}, {"params", {{"b", 1}}}};
+  json st = {{"id", "s"}, {"type", "state"}};
+  const Error e = compile_error(
+      scene_with(graph_of({a, b, st}, {edge("a", "out", "b", "a"), edge("b", "out", "a", "a"),
+                                       edge("b", "out", "s", "value")})));
+  EXPECT_NE(e.what.find("is on a cycle"), std::string::npos) << e.message();
+  EXPECT_NE(e.where.find("/graph/nodes/"), std::string::npos) << e.message();
+  // a <- s, s <- a: through the state node, so allowed.
+  auto m = compile_scene(
+      scene_with(graph_of({a, st}, {edge("s", "out", "a", "a"), edge("a", "out", "s", "value")})),
+      "scene.json");
+  EXPECT_TRUE(m.has_value()) << m.error().message();
+}
+
+// Non-finite values and hostile sizes, from code (JSON has no NaN).
+TEST(SimGraph, NonFiniteAndHugeGraphsAreErrors) {
+  SceneSpec spec =
+      *read_scene_spec(scene_with(graph_of({{{"id", "k"}, {"type", "constant"}}})), "scene.json");
+  GraphSpec& g = *spec.cell_types[0].graph;
+  g.nodes[0].params.push_back({"value", std::nan(""), std::nullopt, false, std::nullopt});
+  auto m = compile(spec);
+  ASSERT_FALSE(m.has_value());
+  EXPECT_EQ(m.error().where, "scene.json#/cell_types/0/graph/nodes/0/params/value");
+  EXPECT_NE(m.error().what.find("node 'k', port 'value'"), std::string::npos);
+  // A deep chain compiles (nothing recursive), a graph past the node limit is refused.
+  spec.max_cells = 1000;  // registers are reserved for max_cells cells
+  g.nodes.clear();
+  g.nodes.push_back({"n0", "constant", 1, {}, {0, 0}});
+  for (int k = 1; k < 4000; ++k) {
+    g.nodes.push_back(
+        {"n" + std::to_string(k), "add", 1, {{"b", 1, std::nullopt, false, std::nullopt}}, {0, 0}});
+    g.edges.push_back({"n" + std::to_string(k - 1), "out", "n" + std::to_string(k), "a"});
+  }
+  g.nodes.push_back({"s", "state", 1, {}, {0, 0}});
+  g.edges.push_back({"n3999", "out", "s", "value"});
+  m = compile(spec);
+  ASSERT_TRUE(m.has_value()) << m.error().message();
+  EXPECT_GE(m->types[0].graph.instructions(), 4000u);
+  for (int k = 0; k < 200; ++k)
+    g.nodes.push_back({"x" + std::to_string(k), "on_tick", 1, {}, {0, 0}});
+  m = compile(spec);
+  ASSERT_FALSE(m.has_value());
+  EXPECT_NE(m.error().what.find("nodes"), std::string::npos) << m.error().message();
+}
+
+// ---- the executor
+
+/// Steps a compiled scene; returns the world.
+World stepped(const json& scene, int steps, int threads = 1) {
+  auto model = compile_scene(scene, "scene.json");
+  EXPECT_TRUE(model.has_value()) << (model ? "" : model.error().message());
+  World world = make_world(*model, 1);
+  ParallelFor pool(threads);
+  StepContext ctx{&pool};
+  for (int s = 0; s < steps; ++s) step(*model, world, ctx);
+  return world;
+}
+
+json node(const std::string& id, const std::string& type, const json& params = json::object()) {
+  return {{"id", id}, {"type", type}, {"params", params}};
+}
+
+// A state register keeps a value across steps (the only cycle): a counter.
+TEST(SimGraph, StateRegisterCountsSteps) {
+  const json g = graph_of({node("s", "state", {{"initial", 2}}), node("inc", "add", {{"b", 1}})},
+                          {edge("s", "out", "inc", "a"), edge("inc", "out", "s", "value")});
+  const World w = stepped(scene_with(g), 10);
+  ASSERT_EQ(w.cells.size(), 2u);
+  EXPECT_EQ(w.cells.attributes[0], 12.0f);
+  EXPECT_EQ(w.cells.attributes[1], 12.0f);
+}
+
+// Each math node once, its result kept in a state register.
+TEST(SimGraph, MathAndLogicNodes) {
+  json nodes = json::array(), edges = json::array();
+  int k = 0;
+  auto keep = [&](const std::string& id, const std::string& port = "out") {
+    const std::string s = "keep" + std::to_string(k++);
+    nodes.push_back(node(s, "state"));
+    edges.push_back(edge(id.c_str(), port.c_str(), s.c_str(), "value"));
+  };
+  auto as_number = [&](const std::string& id) {  // bool -> 1 / 0
+    nodes.push_back(node(id + "_n", "select", {{"a", 1}, {"b", 0}}));
+    edges.push_back(edge(id.c_str(), "out", (id + "_n").c_str(), "cond"));
+    keep(id + "_n");
+  };
+  nodes.push_back(node("sub", "sub", {{"a", 7}, {"b", 2}}));
+  keep("sub");  // 5
+  nodes.push_back(node("div", "div", {{"a", 7}, {"b", 2}}));
+  keep("div");  // 3.5
+  nodes.push_back(node("min", "min", {{"a", 7}, {"b", 2}}));
+  keep("min");  // 2
+  nodes.push_back(node("max", "max", {{"a", 7}, {"b", 2}}));
+  keep("max");  // 7
+  nodes.push_back(node("clamp", "clamp", {{"lo", 0}, {"hi", 2}}));
+  nodes.push_back(node("five", "constant", {{"value", 5}}));
+  edges.push_back(edge("five", "out", "clamp", "x"));
+  keep("clamp");  // 2
+  nodes.push_back(node("smooth", "smoothstep", {{"edge0", 0}, {"edge1", 10}}));
+  edges.push_back(edge("five", "out", "smooth", "x"));
+  keep("smooth");  // 0.5
+  nodes.push_back(node("lt", "compare", {{"op", "<"}, {"b", 6}}));
+  edges.push_back(edge("five", "out", "lt", "a"));
+  as_number("lt");  // 1
+  nodes.push_back(node("not", "not"));
+  edges.push_back(edge("lt", "out", "not", "a"));
+  nodes.push_back(node("or", "or"));
+  edges.push_back(edge("lt", "out", "or", "a"));
+  edges.push_back(edge("not", "out", "or", "b"));
+  as_number("or");  // 1
+  nodes.push_back(node("and", "and"));
+  edges.push_back(edge("lt", "out", "and", "a"));
+  edges.push_back(edge("not", "out", "and", "b"));
+  as_number("and");  // 0
+  nodes.push_back(node("cell", "cell"));
+  nodes.push_back(node("split", "vec3_split"));
+  edges.push_back(edge("cell", "position", "split", "v"));
+  keep("split", "x");  // 0 and 20
+  nodes.push_back(node("len", "length"));
+  edges.push_back(edge("cell", "position", "len", "v"));
+  keep("len");  // 0 and 20
+  nodes.push_back(node("is_a", "is_type", {{"type", "a"}}));
+  edges.push_back(edge("cell", "type", "is_a", "type"));
+  as_number("is_a");  // 1
+  nodes.push_back(node("rnd", "random"));
+  keep("rnd");
+  const World w = stepped(scene_with(graph_of(nodes, edges)), 1);
+  const std::size_t stride = w.cells.attributes.size() / w.cells.size();
+  const float expected[] = {5, 3.5f, 2, 7, 2, 0.5f, 1, 1, 0, 0, 0, 1};
+  for (std::size_t i = 0; i < std::size(expected); ++i)
+    EXPECT_EQ(w.cells.attributes[i], expected[i]) << i;
+  EXPECT_NEAR(w.cells.attributes[stride + 9], 20.0f, 0.5f);   // the second cell's x
+  EXPECT_NEAR(w.cells.attributes[stride + 10], 20.0f, 0.5f);  // and distance from 0
+  const float r0 = w.cells.attributes[12], r1 = w.cells.attributes[stride + 12];
+  EXPECT_GE(r0, 0.0f);
+  EXPECT_LT(r0, 1.0f);
+  EXPECT_NE(r0, r1) << "cells draw from their own streams";
+}
+
+// Die and divide go through the engine's requests; division events reach the act phase.
+TEST(SimGraph, ActionsAndDivisionEvents) {
+  json nodes = {node("cell", "cell"),
+                node("split", "vec3_split"),
+                node("far", "threshold", {{"level", 10}}),
+                node("die", "die"),
+                node("divide", "divide", {{"axis", "random"}}),
+                node("mother", "on_division", {{"role", "mother"}}),
+                node("daughter", "on_division", {{"role", "daughter"}}),
+                node("m", "state", {{"on_division", "reset"}}),
+                node("d", "state"),
+                node("one", "constant", {{"value", 1}})};
+  json edges = {edge("cell", "position", "split", "v"), edge("split", "x", "far", "x"),
+                edge("far", "out", "die", "when"),      edge("one", "out", "m", "value"),
+                edge("mother", "out", "m", "trigger"),  edge("one", "out", "d", "value"),
+                edge("daughter", "out", "d", "trigger")};
+  const World w = stepped(scene_with(graph_of(nodes, edges)), 1);
+  // The cell at x = 20 died; the other divided into a mother (m = 1) and a daughter (d = 1).
+  ASSERT_EQ(w.cells.size(), 2u);
+  EXPECT_EQ(w.deaths, 1u);
+  EXPECT_EQ(w.divisions, 1u);
+  EXPECT_EQ(w.cells.attributes[0] + w.cells.attributes[2], 1.0f);  // m
+  EXPECT_EQ(w.cells.attributes[1] + w.cells.attributes[3], 1.0f);  // d
+  EXPECT_EQ(w.cells.attributes[0], 1.0f) << "dense 0 is the mother";
+}
+
+double field_total(const World& w) {
+  double t = 0;
+  for (double v : w.fields[0].value) t += v;
+  return t;
+}
+
+// "add" runs the graph beside the Table 1 keys' behaviours, "replace" instead of them.
+TEST(SimGraph, AddAndReplaceModes) {
+  const json g = graph_of({node("emit", "emit", {{"rate", 3}})});
+  json builtin = scene_with(g);
+  builtin["cell_types"][0].erase("graph");
+  builtin["cell_types"][0].erase("graph_mode");
+  builtin["cell_types"][0]["emission_rate"] = 5;
+  json add = scene_with(g, "add"), replace = scene_with(g, "replace");
+  add["cell_types"][0]["emission_rate"] = 5;
+  replace["cell_types"][0]["emission_rate"] = 5;
+  EXPECT_NEAR(field_total(stepped(builtin, 1)), 2 * 5.0, 1e-9);
+  EXPECT_NEAR(field_total(stepped(add, 1)), 2 * 8.0, 1e-9);
+  EXPECT_NEAR(field_total(stepped(replace, 1)), 2 * 3.0, 1e-9);
 }
 
 }  // namespace
