@@ -4,8 +4,10 @@
 /// genetic algorithm), what it reads and writes, the per-cell attributes it keeps and what happens
 /// to them on division. Table 1's switches (stress division, chemical division, emission, ...) are
 /// built-in behaviours; a scene adds others by name ("behaviours": [...], docs/model.md), and C++
-/// users register their own (BehaviourRegistry::add) before compiling a scene. The node-graph
-/// "blueprints" compile into the same interface.
+/// users register their own (BehaviourRegistry::add) before compiling a scene. Behaviour graphs
+/// (graph.hpp, docs/graphs.md), the paper's Blueprints, compile into programs that run in these
+/// same phases, after each phase's behaviours, and make their division and removal requests
+/// through the same functions (request_division, request_removal).
 ///
 /// A behaviour runs once per step for every cell of a type that lists it, in phase order
 /// (Phase), after the physics substeps. Calls are serial and in dense cell order, so a behaviour
