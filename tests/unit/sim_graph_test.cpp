@@ -29,6 +29,11 @@ GraphSpec table1_graph() {
   return *g;
 }
 
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
 SceneSpec scene_spec(const std::string& file) {
   auto s = read_scene_spec_file(kScenes + file);
   EXPECT_TRUE(s.has_value()) << (s ? "" : s.error().message());
@@ -189,6 +194,28 @@ TEST(SimGraph, SwitchGeneChangesTheRun) {
   (void)run(spec, 240, 1, &off);
   EXPECT_GT(on.divisions, 0u);
   EXPECT_EQ(off.divisions, 0u);
+}
+
+// A scene names its graph by path: compile reads it from the scene's folder (base_dir), and
+// read_scene_spec_file reads it at once, so its genes are listed before compiling.
+TEST(SimGraph, SceneNamesGraphFile) {
+  json j = read_json(kScenes + "fig3-growing-sphere.json");
+  j["cell_types"][0]["graph"] = "graphs/table1.json";
+  j["cell_types"][0]["graph_mode"] = "replace";
+  SceneOptions options;
+  options.base_dir = kScenes;
+  auto model = compile_scene(j, "fig3", options);
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  EXPECT_GT(model->types[0].graph.instructions(), 0u);
+  EXPECT_TRUE(model->types[0].behaviours.empty()) << "replace: no Table 1 built-ins";
+  const std::string file = ::testing::TempDir() + "graph_scene.json";
+  j["cell_types"][0]["graph"] = kScenes + "graphs/table1.json";  // absolute: any folder
+  { std::ofstream(file) << j.dump(); }
+  auto spec = read_scene_spec_file(file);
+  ASSERT_TRUE(spec.has_value()) << spec.error().message();
+  ASSERT_TRUE(spec->cell_types[0].graph.has_value());
+  EXPECT_TRUE(spec->cell_types[0].graph->loaded);
+  EXPECT_TRUE(get_parameter(*spec, "cell_types/epithelial/graph/stress_over/level").has_value());
 }
 
 // ---- errors: a JSON pointer, the node id and the port
@@ -454,6 +481,29 @@ TEST(SimGraph, ActionsAndDivisionEvents) {
   EXPECT_EQ(w.cells.attributes[0] + w.cells.attributes[2], 1.0f);  // m
   EXPECT_EQ(w.cells.attributes[1] + w.cells.attributes[3], 1.0f);  // d
   EXPECT_EQ(w.cells.attributes[0], 1.0f) << "dense 0 is the mother";
+}
+
+// A state register that resets on division starts daughter B at its initial value; one that
+// copies keeps the mother's. Both count steps; the cells divide in step 3.
+TEST(SimGraph, StateRegistersOnDivision) {
+  json nodes = {node("reset", "state", {{"on_division", "reset"}}),
+                node("copy", "state", {{"on_division", "copy"}}),
+                node("inc_r", "add", {{"b", 1}}),
+                node("inc_c", "add", {{"b", 1}}),
+                node("third", "compare", {{"op", "=="}, {"b", 2}}),
+                node("divide", "divide")};
+  json edges = {edge("reset", "out", "inc_r", "a"), edge("inc_r", "out", "reset", "value"),
+                edge("copy", "out", "inc_c", "a"),  edge("inc_c", "out", "copy", "value"),
+                edge("copy", "out", "third", "a"),  edge("third", "out", "divide", "when")};
+  json scene = scene_with(graph_of(nodes, edges));
+  scene["cells"].erase(1);
+  const World w = stepped(scene, 5);
+  ASSERT_EQ(w.cells.size(), 2u);
+  EXPECT_EQ(w.divisions, 1u);
+  EXPECT_EQ(w.cells.attributes[0], 5.0f);  // mother: reset, copy
+  EXPECT_EQ(w.cells.attributes[1], 5.0f);
+  EXPECT_EQ(w.cells.attributes[2], 3.0f);  // daughter: reset in step 3, then counted 3 times
+  EXPECT_EQ(w.cells.attributes[3], 5.0f);
 }
 
 double field_total(const World& w) {

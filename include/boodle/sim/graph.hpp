@@ -100,7 +100,7 @@ struct GraphProgram {
   std::array<std::vector<GraphInstr>, 4> phases;
   std::uint32_t registers = 0;  ///< most registers any phase uses
   struct State {
-    std::string node;  ///< the state node's id (a hot swap keeps registers by id)
+    std::string node;  ///< the state node's id
     float initial = 0;
     bool reset_on_division = false;  ///< daughter B starts at `initial` (else both copy)
   };
