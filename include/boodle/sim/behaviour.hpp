@@ -4,8 +4,10 @@
 /// genetic algorithm), what it reads and writes, the per-cell attributes it keeps and what happens
 /// to them on division. Table 1's switches (stress division, chemical division, emission, ...) are
 /// built-in behaviours; a scene adds others by name ("behaviours": [...], docs/model.md), and C++
-/// users register their own (BehaviourRegistry::add) before compiling a scene. The node-graph
-/// "blueprints" compile into the same interface.
+/// users register their own (BehaviourRegistry::add) before compiling a scene. Behaviour graphs
+/// (graph.hpp, docs/graphs.md), the paper's Blueprints, compile into programs that run in these
+/// same phases, after each phase's behaviours, and make their division and removal requests
+/// through the same functions (request_division, request_removal).
 ///
 /// A behaviour runs once per step for every cell of a type that lists it, in phase order
 /// (Phase), after the physics substeps. Calls are serial and in dense cell order, so a behaviour
@@ -202,11 +204,15 @@ enum DivisionCause : std::uint32_t {
   kDivisionByStress = 2,   ///< stress division (the one bi-directional division propagates)
   kDivisionByPartner = 3,  ///< bi-directional division
   kDivisionByOther = 4,    ///< user behaviours
+  /// Or-ed into a request's cause: divide along a random axis rather than the stress axis
+  /// (a graph's divide node with "axis": "random"). division_request returns the cause without it.
+  kDivisionRandomAxis = 0x100,
 };
 
 /// Asks the engine to divide `cell`. Refused (false) while the cell is refractory
 /// (CellType::min_division_interval_s since its last division), dying, or already dividing.
-bool request_division(const BehaviourContext& ctx, std::uint32_t cell, DivisionCause cause);
+/// `cause` may carry kDivisionRandomAxis.
+bool request_division(const BehaviourContext& ctx, std::uint32_t cell, std::uint32_t cause);
 /// The cell's pending division request (kNoDivision when none).
 [[nodiscard]] DivisionCause division_request(const BehaviourContext& ctx, std::uint32_t cell);
 /// Asks the engine to remove `cell` (apoptosis). A dying cell does not divide.
