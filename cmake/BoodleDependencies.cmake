@@ -9,6 +9,9 @@ find_package(nanoflann REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(TIFF REQUIRED)
 find_package(ZLIB REQUIRED)
+# Boost.Beast and Asio (header-only) for the network layer of `boodle serve` and its test client.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
 
 # Always list ITK components: without them every module's dependencies get linked.
 find_package(ITK REQUIRED COMPONENTS

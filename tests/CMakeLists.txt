@@ -23,6 +23,13 @@ function(boodle_add_test name)
                        PROPERTIES TIMEOUT 900)
 endfunction()
 
+# The HTTP/WebSocket test client of the server's tests (Beast: one translation unit, built once).
+add_library(boodle_server_client STATIC server_client.cpp)
+target_link_libraries(boodle_server_client PUBLIC nlohmann_json::nlohmann_json
+                      PRIVATE Boost::headers Threads::Threads)
+target_include_directories(boodle_server_client PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+boodle_target_defaults(boodle_server_client)
+
 add_subdirectory(unit)
 add_subdirectory(integration)
 add_subdirectory(fuzz)

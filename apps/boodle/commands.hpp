@@ -60,5 +60,6 @@ void register_optimise(CLI::App& root, Registry& registry);
 void register_runs(CLI::App& root, Registry& registry);
 void register_report(CLI::App& root, Registry& registry);
 void register_export(CLI::App& root, Registry& registry);
+void register_serve(CLI::App& root, Registry& registry);
 
 }  // namespace boodle::cli

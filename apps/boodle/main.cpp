@@ -31,6 +31,7 @@ int run(int argc, char** argv) {
       "  boodle phantom --out demo/phantom\n"
       "  boodle import demo/phantom/stage0_dicom --project demo/project --series chick --index 0\n"
       "  boodle info --project demo/project --json\n"
+      "  boodle serve --project demo/project\n"
       "Run 'boodle COMMAND --help' for a command's options and examples.");
   Registry registry;
   register_phantom(app, registry);
@@ -48,6 +49,7 @@ int run(int argc, char** argv) {
   register_runs(app, registry);
   register_report(app, registry);
   register_export(app, registry);
+  register_serve(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();
 }

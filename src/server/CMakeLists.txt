@@ -4,3 +4,11 @@ add_library(boodle_server STATIC http.cpp hub.cpp router.cpp jobs.cpp api.cpp ro
 add_library(boodle::server ALIAS boodle_server)
 target_link_libraries(boodle_server PUBLIC boodle::core boodle::app nlohmann_json::nlohmann_json)
 boodle_target_defaults(boodle_server)
+
+# The network layer (Server::start, server.hpp): its own small target so that the REST API and
+# its tests never wait for Beast (~17 s per translation unit that includes it). access.cpp holds
+# its decisions (token, Host, Origin, target decoding, static files), free of Beast.
+add_library(boodle_server_net STATIC beast_server.cpp access.cpp)
+add_library(boodle::server_net ALIAS boodle_server_net)
+target_link_libraries(boodle_server_net PUBLIC boodle::server PRIVATE Boost::headers Threads::Threads)
+boodle_target_defaults(boodle_server_net)

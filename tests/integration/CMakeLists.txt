@@ -9,3 +9,5 @@ boodle_add_test(test_report_cli CLI SOURCES report_cli_test.cpp
 # 1 thread = 2 threads = mpirun -np 3 (the MPI cases skip without mpirun or MPI).
 boodle_add_test(test_optimise_mpi CLI SOURCES optimise_mpi_test.cpp
   LIBS boodle::optimize nlohmann_json::nlohmann_json)
+# `boodle serve` as a process: the URL line, the token, Origin, SIGINT, two servers at once.
+boodle_add_test(test_serve_cli CLI SOURCES serve_cli_test.cpp LIBS boodle_server_client boodle::volume)

@@ -27,3 +27,7 @@ boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.
   LIBS boodle::optimize)
 boodle_add_test(test_server SOURCES server_test.cpp LIBS boodle::server)
 target_include_directories(test_server PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
+# The network layer in-process: auth, Host/Origin, static files, limits, the WebSocket stream.
+boodle_add_test(test_server_net SOURCES server_net_test.cpp
+  LIBS boodle::server_net boodle_server_client)
+target_include_directories(test_server_net PRIVATE ${PROJECT_SOURCE_DIR}/src/server)

@@ -24,10 +24,12 @@ struct ServerOptions {
   /// says how to build the UI.
   std::filesystem::path static_root;
   int io_threads = 2;  ///< threads running the network and the handlers
+  /// The largest request body accepted (bytes); a larger one is answered 413 without reading it.
+  std::uint64_t max_body_bytes = std::uint64_t{64} << 20;
 };
 
 /// A running server. Thread-safe: stop() may be called from any thread (a signal handler's
-/// helper thread, a test).
+/// helper thread, a test) except the server's own io threads (a handler), since it joins them.
 class Server {
  public:
   /// Binds and starts serving; errors: an address in use or not allowed (kIo), an empty token.
