@@ -27,7 +27,8 @@ endfunction()
 add_library(boodle_server_client STATIC server_client.cpp)
 target_link_libraries(boodle_server_client PUBLIC nlohmann_json::nlohmann_json
                       PRIVATE Boost::headers Threads::Threads)
-target_include_directories(boodle_server_client PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(boodle_server_client PUBLIC ${PROJECT_SOURCE_DIR}/tests
+                           PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
 boodle_target_defaults(boodle_server_client)
 
 add_subdirectory(unit)

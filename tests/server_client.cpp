@@ -8,25 +8,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <boost/asio/connect.hpp>
-#include <boost/asio/read.hpp>
-#include <boost/asio/write.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/beast/websocket.hpp>
 #include <thread>
+
+#include "beast.hpp"
 
 extern char** environ;
 
 namespace boodle::testing {
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
+using namespace beast_io;  // NOLINT: beast, http, websocket, net, tcp
 using Clock = std::chrono::steady_clock;
 
 /// Runs `ioc` until `done()` or `timeout`; whether done.

@@ -7,13 +7,6 @@
 // its handlers never run concurrently; REST handlers run on these threads too.
 #include <algorithm>
 #include <array>
-#include <boost/asio/dispatch.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/post.hpp>
-#include <boost/asio/strand.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
-#include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -26,16 +19,13 @@
 #include <thread>
 
 #include "access.hpp"
+#include "beast.hpp"
 #include "boodle/server/server.hpp"
 
 namespace boodle::server {
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
+using namespace beast_io;  // NOLINT: beast, http, websocket, net, tcp
 using HttpRequest = http::request<http::string_body>;
 using HttpResponse = http::response<http::string_body>;
 
