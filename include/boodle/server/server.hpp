@@ -1,8 +1,9 @@
 #pragma once
 /// The network layer of `boodle serve`: one port for HTTP (the REST API under /api/, the UI's
 /// static files) and the WebSocket stream (/api/v1/stream, fed by a Hub). It authenticates every
-/// request with a token (query `token=`, then a cookie set from it, or `Authorization: Bearer`),
-/// checks Host and Origin, and calls the Handler for /api/ requests. Boost.Beast is included by
+/// request with a token (query `token=`, then the cookie `boodle_token_PORT` set from it, or
+/// `Authorization: Bearer`), checks Host and Origin, and calls the Handler for /api/ requests
+/// (docs/protocol.md, "Connection and authentication"). Boost.Beast is included by
 /// src/server/beast_server.cpp only.
 
 #include <cstdint>
