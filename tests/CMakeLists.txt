@@ -30,6 +30,9 @@ target_link_libraries(boodle_server_client PUBLIC nlohmann_json::nlohmann_json
 target_include_directories(boodle_server_client PUBLIC ${PROJECT_SOURCE_DIR}/tests
                            PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
 boodle_target_defaults(boodle_server_client)
+if(BOODLE_TSAN)
+  target_compile_options(boodle_server_client PRIVATE -Wno-tsan)  # see src/server/CMakeLists.txt
+endif()
 
 add_subdirectory(unit)
 add_subdirectory(integration)

@@ -12,3 +12,8 @@ add_library(boodle_server_net STATIC beast_server.cpp access.cpp)
 add_library(boodle::server_net ALIAS boodle_server_net)
 target_link_libraries(boodle_server_net PUBLIC boodle::server PRIVATE Boost::headers Threads::Threads)
 boodle_target_defaults(boodle_server_net)
+# GCC's -Wtsan: Asio uses std::atomic_thread_fence, which ThreadSanitizer does not model; keep
+# the tsan preset building (-Werror) and read any report inside Asio with that in mind.
+if(BOODLE_TSAN)
+  target_compile_options(boodle_server_net PRIVATE -Wno-tsan)
+endif()
