@@ -366,14 +366,17 @@ TEST_F(ServerNet, ASlowClientNeverBlocksThePublisherAndGetsTheLatestFrame) {
   // 1000 frames of 512 KiB: far more than the socket buffers hold while the client reads nothing.
   constexpr int kFrames = 1000;
   constexpr std::size_t kBytes = 512 * 1024;
-  const auto start = Clock::now();
+  // Only the publishing is timed (making 512 MiB of frames is slow under sanitizers).
+  Clock::duration publishing{};
   for (int i = 0; i < kFrames; ++i) {
     auto frame = std::make_shared<std::string>(kBytes, '\0');
     std::memcpy(frame->data(), &i, sizeof i);
+    const auto start = Clock::now();
     hub_.publish_frame(std::move(frame));
+    publishing += Clock::now() - start;
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  EXPECT_LT(seconds, 5.0) << "publishing waited for the socket";
+  EXPECT_LT(std::chrono::duration<double>(publishing).count(), 2.0)
+      << "publishing waited for the socket";
   std::this_thread::sleep_for(milliseconds(300));  // still not reading
   int last = -1, received = 0;
   for (int k = 0; k < kFrames && last != kFrames - 1; ++k) {
