@@ -33,3 +33,7 @@ boodle_add_test(test_server_sim SOURCES server_sim_test.cpp LIBS boodle::server)
 target_include_directories(test_server_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
 boodle_add_test(test_server_project SOURCES server_project_test.cpp LIBS boodle::server)
 target_include_directories(test_server_project PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
+# The network layer in-process: auth, Host/Origin, static files, limits, the WebSocket stream.
+boodle_add_test(test_server_net SOURCES server_net_test.cpp
+  LIBS boodle::server_net boodle_server_client)
+target_include_directories(test_server_net PRIVATE ${PROJECT_SOURCE_DIR}/src/server)

@@ -1,8 +1,9 @@
 #pragma once
 /// The network layer of `boodle serve`: one port for HTTP (the REST API under /api/, the UI's
 /// static files) and the WebSocket stream (/api/v1/stream, fed by a Hub). It authenticates every
-/// request with a token (query `token=`, then a cookie set from it, or `Authorization: Bearer`),
-/// checks Host and Origin, and calls the Handler for /api/ requests. Boost.Beast is included by
+/// request with a token (query `token=`, then the cookie `boodle_token_PORT` set from it, or
+/// `Authorization: Bearer`), checks Host and Origin, and calls the Handler for /api/ requests
+/// (docs/protocol.md, "Connection and authentication"). Boost.Beast is included by
 /// src/server/beast_server.cpp only.
 
 #include <cstdint>
@@ -24,10 +25,12 @@ struct ServerOptions {
   /// says how to build the UI.
   std::filesystem::path static_root;
   int io_threads = 2;  ///< threads running the network and the handlers
+  /// The largest request body accepted (bytes); a larger one is answered 413 without reading it.
+  std::uint64_t max_body_bytes = std::uint64_t{64} << 20;
 };
 
 /// A running server. Thread-safe: stop() may be called from any thread (a signal handler's
-/// helper thread, a test).
+/// helper thread, a test) except the server's own io threads (a handler), since it joins them.
 class Server {
  public:
   /// Binds and starts serving; errors: an address in use or not allowed (kIo), an empty token.
