@@ -16,32 +16,32 @@ constexpr std::int64_t kMaxU32 = 0xffffffffLL;
 
 std::string path(std::string_view suffix) { return std::string(kState) + std::string(suffix); }
 
-Expected<app::PlaceCellRequest> decode_place(const json& body, app::StateRef state) {
+Expected<app::PlaceCellRequest> decode_place(const BodyFields& body, app::StateRef state) {
   app::PlaceCellRequest r;
   r.state = std::move(state);
   std::optional<std::int64_t> voxel, particles;
-  if (auto e = first_error({only_fields(body, {"type", "at_um", "voxel", "radius_um", "particles"}),
-                            require(body, "type", "a cell type's name"),
-                            read_string(body, "type", r.type), read_vec3(body, "at_um", r.at_um),
-                            read_integer(body, "voxel", 0, kMaxU32, voxel),
-                            read_number(body, "radius_um", 0.0, kMaxRadiusUm, r.radius_um),
-                            read_integer(body, "particles", 1, kMaxParticles, particles)});
+  if (auto e = first_error({body.only({"type", "at_um", "voxel", "radius_um", "particles"}),
+                            body.require("type", "a cell type's name"),
+                            body.read_string("type", r.type), body.read_vec3("at_um", r.at_um),
+                            body.read_integer("voxel", 0, kMaxU32, voxel),
+                            body.read_number("radius_um", 0.0, kMaxRadiusUm, r.radius_um),
+                            body.read_integer("particles", 1, kMaxParticles, particles)});
       !e)
     return e.error();
   if (voxel) r.voxel = static_cast<std::uint32_t>(*voxel);
   if (particles) r.particles = static_cast<std::uint32_t>(*particles);
   if (!r.at_um && !r.voxel)
-    return require(body, "at_um", "[x, y, z] in LPS µm, or \"voxel\": an index into the cloud")
+    return body.require("at_um", "[x, y, z] in LPS µm, or \"voxel\": an index into the cloud")
         .error();
   return r;
 }
 
-Expected<app::RemoveCellsRequest> decode_remove(const json& body, app::StateRef state) {
+Expected<app::RemoveCellsRequest> decode_remove(const BodyFields& body, app::StateRef state) {
   app::RemoveCellsRequest r;
   r.state = std::move(state);
-  if (auto e = first_error(
-          {only_fields(body, {"all", "selection", "ids"}), read_bool(body, "all", r.all),
-           read_string(body, "selection", r.selection), read_id_list(body, "ids", r.ids)});
+  if (auto e = first_error({body.only({"all", "selection", "ids"}), body.read_bool("all", r.all),
+                            body.read_string("selection", r.selection),
+                            body.read_id_list("ids", r.ids)});
       !e)
     return e.error();
   if (!r.all && r.selection.empty() && r.ids.empty())
@@ -51,15 +51,15 @@ Expected<app::RemoveCellsRequest> decode_remove(const json& body, app::StateRef 
 }
 
 // The population rules of the body's "rules" (the JSON of `boodle populate --rules`), when given.
-Expected<void> read_rules(const json& body, std::optional<population::PopulationRules>& out) {
-  auto it = body.find("rules");
-  if (it == body.end() || it->is_null()) return ok();
-  auto rules = population::rules_from_json(*it, "request body");
+Expected<void> read_rules(const BodyFields& body, std::optional<population::PopulationRules>& out) {
+  const json* given = body.find("rules");
+  if (given == nullptr) return ok();
+  auto rules = population::rules_from_json(*given, "request body");
   if (!rules) {
     // The reader names pointers from the rules' root; in the body they sit under /rules.
     Error e = rules.error();
     const std::string root = "request body#";
-    if (e.where.starts_with(root)) e.where = body_field("rules") + e.where.substr(root.size());
+    if (e.where.starts_with(root)) e.where = body.where("rules") + e.where.substr(root.size());
     return e;
   }
   out = std::move(*rules);
@@ -67,7 +67,7 @@ Expected<void> read_rules(const json& body, std::optional<population::Population
 }
 
 // The request, and whether it is a preview.
-Expected<std::pair<app::PopulateRequest, bool>> decode_populate(const json& body,
+Expected<std::pair<app::PopulateRequest, bool>> decode_populate(const BodyFields& body,
                                                                 app::StateRef state) {
   app::PopulateRequest r;
   r.state = std::move(state);
@@ -75,16 +75,16 @@ Expected<std::pair<app::PopulateRequest, bool>> decode_populate(const json& body
   std::optional<double> radius;
   std::optional<std::int64_t> particles, count, seed;
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-  if (auto e = first_error({only_fields(body, {"selection", "rules", "type", "radius_um",
-                                               "particles", "count", "seed", "keep", "preview"}),
-                            require(body, "selection", "the stored selection to fill"),
-                            read_string(body, "selection", r.selection), read_rules(body, r.rules),
-                            read_string(body, "type", r.type),
-                            read_number(body, "radius_um", 0.0, kMaxRadiusUm, radius),
-                            read_integer(body, "particles", 1, kMaxParticles, particles),
-                            read_integer(body, "count", 1, kMax, count),
-                            read_integer(body, "seed", 0, kMax, seed),
-                            read_bool(body, "keep", r.keep), read_bool(body, "preview", preview)});
+  if (auto e = first_error({body.only({"selection", "rules", "type", "radius_um", "particles",
+                                       "count", "seed", "keep", "preview"}),
+                            body.require("selection", "the stored selection to fill"),
+                            body.read_string("selection", r.selection), read_rules(body, r.rules),
+                            body.read_string("type", r.type),
+                            body.read_number("radius_um", 0.0, kMaxRadiusUm, radius),
+                            body.read_integer("particles", 1, kMaxParticles, particles),
+                            body.read_integer("count", 1, kMax, count),
+                            body.read_integer("seed", 0, kMax, seed),
+                            body.read_bool("keep", r.keep), body.read_bool("preview", preview)});
       !e)
     return e.error();
   if (radius) r.radius_um = *radius;
@@ -107,17 +107,15 @@ void add_cell_routes(Router& router, ApiContext& context) {
                return answer(app::list_cell_types(on.state));
              }));
   router.add("POST", path("/cells"), state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_place(on.body, on.state);
-               return r ? answer(app::place_cell(*r)) : error_response(r.error());
+               return answer_decoded(decode_place(on.fields(), on.state), app::place_cell);
              }));
   router.add("POST", path("/cells/remove"),
              state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_remove(on.body, on.state);
-               return r ? answer(app::remove_cells(*r)) : error_response(r.error());
+               return answer_decoded(decode_remove(on.fields(), on.state), app::remove_cells);
              }));
   router.add("POST", path("/populate"),
              state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_populate(on.body, on.state);
+               auto r = decode_populate(on.fields(), on.state);
                if (!r) return error_response(r.error());
                const auto& [populate, preview] = *r;
                return preview ? answer(app::preview_population(populate))

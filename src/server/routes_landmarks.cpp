@@ -15,23 +15,23 @@ constexpr std::string_view kSets = "/api/v1/states/{series}/{index}/landmarks";
 std::string path(std::string_view suffix) { return std::string(kSets) + std::string(suffix); }
 
 // The landmark an edit names: by id or label (show/hide: or all of them).
-Expected<void> require_landmark(const json& body, const app::EditLandmarksRequest& r) {
+Expected<void> require_landmark(const BodyFields& body, const app::EditLandmarksRequest& r) {
   if (r.kind == Kind::kAdd || r.id || !r.label.empty()) return ok();
   if ((r.kind == Kind::kShow || r.kind == Kind::kHide) && r.all) return ok();
-  return require(body, "id", "the landmark's id, or its \"label\"");
+  return body.require("id", "the landmark's id, or its \"label\"");
 }
 
 // The fields each op needs, named as the body names them (the app's errors name CLI flags).
-Expected<void> require_for_op(const json& body, const app::EditLandmarksRequest& r) {
+Expected<void> require_for_op(const BodyFields& body, const app::EditLandmarksRequest& r) {
   if (auto l = require_landmark(body, r); !l) return l;
   switch (r.kind) {
     case Kind::kAdd:
-      return first_error({require(body, "label", "the new landmark's label"),
-                          require(body, "position_um", "[x, y, z] in LPS µm")});
+      return first_error({body.require("label", "the new landmark's label"),
+                          body.require("position_um", "[x, y, z] in LPS µm")});
     case Kind::kMove:
-      return require(body, "position_um", "[x, y, z] in LPS µm");
+      return body.require("position_um", "[x, y, z] in LPS µm");
     case Kind::kRename:
-      return require(body, "new_label", "the landmark's new label");
+      return body.require("new_label", "the landmark's new label");
     case Kind::kRemove:
     case Kind::kShow:
     case Kind::kHide:
@@ -40,13 +40,13 @@ Expected<void> require_for_op(const json& body, const app::EditLandmarksRequest&
   return ok();
 }
 
-Expected<app::EditLandmarksRequest> decode_edit(const json& body, app::StateRef state,
+Expected<app::EditLandmarksRequest> decode_edit(const BodyFields& body, app::StateRef state,
                                                 std::string set) {
-  if (auto f = only_fields(
-          body, {"op", "id", "label", "position_um", "point", "new_label", "description", "all"});
+  if (auto f = body.only(
+          {"op", "id", "label", "position_um", "point", "new_label", "description", "all"});
       !f)
     return f.error();
-  auto kind = required_name(body, "op", app::landmark_edit_kind, app::kLandmarkEditNames);
+  auto kind = body.required_name("op", app::landmark_edit_kind, app::kLandmarkEditNames);
   if (!kind) return kind.error();
   app::EditLandmarksRequest r;
   r.state = std::move(state);
@@ -55,10 +55,10 @@ Expected<app::EditLandmarksRequest> decode_edit(const json& body, app::StateRef 
   std::optional<std::int64_t> id, point;
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
   if (auto e = first_error(
-          {read_integer(body, "id", 1, kMax, id), read_string(body, "label", r.label),
-           read_vec3(body, "position_um", r.position_um),
-           read_integer(body, "point", 0, kMax, point), read_string(body, "new_label", r.new_label),
-           read_string(body, "description", r.description), read_bool(body, "all", r.all)});
+          {body.read_integer("id", 1, kMax, id), body.read_string("label", r.label),
+           body.read_vec3("position_um", r.position_um), body.read_integer("point", 0, kMax, point),
+           body.read_string("new_label", r.new_label),
+           body.read_string("description", r.description), body.read_bool("all", r.all)});
       !e)
     return e.error();
   if (id) r.id = static_cast<std::uint64_t>(*id);
@@ -67,14 +67,14 @@ Expected<app::EditLandmarksRequest> decode_edit(const json& body, app::StateRef 
   return r;
 }
 
-Expected<app::ImportLandmarksRequest> decode_import(const json& body, app::StateRef state,
+Expected<app::ImportLandmarksRequest> decode_import(const BodyFields& body, app::StateRef state,
                                                     std::string set) {
   app::ImportLandmarksRequest r{std::move(state), {}, {}, std::move(set), false};
   std::string file;
   if (auto e = first_error(
-          {only_fields(body, {"path", "replace"}),
-           require(body, "path", "a landmark file: .mrk.json, .fcsv, .pts, .tag, .tps, .txt"),
-           read_string(body, "path", file), read_bool(body, "replace", r.replace)});
+          {body.only({"path", "replace"}),
+           body.require("path", "a landmark file: .mrk.json, .fcsv, .pts, .tag, .tps, .txt"),
+           body.read_string("path", file), body.read_bool("replace", r.replace)});
       !e)
     return e.error();
   r.file = file;
@@ -93,13 +93,13 @@ void add_landmark_routes(Router& router, ApiContext& context) {
              }));
   router.add("POST", path("/{set}/import"),
              state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_import(on.body, on.state, on.args.at("set"));
-               return r ? answer(app::import_landmarks(*r)) : error_response(r.error());
+               return answer_decoded(decode_import(on.fields(), on.state, on.args.at("set")),
+                                     app::import_landmarks);
              }));
   router.add("POST", path("/{set}/edit"),
              state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_edit(on.body, on.state, on.args.at("set"));
-               return r ? answer(app::edit_landmarks(*r)) : error_response(r.error());
+               return answer_decoded(decode_edit(on.fields(), on.state, on.args.at("set")),
+                                     app::edit_landmarks);
              }));
   router.add("POST", path("/{set}/undo"),
              state_route(project, Body::kNone, [](const StateRequest& on) {

@@ -9,7 +9,7 @@
 #include "boodle/app/json.hpp"
 #include "boodle/app/scans.hpp"
 #include "boodle/app/view.hpp"
-#include "fields.hpp"
+#include "decode.hpp"
 #include "routes.hpp"
 
 namespace boodle::server {
@@ -27,45 +27,29 @@ std::vector<fs::path> allowed_roots(const ApiOptions& options) {
   return {fs::absolute(options.project).lexically_normal().parent_path()};
 }
 
-template <class T>
-Response answer(const Expected<T>& result, int status = 200) {
-  return json_or_error(
-      result, [](const T& value) { return app::to_json(value); }, status);
-}
-
-Response get_state(const ApiContext& context, const RouteArgs& args) {
-  auto state = state_from_path(args, context.options.project);
-  if (!state) return error_response(state.error());
-  return answer(app::state_summary(*state));
-}
-
-Response get_cloud(const ApiContext& context, const Request& request, const RouteArgs& args) {
-  auto state = state_from_path(args, context.options.project);
-  if (!state) return error_response(state.error());
-  auto max_points =
-      query_integer(request, "max_points", 1'000'000, 1, std::numeric_limits<std::uint32_t>::max());
+// The state's voxel cloud, at most ?max_points of them.
+Response get_cloud(const StateRequest& on) {
+  auto max_points = query_integer(on.request, "max_points", 1'000'000, 1,
+                                  std::numeric_limits<std::uint32_t>::max());
   if (!max_points) return error_response(max_points.error());
-  auto cloud = app::voxel_cloud(*state, static_cast<std::size_t>(*max_points));
+  auto cloud = app::voxel_cloud(on.state, static_cast<std::size_t>(*max_points));
   if (!cloud) return error_response(cloud.error());
   return binary_response(encode_cloud(*cloud));
 }
 
-Response get_mesh(const ApiContext& context, const RouteArgs& args) {
-  auto state = state_from_path(args, context.options.project);
-  if (!state) return error_response(state.error());
-  auto mesh = app::state_mesh(*state);
+Response get_mesh(const StateRequest& on) {
+  auto mesh = app::state_mesh(on.state);
   if (!mesh) return error_response(mesh.error());
   return binary_response(encode_mesh(mesh->mesh));
 }
 
-Response get_thumbnail(const ApiContext& context, const Request& request, const RouteArgs& args) {
-  auto state = state_from_path(args, context.options.project);
-  if (!state) return error_response(state.error());
-  auto size = query_integer(request, "size", 96, 8, 1024);
+// A ?size-pixel thumbnail along ?axis.
+Response get_thumbnail(const StateRequest& on) {
+  auto size = query_integer(on.request, "size", 96, 8, 1024);
   if (!size) return error_response(size.error());
-  auto axis = app::parse_view_axis(request.param("axis").value_or("z"), "query ?axis");
+  auto axis = app::parse_view_axis(on.request.param("axis").value_or("z"), "query ?axis");
   if (!axis) return error_response(axis.error());
-  auto image = app::thumbnail({*state, static_cast<std::uint32_t>(*size), *axis});
+  auto image = app::thumbnail({on.state, static_cast<std::uint32_t>(*size), *axis});
   if (!image) return error_response(image.error());
   return binary_response(encode_image(*image));
 }
@@ -73,24 +57,19 @@ Response get_thumbnail(const ApiContext& context, const Request& request, const 
 Expected<app::PickRequest> decode_pick(const ApiContext& context, const Request& request) {
   auto body = parse_body(request);
   if (!body) return body.error();
-  const BodyFields fields(*body);
-  if (auto r = fields.only({"state", "origin_um", "direction"}); !r) return r.error();
-  auto state = fields.state("state", context.options.project);
+  const BodyFields f(*body);
+  if (auto r = f.only({"state", "origin_um", "direction"}); !r) return r.error();
+  auto state = f.required_state("state", context.options.project);
   if (!state) return state.error();
-  auto origin = fields.vec3("origin_um");
-  if (!origin) return origin.error();
-  auto direction = fields.vec3("direction");
-  if (!direction) return direction.error();
-  if (direction->norm() == 0)
-    return make_error(ErrorCode::kInvalidArgument, fields.where("direction"), "[0, 0, 0]",
-                      "a non-zero direction");
+  std::optional<Eigen::Vector3d> origin, direction;
+  if (auto r = first_error({f.require("origin_um", "the ray's origin [x, y, z] in LPS µm"),
+                            f.read_vec3("origin_um", origin),
+                            f.require("direction", "the ray's direction [x, y, z]"),
+                            f.read_vec3("direction", direction)});
+      !r)
+    return r.error();
+  if (direction->norm() == 0) return f.error("direction", "[0, 0, 0]", "a non-zero direction");
   return app::PickRequest{std::move(*state), *origin, *direction};
-}
-
-Response post_pick(const ApiContext& context, const Request& request) {
-  auto pick = decode_pick(context, request);
-  if (!pick) return error_response(pick.error());
-  return answer(app::pick_voxel(*pick));
 }
 
 Response get_browse(const ApiContext& context, const Request& request) {
@@ -106,32 +85,28 @@ Expected<scans::ImportRequest> decode_import(const ApiContext& context, const Re
   const BodyFields f(*body);
   if (auto r = f.only({"path", "series", "index", "time_h", "label", "downsample", "replace"}); !r)
     return r.error();
-  scans::ImportRequest out;
-  auto path = f.string("path");
+  auto path = f.required_string("path", "the scan's file or folder");
   if (!path) return path.error();
   auto source = app::resolve_within_roots(*path, allowed_roots(context.options), f.where("path"));
   if (!source) return source.error();
-  auto series = f.string("series");
-  if (!series) return series.error();
-  auto index = f.integer("index", 0, std::numeric_limits<int>::max());
-  if (!index) return index.error();
-  auto time_h = f.optional_number("time_h", -1e9, 1e9);
-  if (!time_h) return time_h.error();
-  auto label = f.optional_string("label");
-  if (!label) return label.error();
-  auto downsample = f.optional_number("downsample", 1.2, 2.2);
-  if (!downsample) return downsample.error();
-  auto replace = f.optional_bool("replace");
-  if (!replace) return replace.error();
+  scans::ImportRequest out;
   out.source = *source;
   out.project = context.options.project;
-  out.series = *series;
-  out.index = static_cast<int>(*index);
-  out.time_h = *time_h;
-  out.label = label->value_or("");
-  out.replace = replace->value_or(false);
-  out.params.downsample = downsample->value_or(out.params.downsample);
   out.params.threads = context.options.threads;
+  auto series = f.required_string("series", "the series' name");
+  if (!series) return series.error();
+  out.series = *series;
+  std::optional<std::int64_t> index;
+  std::optional<double> downsample;
+  if (auto r = first_error(
+          {f.require("index", "the state's index in its series: 0, 1, ..."),
+           f.read_integer("index", 0, std::numeric_limits<int>::max(), index),
+           f.read_number("time_h", -1e9, 1e9, out.time_h), f.read_string("label", out.label),
+           f.read_number("downsample", 1.2, 2.2, downsample), f.read_bool("replace", out.replace)});
+      !r)
+    return r.error();
+  out.index = static_cast<int>(*index);
+  out.params.downsample = downsample.value_or(out.params.downsample);
   return out;
 }
 
@@ -153,20 +128,18 @@ void add_project_routes(Router& router, ApiContext& context) {
   router.add("GET", "/api/v1/project", [&context](const Request&, const RouteArgs&) {
     return answer(app::project_overview(context.options.project));
   });
-  router.add("GET", kState, [&context](const Request&, const RouteArgs& args) {
-    return get_state(context, args);
-  });
-  router.add(
-      "GET", std::string(kState) + "/cloud",
-      [&context](const Request& r, const RouteArgs& args) { return get_cloud(context, r, args); });
-  router.add("GET", std::string(kState) + "/mesh",
-             [&context](const Request&, const RouteArgs& args) { return get_mesh(context, args); });
+  const auto& project = context.options.project;
+  router.add("GET", kState, state_route(project, Body::kNone, [](const StateRequest& on) {
+               return answer(app::state_summary(on.state));
+             }));
+  router.add("GET", std::string(kState) + "/cloud", state_route(project, Body::kNone, get_cloud));
+  router.add("GET", std::string(kState) + "/mesh", state_route(project, Body::kNone, get_mesh));
   router.add("GET", std::string(kState) + "/thumbnail",
-             [&context](const Request& r, const RouteArgs& args) {
-               return get_thumbnail(context, r, args);
-             });
-  router.add("POST", "/api/v1/pick",
-             [&context](const Request& r, const RouteArgs&) { return post_pick(context, r); });
+             state_route(project, Body::kNone, get_thumbnail));
+  router.add("POST", "/api/v1/pick", [&context](const Request& r, const RouteArgs&) {
+    return answer_decoded(decode_pick(context, r),
+                          [](const app::PickRequest& pick) { return app::pick_voxel(pick); });
+  });
   router.add("GET", "/api/v1/browse",
              [&context](const Request& r, const RouteArgs&) { return get_browse(context, r); });
   router.add("POST", "/api/v1/import",

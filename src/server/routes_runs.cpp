@@ -1,5 +1,6 @@
 // The Optimise menu: GA runs as jobs (cancel = pause, resume), {"type": "generation"} events,
 // the person's ratings handed to the running GA, and the best phenotype for Fig. 8's view.
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -8,14 +9,13 @@
 #include "boodle/app/optimise.hpp"
 #include "boodle/app/ratings.hpp"
 #include "boodle/app/report.hpp"
-#include "decode_sim.hpp"
+#include "decode.hpp"
 #include "routes.hpp"
 
 namespace boodle::server {
 
 namespace {
 
-namespace d = sim_decode;
 using nlohmann::json;
 
 /// Per run name: its ratings and its last job. Thread-safe.
@@ -56,35 +56,34 @@ Error run_busy(const std::string& run, const std::string& job) {
 }
 
 /// POST /api/v1/runs's body as an optimise request (without the callbacks).
-Expected<app::OptimiseRequest> decode_run(const json& body, const ApiContext& context) {
-  if (auto ok = d::only_keys(body, "",
-                             {"experiment", "name", "generations", "population", "replace",
-                              "particles", "seed", "threads"});
-      !ok)
-    return ok.error();
+Expected<app::OptimiseRequest> decode_run(const BodyFields& body, const ApiContext& context) {
+  if (auto r = body.only({"experiment", "name", "generations", "population", "replace", "particles",
+                          "seed", "threads"});
+      !r)
+    return r.error();
   app::OptimiseRequest r;
   r.project = context.options.project;
-  auto experiment = d::req_string(body, "", "experiment");
+  auto experiment = body.required_string("experiment", "the experiment file");
   if (!experiment) return experiment.error();
-  auto name = d::req_string(body, "", "name");
+  auto name = body.required_string("name", "the run's name");
   if (!name) return name.error();
-  auto generations = d::opt_int(body, "", "generations", 1, 1'000'000);
-  auto population = d::opt_int(body, "", "population", 2, 1'000'000);
-  auto particles = d::opt_int(body, "", "particles", 1, 100'000);
-  auto seed = d::opt_int(body, "", "seed");
-  auto threads = d::opt_int(body, "", "threads", 0, 1024);
-  auto replace = d::opt_bool(body, "", "replace");
-  for (const auto* e : {&generations, &population, &particles, &seed, &threads})
-    if (!*e) return e->error();
-  if (!replace) return replace.error();
   r.experiment = *experiment;
   r.run = *name;
-  if (*generations) r.overrides.generations = static_cast<int>(**generations);
-  if (*population) r.overrides.population = static_cast<int>(**population);
-  if (*particles) r.overrides.particles = **particles;
-  if (*seed) r.overrides.seed = static_cast<std::uint64_t>(**seed);
-  r.threads = static_cast<int>(threads->value_or(context.options.threads));
-  r.replace = replace->value_or(false);
+  std::optional<std::int64_t> generations, population, particles, seed, threads;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  if (auto e = first_error({body.read_integer("generations", 1, 1'000'000, generations),
+                            body.read_integer("population", 2, 1'000'000, population),
+                            body.read_integer("particles", 1, 100'000, particles),
+                            body.read_integer("seed", 0, kMax, seed),
+                            body.read_integer("threads", 0, 1024, threads),
+                            body.read_bool("replace", r.replace)});
+      !e)
+    return e.error();
+  if (generations) r.overrides.generations = static_cast<int>(*generations);
+  if (population) r.overrides.population = static_cast<int>(*population);
+  if (particles) r.overrides.particles = *particles;
+  if (seed) r.overrides.seed = static_cast<std::uint64_t>(*seed);
+  r.threads = static_cast<int>(threads.value_or(context.options.threads));
   return r;
 }
 
@@ -112,32 +111,30 @@ Response start_run(app::OptimiseRequest r, ApiContext& context, RunBoard& board)
 }
 
 /// POST /api/v1/runs/{name}/ratings's body: the generation and its ratings.
-Expected<std::vector<app::GenomeRating>> decode_ratings(const json& body,
+Expected<std::vector<app::GenomeRating>> decode_ratings(const BodyFields& body,
                                                         std::int64_t& generation) {
-  if (auto ok = d::only_keys(body, "", {"generation", "ratings"}); !ok) return ok.error();
-  auto g = d::opt_int(body, "", "generation");
-  if (!g) return g.error();
-  if (!*g) return d::field_error("/generation", "missing", "a generation number");
-  generation = **g;
-  const json* list = d::find(body, "ratings");
-  if (list == nullptr || !list->is_array())
-    return d::field_error("/ratings", list ? list->dump() : "missing",
-                          "an array of {\"genome\", \"rating\"}");
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  std::optional<std::int64_t> g;
+  std::vector<BodyFields> list;
+  if (auto r = first_error({body.only({"generation", "ratings"}),
+                            body.require("generation", "a generation number"),
+                            body.read_integer("generation", 0, kMax, g),
+                            body.require("ratings", "an array of {\"genome\", \"rating\"}"),
+                            body.read_objects("ratings", "{\"genome\", \"rating\"}", list)});
+      !r)
+    return r.error();
+  generation = *g;
   std::vector<app::GenomeRating> out;
-  for (std::size_t i = 0; i < list->size(); ++i) {
-    const json& e = (*list)[i];
-    const std::string here = "/ratings/" + std::to_string(i);
-    if (!e.is_object()) return d::field_error(here, e.dump(), "{\"genome\", \"rating\"}");
-    if (auto ok = d::only_keys(e, here, {"genome", "rating"}); !ok) return ok.error();
-    auto genome = d::opt_int(e, here, "genome");
-    auto rating = d::opt_number(e, here, "rating");
-    if (!genome) return genome.error();
-    if (!rating) return rating.error();
-    if (!*genome) return d::field_error(here + "/genome", "missing", "a genome index");
-    if (!*rating || **rating < 0 || **rating > 1)
-      return d::field_error(here + "/rating", *rating ? std::to_string(**rating) : "missing",
-                            "a rating in [0, 1]");
-    out.push_back({static_cast<std::size_t>(**genome), **rating, {}});
+  for (const BodyFields& e : list) {
+    std::optional<std::int64_t> genome;
+    std::optional<double> rating;
+    if (auto r = first_error({e.only({"genome", "rating"}), e.require("genome", "a genome index"),
+                              e.read_integer("genome", 0, kMax, genome),
+                              e.require("rating", "a rating in [0, 1]"),
+                              e.read_number("rating", 0.0, 1.0, rating)});
+        !r)
+      return r.error();
+    out.push_back({static_cast<std::size_t>(*genome), *rating, {}});
   }
   return out;
 }
@@ -160,7 +157,7 @@ void add_run_routes(Router& router, ApiContext& context) {
   router.add("POST", "/api/v1/runs", [&context, board](const Request& request, const RouteArgs&) {
     auto body = parse_body(request);
     if (!body) return error_response(body.error());
-    auto r = decode_run(*body, context);
+    auto r = decode_run(BodyFields(*body), context);
     if (!r) return error_response(r.error());
     return start_run(std::move(*r), context, *board);
   });
@@ -188,7 +185,7 @@ void add_run_routes(Router& router, ApiContext& context) {
                auto body = parse_body(request);
                if (!body) return error_response(body.error());
                std::int64_t generation = 0;
-               auto ratings = decode_ratings(*body, generation);
+               auto ratings = decode_ratings(BodyFields(*body), generation);
                if (!ratings) return error_response(ratings.error());
                auto rated = app::rate_genomes(context.options.project, args.at("name"), generation,
                                               std::move(*ratings), *board->book(args.at("name")),

@@ -1,25 +1,26 @@
 #include "boodle/app/json.hpp"
 #include "boodle/app/session.hpp"
 #include "boodle/core/version.hpp"
-#include "decode_sim.hpp"
+#include "decode.hpp"
 #include "routes.hpp"
 
 namespace boodle::server {
 
 namespace {
 
-namespace d = sim_decode;
-
 /// POST /api/v1/save's body: none, or {"session"?: object}.
 Expected<std::optional<nlohmann::json>> decode_save(const Request& request) {
-  auto body = d::body_or_empty(request);
+  auto body = body_or_empty(request);
   if (!body) return body.error();
-  if (auto ok = d::only_keys(*body, "", {"session"}); !ok) return ok.error();
-  const nlohmann::json* session = d::find(*body, "session");
-  if (session == nullptr) return std::optional<nlohmann::json>{};
-  if (!session->is_object())
-    return d::field_error("/session", session->dump(), "the UI's session, a JSON object");
-  return std::optional<nlohmann::json>(*session);
+  const BodyFields fields(*body);
+  std::optional<BodyFields> session;
+  if (auto r =
+          first_error({fields.only({"session"}),
+                       fields.read_object("session", "the UI's session, a JSON object", session)});
+      !r)
+    return r.error();
+  if (!session) return std::optional<nlohmann::json>{};
+  return std::optional<nlohmann::json>(session->object());
 }
 
 /// GET/PUT /api/v1/session and POST /api/v1/save: the UI's saved session (app/session.hpp).
@@ -54,12 +55,14 @@ void add_session_routes(Router& router, ApiContext& context) {
   router.add("GET", "/api/v1/jobs/{id}", [&context](const Request&, const RouteArgs& args) {
     auto status = context.jobs.status(args.at("id"));
     if (!status)
-      return error_response(make_error(ErrorCode::kNotFound, "job " + args.at("id"), "no such job"));
+      return error_response(
+          make_error(ErrorCode::kNotFound, "job " + args.at("id"), "no such job"));
     return json_response(*status);
   });
   router.add("POST", "/api/v1/jobs/{id}/cancel", [&context](const Request&, const RouteArgs& args) {
     if (!context.jobs.cancel(args.at("id")))
-      return error_response(make_error(ErrorCode::kNotFound, "job " + args.at("id"), "no such job"));
+      return error_response(
+          make_error(ErrorCode::kNotFound, "job " + args.at("id"), "no such job"));
     return json_response(*context.jobs.status(args.at("id")), 202);
   });
   add_ui_session_routes(router, context);

@@ -1,11 +1,13 @@
 // The Simulate menu: one live simulation per session (shared by every tab), its controls, and
 // its stream: binary frames (frame.hpp) and {"type": "simulation"} status events.
+#include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "boodle/app/json.hpp"
 #include "boodle/app/live_simulation.hpp"
-#include "decode_sim.hpp"
+#include "decode.hpp"
 #include "frame.hpp"
 #include "routes.hpp"
 
@@ -13,8 +15,10 @@ namespace boodle::server {
 
 namespace {
 
-namespace d = sim_decode;
 using nlohmann::json;
+
+// Far beyond any rate, finite for the arithmetic.
+constexpr double kMaxNumber = std::numeric_limits<double>::max();
 
 /// The session's simulation: replaced whole by POST /api/v1/simulation. Thread-safe.
 class SimulationSlot {
@@ -56,50 +60,51 @@ void stream_to(Hub& hub, bool quantise, app::LiveSimulationOptions& options) {
   };
 }
 
-Expected<app::LiveSpeed> decode_speed(const json& body, std::string_view pointer,
-                                      app::LiveSpeed speed) {
-  if (auto ok = d::only_keys(body, pointer, {"steps_per_s", "frame_every"}); !ok) return ok.error();
-  auto steps_per_s = d::opt_number(body, pointer, "steps_per_s");
-  if (!steps_per_s) return steps_per_s.error();
-  auto frame_every = d::opt_int(body, pointer, "frame_every", 1);
-  if (!frame_every) return frame_every.error();
-  if (body.contains("steps_per_s")) speed.steps_per_s = *steps_per_s;  // null: unlimited
-  if (*frame_every) speed.frame_every = **frame_every;
+Expected<app::LiveSpeed> decode_speed(const BodyFields& body, app::LiveSpeed speed) {
+  std::optional<double> steps_per_s;
+  std::optional<std::int64_t> frame_every;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  if (auto r = first_error({body.only({"steps_per_s", "frame_every"}),
+                            body.read_number("steps_per_s", 0.0, kMaxNumber, steps_per_s),
+                            body.read_integer("frame_every", 1, kMax, frame_every)});
+      !r)
+    return r.error();
+  if (body.has("steps_per_s")) speed.steps_per_s = steps_per_s;  // null: unlimited
+  if (frame_every) speed.frame_every = *frame_every;
   if (speed.steps_per_s && !(*speed.steps_per_s > 0))
-    return d::field_error(std::string(pointer) + "/steps_per_s", std::to_string(*speed.steps_per_s),
-                          "steps per second > 0, or null (as fast as it goes)");
+    return body.error("steps_per_s", std::to_string(*speed.steps_per_s),
+                      "steps per second > 0, or null (as fast as it goes)");
   return speed;
 }
 
 /// POST /api/v1/simulation's body as a request.
-Expected<app::LiveSimulationRequest> decode_create(const json& body, const ApiContext& context,
-                                                   bool& quantise) {
-  if (auto ok = d::only_keys(
-          body, "", {"state", "scene", "tissue_collider", "seed", "threads", "quantise", "speed"});
-      !ok)
-    return ok.error();
+Expected<app::LiveSimulationRequest> decode_create(const BodyFields& body,
+                                                   const ApiContext& context, bool& quantise) {
+  if (auto r =
+          body.only({"state", "scene", "tissue_collider", "seed", "threads", "quantise", "speed"});
+      !r)
+    return r.error();
   app::LiveSimulationRequest r;
-  auto state = d::req_state(body, "", "state", context.options.project);
+  auto state = body.required_state("state", context.options.project);
   if (!state) return state.error();
   r.model.state = *state;
-  auto scene = d::opt_string(body, "", "scene");
-  auto collider = d::opt_bool(body, "", "tissue_collider");
-  auto seed = d::opt_int(body, "", "seed");
-  auto threads = d::opt_int(body, "", "threads", 0, 1024);
-  auto q = d::opt_bool(body, "", "quantise");
-  if (!scene) return scene.error();
-  if (!collider) return collider.error();
-  if (!seed) return seed.error();
-  if (!threads) return threads.error();
-  if (!q) return q.error();
-  if (*scene) r.model.scene = **scene;
-  r.model.tissue_collider = collider->value_or(false);
-  if (*seed) r.options.seed = static_cast<std::uint64_t>(**seed);
-  r.options.threads = static_cast<int>(threads->value_or(context.options.threads));
-  quantise = q->value_or(false);
-  if (const json* speed = d::find(body, "speed")) {
-    if (!speed->is_object()) return d::field_error("/speed", speed->dump(), "an object");
-    auto s = decode_speed(*speed, "/speed", r.options.speed);
+  std::string scene;
+  std::optional<std::int64_t> seed, threads;
+  std::optional<BodyFields> speed;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  if (auto e = first_error(
+          {body.read_string("scene", scene, Text::kNonEmpty),
+           body.read_bool("tissue_collider", r.model.tissue_collider),
+           body.read_integer("seed", 0, kMax, seed), body.read_integer("threads", 0, 1024, threads),
+           body.read_bool("quantise", quantise),
+           body.read_object("speed", "{\"steps_per_s\", \"frame_every\"}", speed)});
+      !e)
+    return e.error();
+  if (!scene.empty()) r.model.scene = scene;
+  if (seed) r.options.seed = static_cast<std::uint64_t>(*seed);
+  r.options.threads = static_cast<int>(threads.value_or(context.options.threads));
+  if (speed) {
+    auto s = decode_speed(*speed, r.options.speed);
     if (!s) return s.error();
     r.options.speed = *s;
   }
@@ -121,9 +126,9 @@ Route control_route(std::shared_ptr<SimulationSlot> slot, Control control) {
   return [slot, control](const Request& request, const RouteArgs&) {
     auto sim = slot->get();
     if (!sim) return no_simulation();
-    auto body = d::body_or_empty(request);
+    auto body = body_or_empty(request);
     if (!body) return error_response(body.error());
-    if (auto ok = control(*sim, *body); !ok) return error_response(ok.error());
+    if (auto ok = control(*sim, BodyFields(*body)); !ok) return error_response(ok.error());
     return status_response(*sim);
   };
 }
@@ -141,7 +146,7 @@ void add_simulation_routes(Router& router, ApiContext& context) {
                auto body = parse_body(request);
                if (!body) return error_response(body.error());
                bool quantise = false;
-               auto r = decode_create(*body, context, quantise);
+               auto r = decode_create(BodyFields(*body), context, quantise);
                if (!r) return error_response(r.error());
                stream_to(context.hub, quantise, r->options);
                auto made = app::make_live_simulation(std::move(*r));
@@ -154,23 +159,26 @@ void add_simulation_routes(Router& router, ApiContext& context) {
              });
   using Sim = app::LiveSimulation;
   router.add("POST", "/api/v1/simulation/start",
-             control_route(slot, [](Sim& sim, const json&) { return sim.start(); }));
+             control_route(slot, [](Sim& sim, const BodyFields&) { return sim.start(); }));
   router.add("POST", "/api/v1/simulation/pause",
-             control_route(slot, [](Sim& sim, const json&) { return sim.pause(); }));
-  router.add("POST", "/api/v1/simulation/stop", control_route(slot, [](Sim& sim, const json&) {
+             control_route(slot, [](Sim& sim, const BodyFields&) { return sim.pause(); }));
+  router.add("POST", "/api/v1/simulation/stop",
+             control_route(slot, [](Sim& sim, const BodyFields&) {
                sim.stop();
                return ok();
              }));
   router.add("POST", "/api/v1/simulation/step",
-             control_route(slot, [](Sim& sim, const json& body) -> Expected<void> {
-               if (auto ok = d::only_keys(body, "", {"steps"}); !ok) return ok.error();
-               auto steps = d::opt_int(body, "", "steps", 1, 1'000'000'000);
-               if (!steps) return steps.error();
-               return sim.step(steps->value_or(1));
+             control_route(slot, [](Sim& sim, const BodyFields& body) -> Expected<void> {
+               std::optional<std::int64_t> steps;
+               if (auto r = first_error(
+                       {body.only({"steps"}), body.read_integer("steps", 1, 1'000'000'000, steps)});
+                   !r)
+                 return r.error();
+               return sim.step(steps.value_or(1));
              }));
   router.add("PUT", "/api/v1/simulation/speed",
-             control_route(slot, [](Sim& sim, const json& body) -> Expected<void> {
-               auto speed = decode_speed(body, "", sim.status(false).speed);
+             control_route(slot, [](Sim& sim, const BodyFields& body) -> Expected<void> {
+               auto speed = decode_speed(body, sim.status(false).speed);
                if (!speed) return speed.error();
                return sim.set_speed(*speed);
              }));

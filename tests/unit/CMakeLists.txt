@@ -27,7 +27,8 @@ boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.
   optimize_experiment_test.cpp
   optimize_codec_test.cpp
   LIBS boodle::optimize)
-boodle_add_test(test_server SOURCES server_test.cpp server_edit_test.cpp LIBS boodle::server)
+boodle_add_test(test_server SOURCES server_test.cpp server_edit_test.cpp server_decode_test.cpp
+  LIBS boodle::server)
 target_include_directories(test_server PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
 boodle_add_test(test_server_sim SOURCES server_sim_test.cpp LIBS boodle::server)
 target_include_directories(test_server_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/server)
