@@ -73,7 +73,7 @@ Expected<app::OptimiseRequest> decode_run(const BodyFields& body, const ApiConte
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
   if (auto e = first_error({body.read_integer("generations", 1, 1'000'000, generations),
                             body.read_integer("population", 2, 1'000'000, population),
-                            body.read_integer("particles", 1, 100'000, particles),
+                            body.read_integer("particles", 1, 100000, particles),
                             body.read_integer("seed", 0, kMax, seed),
                             body.read_integer("threads", 0, 1024, threads),
                             body.read_bool("replace", r.replace)});
