@@ -80,13 +80,12 @@ describe('addressing and shapes', () => {
   it('percent-encodes the series of STATE', () => {
     expect(statePath({ series: 'chick a/b', index: 2 }, '/cloud')).toBe('/api/v1/states/chick%20a%2Fb/2/cloud');
   });
-  it('reads a landmark position from points_um or position_um', () => {
-    expect(landmarkPosition({ id: 1, label: 'a', visible: true, points_um: [[1, 2, 3]] })).toEqual([1, 2, 3]);
-    expect(landmarkPosition({ id: 1, label: 'a', visible: true, position_um: [4, 5, 6] })).toEqual([4, 5, 6]);
-    expect(landmarkPosition({ id: 1, label: 'a', visible: true })).toBeNull();
+  it('reads a landmark position from points_um[0]', () => {
+    expect(landmarkPosition({ id: 1, label: 'a', visible: true, points_um: [[1, 2, 3], [4, 5, 6]] })).toEqual([1, 2, 3]);
+    expect(landmarkPosition({ id: 1, label: 'a', visible: true, points_um: [] })).toBeNull();
   });
-  it('counts populate cells from a count or a preview list', () => {
-    expect(populateCount({ cells: 5, per_type: {} })).toBe(5);
-    expect(populateCount({ cells: [{ type: 'a', position_um: [0, 0, 0] }], per_type: {} })).toBe(1);
+  it('counts populate cells from the count or the preview_cells list', () => {
+    expect(populateCount({ selection: 's', cells: 5, per_type: {} })).toBe(5);
+    expect(populateCount({ selection: 's', cells: 1, per_type: {}, preview_cells: [{ type: 'a', position_um: [0, 0, 0] }] })).toBe(1);
   });
 });

@@ -89,16 +89,20 @@ describe('BFRM', () => {
     expect(Array.from(f.positions)).toEqual([10, 20, 30, 11, 22, 34, 10 + 65535 * 0.5, 21, 36]);
   });
 
-  it('takes a header longer than the listed fields from the message length', () => {
-    const f = decodeFrame(frame({ step: 7, timeS: 0, positions: [1, 2, 3], cells: [{ first: 0, type: 3, stress: 0, field: 0 }], extraHeader: 2 }));
+  it('reads the 64-byte header and refuses a position block count that does not match', () => {
+    const b = frame({ step: 7, timeS: 0, positions: [1, 2, 3], cells: [{ first: 0, type: 3, stress: 0, field: 0 }] });
+    expect(b.byteLength).toBe(64 + 12 + 16);
+    const f = decodeFrame(b);
     expect(f.step).toBe(7);
     expect(Array.from(f.positions)).toEqual([1, 2, 3]);
     expect(Array.from(f.typeIndex)).toEqual([3]);
+    new DataView(b).setUint32(56, 16, true);
+    expect(() => decodeFrame(b)).toThrow(/position block of 16 bytes/);
   });
 
   it('refuses a frame too short for its counts and cells out of order', () => {
     const b = frame({ step: 1, timeS: 0, positions: [0, 1, 2, 3, 4, 5, 6, 7, 8], cells });
-    expect(() => decodeFrame(b.slice(0, b.byteLength - 8))).toThrow(/do not hold 3 particles and 2 cells/);
+    expect(() => decodeFrame(b.slice(0, b.byteLength - 8))).toThrow(/expected 132 for 3 particles and 2 cells/);
     const bad = frame({ step: 1, timeS: 0, positions: [0, 1, 2, 3, 4, 5], cells: [{ first: 1, type: 0, stress: 0, field: 0 }, { first: 0, type: 0, stress: 0, field: 0 }] });
     expect(() => decodeFrame(bad)).toThrow(/out of order/);
   });

@@ -26,7 +26,7 @@ export function cloud(points: { p: [number, number, number]; grey: number; voxel
 export interface FrameSpec {
   step: number; timeS: number; positions: number[]; cells: { first: number; type: number; stress: number; field: number }[];
   quantised?: { origin: [number, number, number]; scale: [number, number, number]; q: number[] };
-  field?: boolean; extraHeader?: number;
+  field?: boolean;
 }
 
 export function frame(f: FrameSpec): ArrayBuffer {
@@ -35,13 +35,18 @@ export function frame(f: FrameSpec): ArrayBuffer {
     .u32(f.cells.length).u32(particles).u32(f.field ? 1 : 0);
   (f.quantised?.origin ?? [0, 0, 0]).forEach((v) => w.f32(v));
   (f.quantised?.scale ?? [1, 1, 1]).forEach((v) => w.f32(v));
-  for (let i = 0; i < (f.extraHeader ?? 0); ++i) w.u32(0);
+  const positionBytes = f.quantised ? Math.ceil((particles * 6) / 4) * 4 : particles * 12;
+  w.u32(positionBytes).u32(0);
   if (f.quantised) {
     f.quantised.q.forEach((v) => w.u16(v));
     w.pad4();
   } else {
     f.positions.forEach((v) => w.f32(v));
   }
-  for (const c of f.cells) w.u32(c.first).u32(c.type).f32(c.stress).f32(c.field);
+  // Column by column (docs/protocol.md "The frame format").
+  for (const c of f.cells) w.u32(c.first);
+  for (const c of f.cells) w.u32(c.type);
+  for (const c of f.cells) w.f32(c.stress);
+  for (const c of f.cells) w.f32(c.field);
   return w.buffer();
 }

@@ -4,7 +4,7 @@ import { JobBook } from '../src/lib/jobs';
 import { mergePoint, pointsOf } from '../src/lib/optimise.svelte';
 import { PolygonDraft } from '../src/lib/polygon';
 import { actionFor, kShortcuts } from '../src/lib/shortcuts';
-import { appendHistory, historyRowOf } from '../src/lib/simulation.svelte';
+import { appendHistory, historyRowOf, SimulationModel } from '../src/lib/simulation.svelte';
 
 const key = (k: string, mods: Partial<{ ctrlKey: boolean; shiftKey: boolean; metaKey: boolean; altKey: boolean }> = {}) =>
   ({ key: k, ctrlKey: false, shiftKey: false, metaKey: false, altKey: false, ...mods });
@@ -81,9 +81,18 @@ describe('plots', () => {
     expect(rows.length).toBeLessThanOrEqual(8);
     expect(rows[rows.length - 1].step).toBe(10);
   });
+  it('keeps the status numbers when the server has no simulation ({"status": "none"})', async () => {
+    const api = { get: async () => ({ status: 'none' }) } as unknown as ConstructorParameters<typeof SimulationModel>[0];
+    const stream = { on: () => {}, onFrame: () => {} } as unknown as ConstructorParameters<typeof SimulationModel>[1];
+    const sim = new SimulationModel(api, stream);
+    await sim.refresh();
+    expect(sim.status.status).toBe('none');
+    expect(sim.status.time_s.toFixed(2)).toBe('0.00');
+    expect(sim.status.steps_per_s).toBe(0);
+  });
   it('finds the history row of a simulation event', () => {
     expect(historyRowOf({ type: 'simulation', last: { step: 3, time_s: 1, cells: 2, mean_stress: 0.1, max_stress: 0.2 } })?.step).toBe(3);
-    expect(historyRowOf({ type: 'simulation', step: 4, time_s: 1, cells: 2, mean_stress: 0.1, max_stress: 0.2 })?.step).toBe(4);
+    expect(historyRowOf({ type: 'simulation', step: 4, time_s: 1, cells: 2, mean_stress: 0.1, max_stress: 0.2 })).toBeNull();
     expect(historyRowOf({ type: 'simulation', step: 4 })).toBeNull();
   });
   it('keeps one fitness point per generation in order', () => {

@@ -73,13 +73,17 @@
     if (!r) return;
     if (previewOnly) {
       preview = r;
-      const list = Array.isArray(r.cells) ? r.cells : [];
-      const size = app.cellTypes[0]?.radius_um ?? 5;
-      app.scene?.setPreviewCells(list.map((c) => ({ position_um: c.position_um, typeIndex: app.typeIndex(c.type) })), size);
+      const list = r.preview_cells ?? [];
+      const types = r.cell_types ?? [];
+      const index = (t: string) => (types.length ? Math.max(0, types.findIndex((x) => x.name === t)) : app.typeIndex(t));
+      const size = types[0]?.radius_um ?? app.cellTypes[0]?.radius_um ?? 5;
+      app.scene?.setPreviewCells(list.map((c) => ({ position_um: c.position_um, typeIndex: index(c.type) })), size);
     } else {
       preview = null;
       app.scene?.setPreviewCells([], 1);
       app.toast(`Placed ${populateCount(r)} cells`);
+      // A populate stores the types it used: the legend and the colours need them.
+      await app.loadCellTypes();
       await app.loadCells();
     }
   }

@@ -4,7 +4,7 @@
   // each with a rating (0–1) that weighs into the next breeding; and the paper's Fig. 8 view of the
   // best phenotype's hull against the target hull with the shortest-distance segments.
   import type { App } from '../lib/app.svelte';
-  import type { BestTarget, JobStarted } from '../lib/api';
+  import type { BestTarget, RunStarted } from '../lib/api';
   import FolderBrowser from './FolderBrowser.svelte';
   import Param from './Param.svelte';
   import Plot from './Plot.svelte';
@@ -15,6 +15,7 @@
   let name = $state('run-1');
   let generations = $state<number | null>(null);
   let population = $state<number | null>(null);
+  let particles = $state<number | null>(null);
   let replace = $state(false);
   let browsing = $state(false);
   let ratings = $state<Record<number, number>>({});
@@ -26,8 +27,9 @@
     if (opt.run) void app.attempt(() => opt.load());
   });
 
-  async function follow(job: JobStarted | undefined) {
+  async function follow(job: RunStarted | undefined) {
     if (!job) return;
+    if (job.run) opt.run = job.run;
     opt.jobId = job.job;
     app.saver.change({ run: opt.run });
     const r = await app.attempt(() => app.finishJob(job.job));
@@ -42,14 +44,20 @@
     const body: Record<string, unknown> = { experiment, name, replace };
     if (generations) body.generations = generations;
     if (population) body.population = population;
+    if (particles) body.particles = particles;
     opt.run = name;
     opt.points = [];
-    await follow(await app.attempt(() => app.api.post<JobStarted>('/api/v1/runs', body)));
+    await follow(await app.attempt(() => app.api.post<RunStarted>('/api/v1/runs', body)));
+  }
+
+  /** POST /runs/{name}/pause: the run stops after the generation in progress; its job ends cancelled. */
+  async function pause() {
+    if (opt.run) await app.attempt(() => app.api.post(`/api/v1/runs/${encodeURIComponent(opt.run)}/pause`));
   }
 
   async function resume() {
     if (!opt.run) return;
-    await follow(await app.attempt(() => app.api.post<JobStarted>(`/api/v1/runs/${encodeURIComponent(opt.run)}/resume`)));
+    await follow(await app.attempt(() => app.api.post<RunStarted>(`/api/v1/runs/${encodeURIComponent(opt.run)}/resume`)));
   }
 
   async function sendRatings() {
@@ -86,10 +94,11 @@
   <label class="field" title="The name the run is stored under"><span>Run name</span><input type="text" bind:value={name} data-testid="opt-name" /></label>
   <Param label="Generations" unit="" tip="Generations to breed (empty: the experiment's)" min={1} step={1} slider={false} bind:value={generations} testid="opt-generations" />
   <Param label="Population" unit="genomes" tip="Genomes per generation (empty: the experiment's)" min={2} step={1} slider={false} bind:value={population} testid="opt-population" />
+  <Param label="Particles" unit="per cell" tip="Particles per cell in the evaluations (empty: the experiment's; fewer is faster)" min={1} step={1} slider={false} bind:value={particles} testid="opt-particles" />
   <label class="toggle" title="Overwrite a stored run of this name"><input type="checkbox" bind:checked={replace} data-testid="opt-replace" /> replace</label>
   <div class="row controls">
     <button class="primary" data-testid="opt-run" disabled={running} onclick={run}>▶ Run</button>
-    <button data-testid="opt-pause" disabled={!running} onclick={() => opt.jobId && app.cancelJob(opt.jobId)} title="Pause after the current generation (resume later)">Pause</button>
+    <button data-testid="opt-pause" disabled={!running} onclick={pause} title="Pause after the current generation (resume later)">Pause</button>
     <button data-testid="opt-resume" disabled={running || !opt.run} onclick={resume}>Resume</button>
   </div>
   <label class="field" title="Stored runs of this project"><span>Run</span>

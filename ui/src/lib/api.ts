@@ -156,6 +156,11 @@ export interface JobStarted {
   job: string;
 }
 
+/** POST /api/v1/runs and /runs/{name}/resume: 202 {job, run}. */
+export interface RunStarted extends JobStarted {
+  run: string;
+}
+
 /** The JSON shapes the UI reads (a subset of what the server sends; unknown keys are kept). */
 export interface JobStatus {
   id: string;
@@ -190,9 +195,9 @@ export interface BrowseAnswer {
 export interface Landmark {
   id: number;
   label: string;
-  /** The server's landmarks::to_json writes points_um; the plan says position_um: both read. */
-  points_um?: number[][];
-  position_um?: number[];
+  kind?: 'point' | 'curve' | 'closed_curve';
+  /** A point landmark's position is points_um[0] (LPS µm). */
+  points_um: number[][];
   visible: boolean;
   description?: string;
 }
@@ -216,7 +221,7 @@ export interface LandmarkSetInfo {
 }
 
 export function landmarkPosition(l: Landmark): [number, number, number] | null {
-  const p = l.position_um ?? l.points_um?.[0];
+  const p = l.points_um?.[0];
   return p && p.length >= 3 ? [p[0], p[1], p[2]] : null;
 }
 
@@ -246,17 +251,20 @@ export interface PreviewCell {
   position_um: [number, number, number];
 }
 
-/** to_json(PopulateResult). With preview: true the plan's "cells" is the list of cells to be
- *  placed, where a stored populate answers the count under the same key: both are read. */
+/** POPULATED (docs/protocol.md "Cells and population"); a preview adds PREVIEW's
+ *  `preview_cells` (population order) and `cell_types` (the legend). */
 export interface PopulateAnswer {
-  cells: number | PreviewCell[];
+  selection: string;
+  cells: number;
   per_type: Record<string, number>;
   expected_cells?: number;
   covered?: number;
+  preview_cells?: PreviewCell[];
+  cell_types?: CellType[];
 }
 
 export function populateCount(a: PopulateAnswer): number {
-  return Array.isArray(a.cells) ? a.cells.length : a.cells;
+  return a.preview_cells ? a.preview_cells.length : a.cells;
 }
 
 export interface HistoryRow {
@@ -274,7 +282,10 @@ export interface SimulationStatus {
   cells: number;
   particles: number;
   steps_per_s: number;
-  speed?: number | null;
+  speed?: { steps_per_s: number | null; frame_every: number };
+  history_stride?: number;
+  /** The newest history row (every STATUS and "simulation" event). */
+  last?: HistoryRow;
   history?: HistoryRow[];
 }
 

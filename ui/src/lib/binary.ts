@@ -151,12 +151,12 @@ export function decodeImage(buffer: ArrayBuffer | ArrayBufferView): GreyImage {
   return { width, height, pixels };
 }
 
-/** Fields of the BFRM header, in order, that the plan lists (byte offsets). */
+/** Fields of the BFRM header (docs/protocol.md "The frame format"), byte offsets. */
 export const kFrameHeader = {
   flags: 8, step: 12, timeS: 16, cells: 20, particles: 24, fieldCount: 28, origin: 32, scale: 44,
-  /** The listed fields end here; a longer header (the plan says 48, its fields add up to 56) is
-   *  accepted and its extra bytes skipped: the payload is found from the end of the message. */
-  minBytes: 56,
+  positionBytes: 56,
+  /** The header's length: the positions start here. */
+  bytes: 64,
 } as const;
 
 export const kFlagQuantised = 1;
@@ -167,20 +167,23 @@ export function framePositionBytes(particles: number, quantised: boolean): numbe
   return quantised ? Math.ceil((particles * 6) / 4) * 4 : particles * 12;
 }
 
-/** BFRM: the header (kFrameHeader), positions, then per cell u32 first_particle, u32 type index,
- *  f32 stress, f32 field value. */
+/** BFRM: the 64-byte header (kFrameHeader), positions (the header's byte count), then per-cell
+ *  columns u32 first_particle[C], u32 type[C], f32 stress[C], f32 field[C]. */
 export function decodeFrame(buffer: ArrayBuffer | ArrayBufferView): Frame {
   const dv = view(buffer);
-  checkMagic(dv, 'BFRM', kFrameHeader.minBytes);
+  checkMagic(dv, 'BFRM', kFrameHeader.bytes);
   const h = kFrameHeader;
   const flags = dv.getUint32(h.flags, kLittle);
   const cells = dv.getUint32(h.cells, kLittle);
   const particles = dv.getUint32(h.particles, kLittle);
   const quantised = (flags & kFlagQuantised) !== 0;
-  const payload = framePositionBytes(particles, quantised) + cells * kCellBytes;
-  const headerBytes = dv.byteLength - payload;
-  if (headerBytes < h.minBytes || headerBytes % 4 !== 0)
-    throw new BinaryFormatError('BFRM', `${dv.byteLength} bytes do not hold ${particles} particles and ${cells} cells after a ${h.minBytes}-byte header`);
+  const positionBytes = dv.getUint32(h.positionBytes, kLittle);
+  if (positionBytes !== framePositionBytes(particles, quantised))
+    throw new BinaryFormatError('BFRM', `a position block of ${positionBytes} bytes does not hold ${particles} particles`);
+  const want = h.bytes + positionBytes + cells * kCellBytes;
+  if (dv.byteLength !== want)
+    throw new BinaryFormatError('BFRM', `${dv.byteLength} bytes, expected ${want} for ${particles} particles and ${cells} cells`);
+  const headerBytes = h.bytes;
   const origin = f32(dv, h.origin, 3);
   const scale = f32(dv, h.scale, 3);
   const positions = new Float32Array(particles * 3);
@@ -194,12 +197,12 @@ export function decodeFrame(buffer: ArrayBuffer | ArrayBufferView): Frame {
   const typeIndex = new Uint32Array(cells);
   const stress = new Float32Array(cells);
   const field = new Float32Array(cells);
-  let o = headerBytes + framePositionBytes(particles, quantised);
-  for (let c = 0; c < cells; ++c, o += kCellBytes) {
-    firstParticle[c] = dv.getUint32(o, kLittle);
-    typeIndex[c] = dv.getUint32(o + 4, kLittle);
-    stress[c] = dv.getFloat32(o + 8, kLittle);
-    field[c] = dv.getFloat32(o + 12, kLittle);
+  const columns = headerBytes + positionBytes;
+  for (let c = 0; c < cells; ++c) {
+    firstParticle[c] = dv.getUint32(columns + 4 * c, kLittle);
+    typeIndex[c] = dv.getUint32(columns + 4 * (cells + c), kLittle);
+    stress[c] = dv.getFloat32(columns + 4 * (2 * cells + c), kLittle);
+    field[c] = dv.getFloat32(columns + 4 * (3 * cells + c), kLittle);
     if (firstParticle[c] > particles || (c > 0 && firstParticle[c] < firstParticle[c - 1]))
       throw new BinaryFormatError('BFRM', `cell ${c}'s first particle ${firstParticle[c]} is out of order or past ${particles}`);
   }

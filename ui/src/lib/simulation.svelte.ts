@@ -10,15 +10,10 @@ import type { Stream, StreamEvent } from './stream';
 /** Rows of the plots kept in the browser (older ones are thinned by half). */
 export const kMaxHistory = 2000;
 
-/** The history row an event carries: the plan says "the last history row"; its key is read as
- *  "last", "history_row" or "row", else the event's own fields when it has mean_stress. */
+/** The history row a "simulation" event carries: `last`, the newest row (docs/protocol.md). */
 export function historyRowOf(e: Record<string, unknown>): HistoryRow | null {
-  for (const k of ['last', 'history_row', 'row']) {
-    const r = e[k] as HistoryRow | undefined;
-    if (r && typeof r === 'object' && typeof r.step === 'number') return r;
-  }
-  if (typeof e.mean_stress === 'number' && typeof e.step === 'number') return e as unknown as HistoryRow;
-  return null;
+  const r = e.last as HistoryRow | undefined;
+  return r && typeof r === 'object' && typeof r.step === 'number' ? r : null;
 }
 
 /** Appends a row unless its step is already there; halves the rows past the cap. */
@@ -28,8 +23,11 @@ export function appendHistory(rows: HistoryRow[], row: HistoryRow, cap = kMaxHis
   return out.length > cap ? out.filter((_, i) => i % 2 === 0 || i === out.length - 1) : out;
 }
 
+/** The status before any simulation; GET /api/v1/simulation answers just {"status": "none"}. */
+export const kNoSimulation: SimulationStatus = { status: 'none', step: 0, time_s: 0, cells: 0, particles: 0, steps_per_s: 0 };
+
 export class SimulationModel {
-  status = $state<SimulationStatus>({ status: 'none', step: 0, time_s: 0, cells: 0, particles: 0, steps_per_s: 0 });
+  status = $state<SimulationStatus>({ ...kNoSimulation });
   history = $state<HistoryRow[]>([]);
   colourMode = $state<ColourMode>('type');
   frameCount = $state(0);
@@ -49,12 +47,13 @@ export class SimulationModel {
 
   async refresh(): Promise<void> {
     const s = await this.api.get<SimulationStatus>('/api/v1/simulation');
-    this.status = s;
+    // The numbers the panel shows stay defined when the answer is {"status": "none"}.
+    this.status = { ...kNoSimulation, ...s };
     this.history = s.history ?? [];
   }
 
   event(e: StreamEvent): void {
-    const { type: _type, ...rest } = e;
+    const { type: _type, last: _last, ...rest } = e;
     this.status = { ...this.status, ...(rest as Partial<SimulationStatus>) };
     const row = historyRowOf(e);
     if (row) this.history = appendHistory(this.history, row);
