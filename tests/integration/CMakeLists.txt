@@ -21,7 +21,7 @@ find_program(BOODLE_NPM npm)
 if(BOODLE_NODE)
   add_test(NAME ui_e2e COMMAND ${BOODLE_NODE} ${boodle_ui_dir}/e2e/run.mjs
     --boodle $<TARGET_FILE:boodle> --out ${CMAKE_CURRENT_BINARY_DIR}/e2e-shots)
-  set_tests_properties(ui_e2e PROPERTIES LABELS CLI TIMEOUT 900 SKIP_RETURN_CODE 77
+  set_tests_properties(ui_e2e PROPERTIES LABELS CLI TIMEOUT 1800 SKIP_RETURN_CODE 77
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} RESOURCE_LOCK boodle_ui)
 endif()
 if(BOODLE_NPM)

@@ -20,8 +20,9 @@ import assert from 'node:assert/strict';
 
 const kSkip = 77;
 const kChromium = process.env.BOODLE_CHROMIUM ?? '/usr/bin/chromium';
-const kStepMs = 60_000;
-const kGaMs = 300_000;
+// Generous bounds: CI runs this against the ASan build (several times slower) beside other tests.
+const kStepMs = 180_000;
+const kGaMs = 600_000;
 const here = dirname(fileURLToPath(import.meta.url));
 const repo = resolve(here, '../..');
 
