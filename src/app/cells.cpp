@@ -59,13 +59,13 @@ Expected<Populated> populate_state(const OpenState& s, const PopulateRequest& r,
     return make_error(ErrorCode::kInvalidArgument, "selection '" + r.selection + "' of " + s.name,
                       "the selection is empty, so no cells were placed",
                       "a selection with at least one voxel");
-  auto scan = scans::load_scan(s.project, r.state.series, r.state.index);
+  auto scan = state_scan(s, r.state, r.cache);
   if (!scan) return scan.error();
   if (auto c = check_stop(progress, kPopulate, "populating"); !c) return c.error();
   population::PopulateOptions options;
   options.seed = r.seed;
   options.target_count = r.count;
-  auto placed = population::populate(scan->cloud, sel->result, *rules, options);
+  auto placed = population::populate((*scan)->cloud, sel->result, *rules, options);
   if (!placed) return placed.error();
   Populated out{{}, std::move(placed->population), std::move(*rules)};
   PopulateResult& sum = out.summary;
@@ -77,7 +77,7 @@ Expected<Populated> populate_state(const OpenState& s, const PopulateRequest& r,
   sum.covered = placed->covered;
   sum.gather_radius_um = out.rules.gather_radius();
   sum.expected_cells = population::expected_cell_count(
-      static_cast<double>(sel->result.size()) * scan->grey.geometry.voxel_volume_um3(),
+      static_cast<double>(sel->result.size()) * (*scan)->grey.geometry.voxel_volume_um3(),
       sum.gather_radius_um);
   sum.seed = r.seed;
   return out;

@@ -124,13 +124,14 @@ Expected<void> require_name(const std::string& name) {
 
 // The request evaluated over the state's voxel cloud, with its stats; nothing is stored.
 Expected<store::StoredSelection> evaluate_request(const OpenState& s, const SelectRequest& r) {
-  auto scan = scans::load_scan(s.project, r.state.series, r.state.index);
+  auto scan = state_scan(s, r.state, r.cache);
   if (!scan) return scan.error();
   store::StoredSelection out;
   out.name = r.name;
-  auto made = is_combination(r.mode) ? combine(s, r, out) : from_landmarks(s, r, scan->cloud, out);
+  auto made =
+      is_combination(r.mode) ? combine(s, r, out) : from_landmarks(s, r, (*scan)->cloud, out);
   if (!made) return made.error();
-  out.stats = lm::selection_stats(out.result, scan->cloud);
+  out.stats = lm::selection_stats(out.result, (*scan)->cloud);
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "boodle/app/scan_cache.hpp"
 #include "boodle/app/scans.hpp"
 #include "boodle/scans/scans.hpp"
 
@@ -14,16 +15,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// An open state with its processed scan.
+/// An open state with its processed scan (shared with the cache, if any).
 struct LoadedState {
   OpenState open;
-  preprocess::ProcessedScan scan;
+  std::shared_ptr<const preprocess::ProcessedScan> scan_ptr;
+  [[nodiscard]] const preprocess::ProcessedScan& scan() const { return *scan_ptr; }
 };
 
-Expected<LoadedState> load_state(const StateRef& ref) {
+Expected<LoadedState> load_state(const StateRef& ref, ScanCache* cache) {
   auto s = open_state(ref);
   if (!s) return s.error();
-  auto scan = scans::load_scan(s->project, ref.series, ref.index);
+  auto scan = state_scan(*s, ref, cache);
   if (!scan) return scan.error();
   return LoadedState{std::move(*s), std::move(*scan)};
 }
@@ -55,8 +57,8 @@ Expected<ProjectOverview> project_overview(const fs::path& project) {
   return out;
 }
 
-Expected<StateSummary> state_summary(const StateRef& ref) {
-  auto loaded = load_state(ref);
+Expected<StateSummary> state_summary(const StateRef& ref, ScanCache* cache) {
+  auto loaded = load_state(ref, cache);
   if (!loaded) return loaded.error();
   auto record = loaded->open.project.scan(loaded->open.state.scan_id);
   if (!record) return record.error();
@@ -67,7 +69,7 @@ Expected<StateSummary> state_summary(const StateRef& ref) {
   out.cache_key = record->cache_key;
   out.stats = nlohmann::json::parse(record->stats_json, nullptr, /*allow_exceptions=*/false);
   if (!out.stats.is_object()) out.stats = nlohmann::json::object();
-  const auto& scan = loaded->scan;
+  const auto& scan = loaded->scan();
   out.grid = scan.labels.geometry;
   out.voxels = scan.cloud.size();
   out.mesh_vertices = scan.mesh.vertices_um.size();
@@ -82,12 +84,13 @@ Expected<StateSummary> state_summary(const StateRef& ref) {
   return out;
 }
 
-Expected<VoxelCloudView> voxel_cloud(const StateRef& ref, std::size_t max_points) {
+Expected<VoxelCloudView> voxel_cloud(const StateRef& ref, std::size_t max_points,
+                                     ScanCache* cache) {
   if (max_points == 0)
     return make_error(ErrorCode::kInvalidArgument, "max_points", "0", "at least 1");
-  auto loaded = load_state(ref);
+  auto loaded = load_state(ref, cache);
   if (!loaded) return loaded.error();
-  const auto& cloud = loaded->scan.cloud;
+  const auto& cloud = loaded->scan().cloud;
   const std::size_t n = cloud.size();
   // The binary format counts in u32; a cloud that large does not reach a browser anyway.
   if (n > std::numeric_limits<std::uint32_t>::max())
@@ -111,10 +114,10 @@ Expected<VoxelCloudView> voxel_cloud(const StateRef& ref, std::size_t max_points
   return out;
 }
 
-Expected<StateMesh> state_mesh(const StateRef& ref) {
-  auto loaded = load_state(ref);
+Expected<StateMesh> state_mesh(const StateRef& ref, ScanCache* cache) {
+  auto loaded = load_state(ref, cache);
   if (!loaded) return loaded.error();
-  return StateMesh{loaded->open.name, std::move(loaded->scan.mesh)};
+  return StateMesh{loaded->open.name, loaded->scan().mesh};
 }
 
 Expected<ViewAxis> parse_view_axis(std::string_view name, std::string_view where) {
@@ -182,22 +185,22 @@ Thumbnail project_max_intensity(const preprocess::VoxelCloud& cloud, const volum
 
 }  // namespace
 
-Expected<Thumbnail> thumbnail(const ThumbnailRequest& r) {
+Expected<Thumbnail> thumbnail(const ThumbnailRequest& r, ScanCache* cache) {
   if (r.size < 8 || r.size > 1024)
     return make_error(ErrorCode::kInvalidArgument, "size", std::to_string(r.size),
                       "8 to 1024 pixels");
-  auto loaded = load_state(r.state);
+  auto loaded = load_state(r.state, cache);
   if (!loaded) return loaded.error();
   Thumbnail out =
-      project_max_intensity(loaded->scan.cloud, loaded->scan.labels.geometry, r.axis, r.size);
+      project_max_intensity(loaded->scan().cloud, loaded->scan().labels.geometry, r.axis, r.size);
   out.state_name = loaded->open.name;
   return out;
 }
 
-Expected<PickResult> pick_voxel(const PickRequest& r) {
-  auto loaded = load_state(r.state);
+Expected<PickResult> pick_voxel(const PickRequest& r, ScanCache* cache) {
+  auto loaded = load_state(r.state, cache);
   if (!loaded) return loaded.error();
-  auto hit = pick_voxel(loaded->scan, r.origin_um, r.direction);
+  auto hit = pick_voxel(loaded->scan(), r.origin_um, r.direction);
   if (!hit) return hit.error();
   hit->state_name = loaded->open.name;
   return hit;

@@ -22,7 +22,7 @@ target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 boodle_add_test(test_app SOURCES app_test.cpp app_optimise_test.cpp app_preview_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_report SOURCES app_report_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_live SOURCES app_live_simulation_test.cpp app_session_test.cpp LIBS boodle::app)
-boodle_add_test(test_app_view SOURCES app_view_test.cpp LIBS boodle::app)
+boodle_add_test(test_app_view SOURCES app_view_test.cpp app_scan_cache_test.cpp LIBS boodle::app)
 boodle_add_test(test_optimize SOURCES optimize_genome_test.cpp optimize_ga_test.cpp optimize_fitness_test.cpp
   optimize_experiment_test.cpp
   optimize_codec_test.cpp

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "boodle/app/scan_cache.hpp"
 #include "boodle/app/state.hpp"
 #include "boodle/core/progress.hpp"
 #include "boodle/population/populate.hpp"
@@ -43,6 +44,7 @@ struct PopulateRequest {
   std::optional<std::size_t> count;  ///< stop after this many cells
   std::uint64_t seed = 0;            ///< same seed, same cells
   bool keep = false;                 ///< keep the cells populated from this selection before
+  ScanCache* cache = nullptr;  ///< where the state's scan is read from (not owned); null: loaded
 };
 
 struct PopulateResult {

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "boodle/app/scan_cache.hpp"
 #include "boodle/app/state.hpp"
 #include "boodle/landmarks/selection.hpp"
 
@@ -40,7 +41,8 @@ struct SelectRequest {
   std::optional<Eigen::Vector3d> view_dir;
   std::optional<double> depth_min_um, depth_max_um, slice_thickness_um;
   std::string a, b;
-  bool replace = false;  ///< overwrite a selection of the same name
+  bool replace = false;        ///< overwrite a selection of the same name
+  ScanCache* cache = nullptr;  ///< where the state's scan is read from (not owned); null: loaded
 };
 
 /// A selection as stored (without its voxels).

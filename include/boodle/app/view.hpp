@@ -2,7 +2,9 @@
 /// Workflow operations that show a project to a viewer (the server's 3D view, the time-series
 /// strip and the import dialogue): the project overview, a state's summary, its voxel cloud
 /// (subsampled), its mesh and a thumbnail, exact ray picking against its voxels, and a folder
-/// listing limited to allowed roots. Positions are LPS µm, as everywhere in Boodle.
+/// listing limited to allowed roots. Positions are LPS µm, as everywhere in Boodle. The
+/// functions that read a state's scan take an optional ScanCache (not owned; null: load afresh)
+/// and give the same results with or without it.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "boodle/app/scan_cache.hpp"
 #include "boodle/app/state.hpp"
 #include "boodle/preprocess/processed_scan.hpp"
 #include "boodle/volume/io.hpp"
@@ -42,7 +45,8 @@ struct StateSummary {
   Eigen::Vector3d bounds_max_um = Eigen::Vector3d::Zero();
   float grey_min = 0, grey_max = 0;  ///< over the voxel cloud (0 if empty)
 };
-[[nodiscard]] Expected<StateSummary> state_summary(const StateRef& state);
+[[nodiscard]] Expected<StateSummary> state_summary(const StateRef& state,
+                                                   ScanCache* cache = nullptr);
 
 /// Every `stride`-th voxel of a state's cloud, stride = ceil(total / max_points), so at most
 /// max_points; structure of arrays in cloud order.
@@ -57,14 +61,15 @@ struct VoxelCloudView {
   [[nodiscard]] std::size_t count() const { return voxels.size(); }
 };
 /// `max_points` must be >= 1 (kInvalidArgument at "max_points").
-[[nodiscard]] Expected<VoxelCloudView> voxel_cloud(const StateRef& state, std::size_t max_points);
+[[nodiscard]] Expected<VoxelCloudView> voxel_cloud(const StateRef& state, std::size_t max_points,
+                                                   ScanCache* cache = nullptr);
 
 /// The state's display surface (LPS µm); empty when the import made no mesh.
 struct StateMesh {
   std::string state_name;
   preprocess::TriangleMesh mesh;
 };
-[[nodiscard]] Expected<StateMesh> state_mesh(const StateRef& state);
+[[nodiscard]] Expected<StateMesh> state_mesh(const StateRef& state, ScanCache* cache = nullptr);
 
 /// The world axis a thumbnail looks along.
 enum class ViewAxis { kX, kY, kZ };
@@ -87,7 +92,8 @@ struct ThumbnailRequest {
   std::uint32_t size = 96;  ///< 8..1024
   ViewAxis axis = ViewAxis::kZ;
 };
-[[nodiscard]] Expected<Thumbnail> thumbnail(const ThumbnailRequest& request);
+[[nodiscard]] Expected<Thumbnail> thumbnail(const ThumbnailRequest& request,
+                                            ScanCache* cache = nullptr);
 
 /// A ray in LPS µm; `direction` need not be unit length but must not be zero.
 struct PickRequest {
@@ -108,7 +114,8 @@ struct PickResult {
 };
 /// Errors: a zero or non-finite direction or origin (kInvalidArgument at "direction" /
 /// "origin_um"), the state's.
-[[nodiscard]] Expected<PickResult> pick_voxel(const PickRequest& request);
+[[nodiscard]] Expected<PickResult> pick_voxel(const PickRequest& request,
+                                              ScanCache* cache = nullptr);
 /// The same against a loaded scan (tests, and callers that hold the scan already).
 [[nodiscard]] Expected<PickResult> pick_voxel(const preprocess::ProcessedScan& scan,
                                               const Eigen::Vector3d& origin_um,
