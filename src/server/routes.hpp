@@ -1,9 +1,11 @@
 #pragma once
-/// What every group of routes shares: the session's options, hub and jobs. Each routes_*.cpp adds
-/// its routes to the Router with one add_*_routes function, called by api.cpp.
+/// What every group of routes shares: the session's options, scan cache, hub and jobs. Each
+/// routes_*.cpp adds its routes to the Router with one add_*_routes function, called by api.cpp.
 
+#include "boodle/app/scan_cache.hpp"
 #include "boodle/server/api.hpp"
 #include "boodle/server/hub.hpp"
+#include "decode.hpp"
 #include "jobs.hpp"
 #include "router.hpp"
 
@@ -12,9 +14,22 @@ namespace boodle::server {
 struct ApiContext {
   explicit ApiContext(ApiOptions o) : options(std::move(o)), jobs(hub) {}
   ApiOptions options;
+  app::ScanCache scans;  ///< the processed scans the views of states read, loaded once each
   Hub hub;
   Jobs jobs;  ///< after hub: destroyed (joined) before it
 };
+
+/// A decoded (request, preview?) pair of a route that previews or stores (selections,
+/// populate): `preview(request)` or `store(request)`, the request reading the session's scan
+/// cache; or the decoding's error.
+template <class Request, class Preview, class Store>
+[[nodiscard]] Response answer_preview_or_store(Expected<std::pair<Request, bool>> decoded,
+                                               ApiContext& context, Preview preview, Store store) {
+  if (!decoded) return error_response(decoded.error());
+  auto& [request, is_preview] = *decoded;
+  request.cache = &context.scans;
+  return is_preview ? answer(preview(request)) : answer(store(request));
+}
 
 /// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel;
 /// GET/PUT /api/v1/session; POST /api/v1/save.

@@ -114,12 +114,11 @@ void add_cell_routes(Router& router, ApiContext& context) {
                return answer_decoded(decode_remove(on.fields(), on.state), app::remove_cells);
              }));
   router.add("POST", path("/populate"),
-             state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_populate(on.fields(), on.state);
-               if (!r) return error_response(r.error());
-               const auto& [populate, preview] = *r;
-               return preview ? answer(app::preview_population(populate))
-                              : answer(app::populate_selection(populate));
+             state_route(project, Body::kJson, [&context](const StateRequest& on) {
+               return answer_preview_or_store(
+                   decode_populate(on.fields(), on.state), context,
+                   [](const app::PopulateRequest& r) { return app::preview_population(r); },
+                   [](const app::PopulateRequest& r) { return app::populate_selection(r); });
              }));
 }
 

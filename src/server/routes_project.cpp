@@ -28,28 +28,28 @@ std::vector<fs::path> allowed_roots(const ApiOptions& options) {
 }
 
 // The state's voxel cloud, at most ?max_points of them.
-Response get_cloud(const StateRequest& on) {
+Response get_cloud(ApiContext& context, const StateRequest& on) {
   auto max_points = query_integer(on.request, "max_points", 1'000'000, 1,
                                   std::numeric_limits<std::uint32_t>::max());
   if (!max_points) return error_response(max_points.error());
-  auto cloud = app::voxel_cloud(on.state, static_cast<std::size_t>(*max_points));
+  auto cloud = app::voxel_cloud(on.state, static_cast<std::size_t>(*max_points), &context.scans);
   if (!cloud) return error_response(cloud.error());
   return binary_response(encode_cloud(*cloud));
 }
 
-Response get_mesh(const StateRequest& on) {
-  auto mesh = app::state_mesh(on.state);
+Response get_mesh(ApiContext& context, const StateRequest& on) {
+  auto mesh = app::state_mesh(on.state, &context.scans);
   if (!mesh) return error_response(mesh.error());
   return binary_response(encode_mesh(mesh->mesh));
 }
 
 // A ?size-pixel thumbnail along ?axis.
-Response get_thumbnail(const StateRequest& on) {
+Response get_thumbnail(ApiContext& context, const StateRequest& on) {
   auto size = query_integer(on.request, "size", 96, 8, 1024);
   if (!size) return error_response(size.error());
   auto axis = app::parse_view_axis(on.request.param("axis").value_or("z"), "query ?axis");
   if (!axis) return error_response(axis.error());
-  auto image = app::thumbnail({on.state, static_cast<std::uint32_t>(*size), *axis});
+  auto image = app::thumbnail({on.state, static_cast<std::uint32_t>(*size), *axis}, &context.scans);
   if (!image) return error_response(image.error());
   return binary_response(encode_image(*image));
 }
@@ -114,8 +114,10 @@ Response post_import(ApiContext& context, const Request& request) {
   auto import = decode_import(context, request);
   if (!import) return error_response(import.error());
   const std::string job = context.jobs.start(
-      "import", [import = std::move(*import)](Progress& progress) -> Expected<json> {
+      "import", [&context, import = std::move(*import)](Progress& progress) -> Expected<json> {
         auto result = app::import_scan(import, &progress);
+        // The state may point at another scan now; its cached one would only take memory.
+        context.scans.invalidate({import.project, import.series, import.index});
         if (!result) return result.error();
         return app::to_json(*result);
       });
@@ -129,16 +131,23 @@ void add_project_routes(Router& router, ApiContext& context) {
     return answer(app::project_overview(context.options.project));
   });
   const auto& project = context.options.project;
-  router.add("GET", kState, state_route(project, Body::kNone, [](const StateRequest& on) {
-               return answer(app::state_summary(on.state));
+  router.add("GET", kState, state_route(project, Body::kNone, [&context](const StateRequest& on) {
+               return answer(app::state_summary(on.state, &context.scans));
              }));
-  router.add("GET", std::string(kState) + "/cloud", state_route(project, Body::kNone, get_cloud));
-  router.add("GET", std::string(kState) + "/mesh", state_route(project, Body::kNone, get_mesh));
+  // The views of a state share the session's scan cache (ApiContext::scans).
+  const auto with_context = [&context](Response (*view)(ApiContext&, const StateRequest&)) {
+    return [&context, view](const StateRequest& on) { return view(context, on); };
+  };
+  router.add("GET", std::string(kState) + "/cloud",
+             state_route(project, Body::kNone, with_context(get_cloud)));
+  router.add("GET", std::string(kState) + "/mesh",
+             state_route(project, Body::kNone, with_context(get_mesh)));
   router.add("GET", std::string(kState) + "/thumbnail",
-             state_route(project, Body::kNone, get_thumbnail));
+             state_route(project, Body::kNone, with_context(get_thumbnail)));
   router.add("POST", "/api/v1/pick", [&context](const Request& r, const RouteArgs&) {
-    return answer_decoded(decode_pick(context, r),
-                          [](const app::PickRequest& pick) { return app::pick_voxel(pick); });
+    return answer_decoded(decode_pick(context, r), [&context](const app::PickRequest& pick) {
+      return app::pick_voxel(pick, &context.scans);
+    });
   });
   router.add("GET", "/api/v1/browse",
              [&context](const Request& r, const RouteArgs&) { return get_browse(context, r); });

@@ -84,12 +84,12 @@ void add_selection_routes(Router& router, ApiContext& context) {
   router.add("GET", one, state_route(project, Body::kNone, [](const StateRequest& on) {
                return answer(app::load_selection(on.state, on.args.at("name")));
              }));
-  router.add("POST", kSelections, state_route(project, Body::kJson, [](const StateRequest& on) {
-               auto r = decode_select(on.fields(), on.state);
-               if (!r) return error_response(r.error());
-               const auto& [select, preview] = *r;
-               return preview ? answer(app::preview_selection(select))
-                              : answer(app::make_selection(select));
+  router.add("POST", kSelections,
+             state_route(project, Body::kJson, [&context](const StateRequest& on) {
+               return answer_preview_or_store(
+                   decode_select(on.fields(), on.state), context,
+                   [](const app::SelectRequest& r) { return app::preview_selection(r); },
+                   [](const app::SelectRequest& r) { return app::make_selection(r); });
              }));
   router.add("DELETE", one, state_route(project, Body::kNone, [](const StateRequest& on) {
                const std::string& name = on.args.at("name");
