@@ -6,8 +6,10 @@
 //   landmarks  labelled spheres (CSS2D labels)
 //   cells      the stored cells as instanced spheres coloured by type (set once per load)
 //   preview    the cells a populate preview would place, as points
-//   frame      simulation particles: one dynamic BufferGeometry, grown by doubling, no per-particle
-//              matrices
+//   frame      simulation particles: one THREE.Points whose dynamic BufferAttributes are updated in
+//              place (grown by doubling, no per-particle matrices). The time from a frame's
+//              setFrame to the end of its renderNow (drawing finished) goes to the container's
+//              data-render-ms, the frames drawn to data-frames (bench/serve_perf.sh reads them).
 //   fig8       the best phenotype's hull, the target hull and the shortest-distance segments
 
 import * as THREE from 'three';
@@ -96,6 +98,8 @@ export class Scene3D {
   private cells: THREE.InstancedMesh | null = null;
   private preview: THREE.Points | null = null;
   private frame: { points: THREE.Points; capacity: number } | null = null;
+  private frameStart: number | null = null;  // performance.now() at the frame's setFrame
+  private framesDrawn = 0;
   private highlight: Set<number> | null = null;
   private cellsVisible = true;
   private pending = false;
@@ -157,6 +161,16 @@ export class Scene3D {
     this.pending = false;
     this.renderer.render(this.scene, this.camera);
     this.labels.render(this.scene, this.camera);
+    if (this.frameStart !== null) this.frameDrawn(this.frameStart);
+  }
+
+  // A simulation frame is on screen: its upload and drawing time (gl.finish, so the time is the
+  // drawing's and not only its submission's; a frame is drawn at most once per stream message).
+  private frameDrawn(start: number): void {
+    this.frameStart = null;
+    this.renderer.getContext().finish();
+    this.container.dataset.renderMs = (performance.now() - start).toFixed(2);
+    this.container.dataset.frames = String(++this.framesDrawn);
   }
 
   private resize(): void {
@@ -380,6 +394,7 @@ export class Scene3D {
       if (this.cells) this.cells.visible = this.cellsVisible;
       return this.requestRender();
     }
+    this.frameStart = performance.now();
     // The simulated cells replace the stored ones on screen while frames come.
     if (this.cells) this.cells.visible = false;
     if (!this.frame || this.frame.capacity < frame.particles) {
