@@ -22,3 +22,11 @@ boodle_target_defaults(bench_sim_scaling)
 add_executable(bench_optimize optimize_bench.cpp)
 target_link_libraries(bench_optimize PRIVATE boodle::optimize boodle::store benchmark::benchmark)
 boodle_target_defaults(bench_optimize)
+
+# bench/serve_perf.sh's streaming half: the real server in-process and the tests' WebSocket
+# client (tests/server_client), so it needs the tests' targets.
+if(TARGET boodle_server_client)
+  add_executable(bench_serve serve_bench.cpp)
+  target_link_libraries(bench_serve PRIVATE boodle::server boodle::server_net boodle_server_client)
+  boodle_target_defaults(bench_serve)
+endif()
