@@ -56,3 +56,17 @@ if(BOODLE_WITH_MPI)
     message(STATUS "BOODLE_WITH_MPI: no MPI found (Debian: libopenmpi-dev); building without it")
   endif()
 endif()
+
+# pagmo2 (optional): NSGA-II and CMA-ES for the optimiser's "nsga2" and "cmaes" algorithms
+# (src/optimize/pagmo_adapter.cpp, the only file that includes pagmo). Without it, or with
+# -DBOODLE_WITH_PAGMO=OFF, the binary GA is the only algorithm and the rest of Boodle is the same.
+option(BOODLE_WITH_PAGMO "Build the pagmo2 algorithms (NSGA-II, CMA-ES) of boodle optimise" ON)
+set(BOODLE_HAVE_PAGMO OFF)
+if(BOODLE_WITH_PAGMO)
+  find_package(pagmo QUIET)
+  if(pagmo_FOUND)
+    set(BOODLE_HAVE_PAGMO ON)
+  else()
+    message(STATUS "BOODLE_WITH_PAGMO: no pagmo2 found (Debian: libpagmo-dev); building without it")
+  endif()
+endif()

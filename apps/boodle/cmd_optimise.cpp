@@ -22,6 +22,7 @@ struct OptimiseArgs {
   std::string project;
   std::string run;
   std::string resume;
+  std::string algorithm;  ///< "" : the experiment's
   bool replace = false;
   int generations = -1, population = -1, threads = 0;
   long long seed = -1, particles = -1;
@@ -58,6 +59,9 @@ Expected<app::OptimiseRequest> make_request(const OptimiseArgs& a) {
   request.project = a.project;
   request.run = request.resume ? a.resume : a.run;
   request.replace = a.replace;
+  if (a.algorithm == "binary") request.overrides.algorithm = optimize::Algorithm::kBinary;
+  if (a.algorithm == "nsga2") request.overrides.algorithm = optimize::Algorithm::kNsga2;
+  if (a.algorithm == "cmaes") request.overrides.algorithm = optimize::Algorithm::kCmaes;
   if (a.generations >= 0) request.overrides.generations = a.generations;
   if (a.population >= 0) request.overrides.population = a.population;
   if (a.seed >= 0) request.overrides.seed = static_cast<std::uint64_t>(a.seed);
@@ -232,6 +236,10 @@ void register_optimise(CLI::App& root, Registry& registry) {
   sub->add_option("--run", args->run, "Name of the run (default: the experiment's name)");
   sub->add_option("--resume", args->resume, "Continue this run from its last stored generation");
   sub->add_flag("--replace", args->replace, "Replace a stored run of the same name");
+  sub->add_option("--algorithm", args->algorithm,
+                  "binary (the paper's GA), nsga2 (pagmo2: shape and cell-count error) or cmaes "
+                  "(pagmo2: the scalar fitness); default: the experiment's ga.algorithm")
+      ->check(CLI::IsMember({"binary", "nsga2", "cmaes"}));
   sub->add_option("--generations", args->generations, "Generations (default: the experiment's)")
       ->check(CLI::Range(1, 1000000));
   sub->add_option("--population", args->population, "Genomes per generation")

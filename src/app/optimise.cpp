@@ -15,6 +15,7 @@
 #include "boodle/core/hash.hpp"
 #include "boodle/core/json_reader.hpp"
 #include "boodle/core/rng.hpp"
+#include "boodle/optimize/search.hpp"
 #include "boodle/scans/scans.hpp"
 
 namespace boodle::app {
@@ -115,6 +116,7 @@ Expected<void> check_genes_compile(const opt::Experiment& e, const opt::EvalSetu
 }
 
 void apply(const ExperimentOverrides& o, opt::Experiment& e) {
+  if (o.algorithm) e.ga.algorithm = *o.algorithm;
   if (o.generations) e.ga.generations = *o.generations;
   if (o.population) e.ga.population = *o.population;
   if (o.seed) e.ga.seed = *o.seed;
@@ -131,7 +133,8 @@ Expected<PreparedExperiment> prepare_experiment(const std::filesystem::path& exp
   auto e = opt::read_experiment(experiment_file);
   if (!e) return e.error();
   apply(overrides, *e);
-  if (auto ok = opt::check(e->ga, "--generations/--population/--seed over " + e->origin + "#/ga");
+  if (auto ok = opt::check_algorithm(
+          *e, "--algorithm/--generations/--population/--seed over " + e->origin);
       !ok)
     return ok.error();
   if (overrides.particles && (*overrides.particles < 1 || *overrides.particles > 1024))
@@ -190,6 +193,8 @@ json settings_json(const std::filesystem::path& file, const ExperimentOverrides&
             {"genes", genes_json(p.setup.genotype)},
             {"bit_count", p.setup.genotype.bit_count()}};
   s["particles"] = o.particles ? json(*o.particles) : json(nullptr);
+  // Only when overridden, so the settings of a binary run read as they always did.
+  if (o.algorithm) s["algorithm"] = opt::algorithm_name(*o.algorithm);
   return s;
 }
 
@@ -201,17 +206,25 @@ ExperimentOverrides overrides_of(const json& s) {
   o.seed = s.value("seed", std::uint64_t{1});
   if (s.contains("particles") && s["particles"].is_number_integer())
     o.particles = s["particles"].get<std::int64_t>();
+  for (opt::Algorithm a : {opt::Algorithm::kBinary, opt::Algorithm::kNsga2, opt::Algorithm::kCmaes})
+    if (s.value("algorithm", std::string()) == opt::algorithm_name(a)) o.algorithm = a;
   return o;
 }
 
 struct RunStart {
   PreparedExperiment prepared;
-  opt::GaCheckpoint checkpoint;
+  std::unique_ptr<opt::Search> search;
 };
+
+Expected<std::unique_ptr<opt::Search>> search_for(const PreparedExperiment& p) {
+  return opt::make_search(p.setup, p.experiment.ga, p.experiment.fitness.rating_weight);
+}
 
 /// A new run's record in the store, and its first checkpoint.
 Expected<RunStart> start_new(const OptimiseRequest& r, PreparedExperiment prepared,
                              store::Project& project) {
+  auto search = search_for(prepared);  // before the store changes: pagmo may refuse
+  if (!search) return search.error();
   auto existing = project.find_run(prepared.run);
   if (!existing) return existing.error();
   if (*existing && r.replace) {
@@ -233,27 +246,29 @@ Expected<RunStart> start_new(const OptimiseRequest& r, PreparedExperiment prepar
   record.settings_json = settings_json(r.experiment, r.overrides, prepared).dump();
   if (auto ok = project.create_run(record); !ok) return ok.error();
   RunStart s;
-  s.checkpoint.population =
-      opt::initial_population(prepared.experiment.ga, prepared.setup.genotype.bit_count());
+  s.search = std::move(*search);
   s.prepared = std::move(prepared);
   return s;
 }
 
-/// A stored run's checkpoint (generation 0 when it has none yet).
+/// A stored run's search, continued from its checkpoint and history (generation 0 when it has
+/// none yet).
 Expected<RunStart> start_resume(PreparedExperiment prepared, const store::Project& project) {
-  RunStart s;
+  auto search = search_for(prepared);
+  if (!search) return search.error();
   auto text = project.run_checkpoint(prepared.run);
   if (!text) return text.error();
-  if (text->empty()) {
-    s.checkpoint.population =
-        opt::initial_population(prepared.experiment.ga, prepared.setup.genotype.bit_count());
-  } else {
-    auto c = opt::checkpoint_from_json(json::parse(*text, nullptr, false),
-                                       prepared.setup.genotype.bit_count(),
-                                       "run '" + prepared.run + "' checkpoint");
-    if (!c) return c.error();
-    s.checkpoint = std::move(*c);
-  }
+  auto generations = project.run_generations(prepared.run);
+  if (!generations) return generations.error();
+  std::vector<json> history;
+  for (const store::GenerationRecord& g : *generations)
+    history.push_back(json::parse(g.history_json, nullptr, false));
+  const json checkpoint = text->empty() ? json(nullptr) : json::parse(*text, nullptr, false);
+  if (auto ok = (*search)->resume(checkpoint, history, "run '" + prepared.run + "' checkpoint");
+      !ok)
+    return ok.error();
+  RunStart s;
+  s.search = std::move(*search);
   s.prepared = std::move(prepared);
   return s;
 }
@@ -312,11 +327,12 @@ Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) 
   opt::Evaluator& evaluator = r.evaluator ? *r.evaluator : threads;
   OptimiseResult result;
   result.run = prep.run;
-  opt::GaCheckpoint checkpoint = std::move(start->checkpoint);
+  opt::Search& search = *start->search;
   if (r.resume)
     if (auto ok = project->set_run_status(result.run, "running"); !ok) return ok.error();
   double evaluated_s = 0;
-  for (; checkpoint.generation < ga.generations; ++result.evaluated) {
+  for (; search.next().generation < ga.generations; ++result.evaluated) {
+    const opt::GaCheckpoint& checkpoint = search.next();
     const std::int64_t g = checkpoint.generation;
     if (auto ok = check_stop(progress, "optimise " + result.run, "generation " + std::to_string(g));
         !ok) {
@@ -330,20 +346,22 @@ Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) 
         prep.setup, checkpoint, evaluator,
         [&](std::size_t) { p.update(static_cast<double>(++finished) / static_cast<double>(n)); });
     const opt::Ratings ratings = r.ratings ? r.ratings(report) : opt::Ratings{};
-    auto next = opt::breed(ga, prep.experiment.fitness.rating_weight, report, ratings);
-    if (!next) return next.error();
-    const json history = opt::history_json(report, prep.setup.genotype);
+    if (auto ok = search.tell(report, ratings); !ok) return ok.error();
+    json history = opt::history_json(report, prep.setup.genotype);
+    search.annotate(history);
     if (auto ok = project->append_generation(result.run, {g, history.dump()},
-                                             opt::to_json(*next).dump());
+                                             opt::checkpoint_json(search).dump());
         !ok)
       return ok.error();
     evaluated_s += report.wall_s;
     const double per_generation = evaluated_s / static_cast<double>(result.evaluated + 1);
-    p.end(fmt::format("best F {:.4f}, mean {:.4f}, {:.2f} genomes/s, ETA {}", report.best_fitness,
-                      report.mean_fitness, static_cast<double>(n) / std::max(report.wall_s, 1e-9),
+    const std::string front =
+        history.contains("front") ? fmt::format(", front of {}", history["front"].size()) : "";
+    p.end(fmt::format("best F {:.4f}, mean {:.4f}{}, {:.2f} genomes/s, ETA {}", report.best_fitness,
+                      report.mean_fitness, front,
+                      static_cast<double>(n) / std::max(report.wall_s, 1e-9),
                       eta(per_generation * static_cast<double>(ga.generations - g - 1))));
     if (r.on_generation) r.on_generation(report, prep);
-    checkpoint = std::move(*next);
   }
   if (auto ok = project->set_run_status(result.run, "finished"); !ok) return ok.error();
   // The run's best over every stored generation (a resumed run's earlier ones too), as reports
@@ -356,7 +374,7 @@ Expected<OptimiseResult> optimise(const OptimiseRequest& r, Progress* progress) 
   result.best_bits = best->bits;
   auto bits = opt::from_text(best->bits, prep.setup.genotype.bit_count());
   if (bits) result.best_values = prep.setup.genotype.decode(*bits);
-  result.generations = checkpoint.generation;
+  result.generations = search.next().generation;
   result.wall_s = clock.seconds();
   return result;
 }

@@ -95,9 +95,29 @@ void read_genome(JsonReader& r, GenomeSettings& g) {
   r.finish("table1_types, frozen, genes");
 }
 
+/// Keys of the ga object that only one algorithm reads: given for another, they are errors.
+void check_algorithm_keys(JsonReader& r, Algorithm algorithm) {
+  struct Only {
+    const char* key;
+    Algorithm algorithm;
+  };
+  static constexpr Only kOnly[] = {
+      {"selection", Algorithm::kBinary}, {"tournament_size", Algorithm::kBinary},
+      {"crossover", Algorithm::kBinary}, {"elitism", Algorithm::kBinary},
+      {"eta_c", Algorithm::kNsga2},      {"eta_m", Algorithm::kNsga2},
+      {"sigma0", Algorithm::kCmaes}};
+  for (const Only& o : kOnly) {
+    if (r.failed() || o.algorithm == algorithm || !r.has(o.key)) continue;
+    r.fail(r.at(o.key), "is set for algorithm \"" + std::string(algorithm_name(algorithm)) + "\"",
+           "a key of algorithm \"" + std::string(algorithm_name(o.algorithm)) + "\" only");
+  }
+}
+
 void read_ga(JsonReader& r, GaSettings& ga) {
   std::int64_t population = ga.population, generations = ga.generations,
                tournament = ga.tournament_size, elitism = ga.elitism, seed = 1;
+  if (auto a = r.choice("algorithm", {"binary", "nsga2", "cmaes"}, "binary, nsga2 or cmaes"))
+    ga.algorithm = static_cast<Algorithm>(*a);
   r.integer("population", population);
   r.integer("generations", generations);
   if (auto s = r.choice("selection", {"tournament", "rank"}, "tournament or rank"))
@@ -109,10 +129,14 @@ void read_ga(JsonReader& r, GaSettings& ga) {
   r.number("crossover_rate", ga.crossover_rate);
   r.number("mutation_rate", ga.mutation_rate);
   r.integer("elitism", elitism);
+  r.number("eta_c", ga.eta_c);
+  r.number("eta_m", ga.eta_m);
+  r.number("sigma0", ga.sigma0);
   r.integer("seed", seed);
   r.finish(
-      "population, generations, selection, tournament_size, crossover, crossover_rate, "
-      "mutation_rate, elitism, seed");
+      "algorithm, population, generations, selection, tournament_size, crossover, "
+      "crossover_rate, mutation_rate, elitism, eta_c, eta_m, sigma0, seed");
+  check_algorithm_keys(r, ga.algorithm);
   // Narrowed for GaSettings; out-of-range values stay out of range, so check() names them.
   auto narrow = [](std::int64_t v) {
     return static_cast<int>(std::clamp<std::int64_t>(v, -1, 1'000'000'000));
@@ -205,8 +229,25 @@ Expected<Experiment> parse_experiment(const json& j, std::string origin,
   section("fitness", [&](JsonReader& rs) { read_fitness(rs, e.fitness); });
   r.finish(kTopKeys);
   if (error) return *error;
-  if (auto ok = check(e.ga, e.origin + "#/ga"); !ok) return ok.error();
+  if (auto ok = check_algorithm(e, e.origin); !ok) return ok.error();
   return e;
+}
+
+Expected<void> check_algorithm(const Experiment& e, std::string_view where) {
+  const std::string at(where);
+  if (auto ok = check(e.ga, at + "#/ga"); !ok) return ok.error();
+  if (e.ga.algorithm != Algorithm::kNsga2) return ok();
+  const std::vector<Objective>& o = e.fitness.objectives;
+  if (std::find(o.begin(), o.end(), Objective::kCellCount) == o.end())
+    return make_error(ErrorCode::kInvalidArgument, at + "#/fitness/objectives",
+                      "has no \"cell_count\" for algorithm \"nsga2\"",
+                      "[\"shape\", \"cell_count\"]: NSGA-II's two objectives");
+  if (std::none_of(e.targets.begin(), e.targets.end(),
+                   [](const TargetSpec& t) { return t.cells.has_value(); }))
+    return make_error(ErrorCode::kInvalidArgument, at + "#/targets",
+                      "no target has an expected cell count (\"cells\")",
+                      "at least one target with \"cells\", the cell-count objective of nsga2");
+  return ok();
 }
 
 Expected<Experiment> read_experiment(const std::filesystem::path& file) {

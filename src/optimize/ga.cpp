@@ -11,6 +11,7 @@
 #include <limits>
 #include <numeric>
 #include <sstream>
+#include <utility>
 
 #include "boodle/core/rng.hpp"
 #include "boodle/optimize/ga.hpp"
@@ -155,6 +156,44 @@ void mutate(Bits& bits, double rate, CounterRng& rng) {
 
 }  // namespace
 
+std::string_view algorithm_name(Algorithm algorithm) {
+  switch (algorithm) {
+    case Algorithm::kBinary: return "binary";
+    case Algorithm::kNsga2: return "nsga2";
+    case Algorithm::kCmaes: return "cmaes";
+  }
+  return "?";
+}
+
+namespace {
+
+/// The checks of pagmo's algorithms (pagmo2 2.18 refuses the same at evolve time).
+Expected<void> check_pagmo(const GaSettings& s, std::string_view where) {
+#ifndef BOODLE_HAVE_PAGMO
+  return setting_error(where, "algorithm", "is \"" + std::string(algorithm_name(s.algorithm)) +
+                                               "\" in a build without pagmo2",
+                       "\"binary\" (or a build with libpagmo-dev, BOODLE_WITH_PAGMO=ON)");
+#endif
+  if (s.algorithm == Algorithm::kNsga2 && (s.population < 8 || s.population % 4 != 0))
+    return setting_error(where, "population", "is " + std::to_string(s.population),
+                         "a multiple of 4, at least 8, for nsga2");
+  if (s.algorithm == Algorithm::kCmaes && s.population < 5)
+    return setting_error(where, "population", "is " + std::to_string(s.population),
+                         "at least 5 genomes for cmaes");
+  if (s.algorithm == Algorithm::kNsga2 && s.crossover_rate >= 1)
+    return setting_error(where, "crossover_rate", "is " + fmt(s.crossover_rate),
+                         "a chance in [0, 1) for nsga2");
+  for (auto [key, v] : {std::pair{"eta_c", s.eta_c}, std::pair{"eta_m", s.eta_m}})
+    if (!(v >= 1 && v <= 100))
+      return setting_error(where, key, "is " + fmt(v), "a distribution index in [1, 100]");
+  if (!(s.sigma0 > 0 && s.sigma0 <= 1))
+    return setting_error(where, "sigma0", "is " + fmt(s.sigma0),
+                         "a fraction of each gene's range in (0, 1]");
+  return ok();
+}
+
+}  // namespace
+
 Expected<void> check(const GaSettings& s, std::string_view where) {
   if (s.population < 2)
     return setting_error(where, "population", "is " + std::to_string(s.population),
@@ -175,6 +214,7 @@ Expected<void> check(const GaSettings& s, std::string_view where) {
   if (s.elitism < 0 || s.elitism >= s.population)
     return setting_error(where, "elitism", "is " + std::to_string(s.elitism),
                          "0..population - 1 (" + std::to_string(s.population - 1) + ")");
+  if (s.algorithm != Algorithm::kBinary) return check_pagmo(s, where);
   return ok();
 }
 

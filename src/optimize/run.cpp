@@ -84,7 +84,7 @@ GenerationReport evaluate_generation(const EvalSetup& setup, const GaCheckpoint&
   return r;
 }
 
-Expected<GaCheckpoint> breed(const GaSettings& ga, double rating_weight, GenerationReport& report,
+Expected<void> apply_ratings(double rating_weight, GenerationReport& report,
                              const Ratings& ratings) {
   for (const auto& [i, rating] : ratings) {
     if (i >= report.genomes.size())
@@ -103,6 +103,12 @@ Expected<GaCheckpoint> breed(const GaSettings& ga, double rating_weight, Generat
     report.fitness[i] = it == ratings.end() ? f : (1 - rating_weight) * f + rating_weight * it->second;
   }
   rank(report);
+  return ok();
+}
+
+Expected<GaCheckpoint> breed(const GaSettings& ga, double rating_weight, GenerationReport& report,
+                             const Ratings& ratings) {
+  if (auto ok = apply_ratings(rating_weight, report, ratings); !ok) return ok.error();
   GaCheckpoint next;
   next.generation = report.generation + 1;
   next.population = next_generation(ga, report.generation, report.genomes, report.fitness);

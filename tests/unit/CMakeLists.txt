@@ -20,6 +20,9 @@ boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_sc
   LIBS boodle::sim boodle::io)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 boodle_add_test(test_app SOURCES app_test.cpp app_optimise_test.cpp app_preview_test.cpp LIBS boodle::app)
+# The pagmo2 algorithms (NSGA-II, CMA-ES): the adapter on toy problems, and runs of the mock.
+boodle_add_test(test_optimize_pagmo SOURCES optimize_pagmo_test.cpp LIBS boodle::optimize)
+boodle_add_test(test_app_pagmo SOURCES app_optimise_pagmo_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_report SOURCES app_report_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_live SOURCES app_live_simulation_test.cpp app_session_test.cpp LIBS boodle::app)
 boodle_add_test(test_app_view SOURCES app_view_test.cpp LIBS boodle::app)

@@ -21,6 +21,7 @@ namespace boodle::app {
 
 /// Command-line overrides of an experiment's settings.
 struct ExperimentOverrides {
+  std::optional<optimize::Algorithm> algorithm;  ///< "binary", "nsga2" or "cmaes"
   std::optional<int> generations, population;
   std::optional<std::uint64_t> seed;
   std::optional<std::int64_t> particles;  ///< every type's particles (1: centre-based screening)

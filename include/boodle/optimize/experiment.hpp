@@ -93,6 +93,12 @@ struct Experiment {
 [[nodiscard]] Expected<Experiment> parse_experiment(const nlohmann::json& j, std::string origin,
                                                     const std::filesystem::path& base_dir);
 
+/// The GA settings' checks (optimize::check at `where` + "#/ga") and what the algorithm needs of
+/// the rest: NSGA-II takes the objectives ["shape", "cell_count"] and at least one target with an
+/// expected cell count. parse_experiment calls it; so does the workflow after command-line
+/// overrides, with `where` naming them.
+[[nodiscard]] Expected<void> check_algorithm(const Experiment& experiment, std::string_view where);
+
 /// The genotype of an experiment over its scene: Table 1 genes per genome type (frozen where the
 /// experiment freezes them), then the extra genes (kind and default range from
 /// sim::optimisable_parameters of `scene`). Errors name the experiment's "#/genome" fields: an

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "boodle/core/error.hpp"
@@ -23,19 +24,33 @@ enum class Selection : std::uint8_t { kTournament, kRank };
 /// each bit is swapped with chance 1/2.
 enum class Crossover : std::uint8_t { kOnePoint, kTwoPoint, kUniform };
 
+/// kBinary: the paper's binary GA (this header); kNsga2, kCmaes: pagmo2's NSGA-II over (shape,
+/// cell-count error) and CMA-ES over the scalar fitness, on one real per free gene
+/// (search.hpp, pagmo_adapter.hpp).
+enum class Algorithm : std::uint8_t { kBinary, kNsga2, kCmaes };
+
+/// "binary", "nsga2" or "cmaes".
+[[nodiscard]] std::string_view algorithm_name(Algorithm algorithm);
+
 struct GaSettings {
-  int population = 16;   ///< genomes per generation, >= 2
+  Algorithm algorithm = Algorithm::kBinary;
+  int population = 16;   ///< genomes per generation, >= 2 (kNsga2: a multiple of 4, >= 8; kCmaes: >= 5)
   int generations = 10;  ///< generations to evaluate (generation 0 is the random start)
   Selection selection = Selection::kTournament;
   int tournament_size = 3;       ///< kTournament: contestants per pick, 2..population
   Crossover crossover = Crossover::kUniform;
-  double crossover_rate = 0.9;   ///< chance that a pair of parents recombines, [0, 1]
+  double crossover_rate = 0.9;   ///< chance that a pair of parents recombines, [0, 1] (kNsga2: [0, 1))
   double mutation_rate = -1;     ///< chance per bit of a flip, [0, 1]; < 0: 1 / bit count
+                                 ///< (kNsga2: per free gene; < 0: 1 / free genes)
   int elitism = 1;               ///< best genomes copied unchanged, 0..population - 1
+  double eta_c = 10;   ///< kNsga2: SBX crossover distribution index, [1, 100]
+  double eta_m = 50;   ///< kNsga2: polynomial mutation distribution index, [1, 100]
+  double sigma0 = 0.5;  ///< kCmaes: initial step, a fraction of each gene's range, (0, 1]
   std::uint64_t seed = 1;
 };
 
-/// Checks the settings; errors name `where` + "/<key>" (JSON pointer of the ga object).
+/// Checks the settings; errors name `where` + "/<key>" (JSON pointer of the ga object), and
+/// `where` + "/algorithm" for a pagmo algorithm in a build without pagmo2.
 [[nodiscard]] Expected<void> check(const GaSettings& settings, std::string_view where);
 
 /// Generation 0: `settings.population` uniform random genomes of `bit_count` bits.

@@ -77,7 +77,12 @@ struct GenerationReport {
     const EvalSetup& setup, const GaCheckpoint& checkpoint, Evaluator& evaluator,
     const std::function<void(std::size_t)>& done = {});
 
-/// Weighs `ratings` into the report's fitness (and its best and mean), then breeds the next
+/// Weighs `ratings` into the report's fitness (and its best and mean) and keeps them in the
+/// report. Errors (kInvalidArgument): a rating of a genome the generation lacks, or outside [0, 1].
+[[nodiscard]] Expected<void> apply_ratings(double rating_weight, GenerationReport& report,
+                                           const Ratings& ratings);
+
+/// Weighs `ratings` into the report's fitness (apply_ratings), then breeds the next
 /// generation: the checkpoint to evaluate next. Errors (kInvalidArgument): a rating of a genome
 /// the generation lacks, or outside [0, 1].
 [[nodiscard]] Expected<GaCheckpoint> breed(const GaSettings& ga, double rating_weight,
