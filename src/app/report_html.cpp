@@ -313,6 +313,69 @@ std::string cells_plot(const BestPhenotype& b) {
   return plot.svg();
 }
 
+/// A number of a history entry (0 for a missing or null one: NaN is stored as null).
+double number_of(const json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+}
+
+/// Whether a front member's cell count at the last target is within +-20 % of its expected
+/// count (the bar for the mock's t3: 1 296 cells).
+bool near_last_count(const json& member, const BestPhenotype& b) {
+  const auto& targets = b.prepared.setup.targets;
+  if (targets.empty() || targets.back().expected_cells <= 0) return false;
+  const json& cells = member.value("cells", json::array());
+  if (cells.size() != targets.size() || !cells.back().is_number()) return false;
+  const auto expected = static_cast<double>(targets.back().expected_cells);
+  return std::abs(cells.back().get<double>() - expected) <= 0.2 * expected;
+}
+
+/// NSGA-II's non-dominated front (the history's "front") over every genome evaluated: shape F
+/// against the cell-count error, the first generation's front and the last's, and in green the
+/// last front's members within +-20 % of the last target's expected count.
+std::string front_plot(const BestPhenotype& b) {
+  const json& generations = b.run["generations"];
+  std::vector<Xy> all, first, last, near;
+  std::vector<double> xs, ys;
+  auto add = [&](std::vector<Xy>& to, const json& g) {
+    to.push_back({number_of(g, "count_error"), number_of(g, "shape")});
+    xs.push_back(to.back()[0]), ys.push_back(to.back()[1]);
+  };
+  for (const json& g : generations)
+    for (const json& genome : g.value("genomes", json::array())) add(all, genome);
+  for (const json& m : generations.front().value("front", json::array())) add(first, m);
+  for (const json& m : generations.back().value("front", json::array())) {
+    add(last, m);
+    if (near_last_count(m, b)) near.push_back(last.back());
+  }
+  std::sort(last.begin(), last.end());
+  SvgPlot plot("front", "Non-dominated front (NSGA-II)", Axis::fit(xs, "cell-count error"),
+               Axis::fit(ys, "shape F"));
+  plot.markers(all, "#bbbbbb", 2);
+  plot.markers(first, kOrange, 3.5);
+  plot.line(last, kBlue, true);
+  plot.markers(near, kGreen, 5);
+  plot.legend("every genome", "#bbbbbb", true);
+  plot.legend("front, generation 0", kOrange, true);
+  plot.legend("front, last generation", kBlue);
+  plot.legend("within 20 % of the last target's count", kGreen, true);
+  return plot.svg();
+}
+
+/// The last front's members, best shape first.
+std::string front_table(const BestPhenotype& b) {
+  std::string out = "<table><tr><th>F</th><th>count error</th><th>fitness</th>";
+  for (const opt::PreparedTarget& t : b.prepared.setup.targets)
+    out += fmt::format("<th>cells at {:g} s</th>", t.time_s);
+  out += "</tr>\n";
+  for (const json& m : b.run["generations"].back().value("front", json::array())) {
+    out += fmt::format("<tr><td>{:.4f}</td><td>{:.3f}</td><td>{:.4f}</td>", number_of(m, "shape"),
+                       number_of(m, "count_error"), number_of(m, "fitness"));
+    for (const json& c : m.value("cells", json::array())) out += "<td>" + c.dump() + "</td>";
+    out += "</tr>\n";
+  }
+  return out + "</table>\n";
+}
+
 /// The outline of points in the plane (Andrew's monotone chain): a convex hull's silhouette.
 std::vector<Xy> outline(std::vector<Xy> p) {
   std::sort(p.begin(), p.end());
@@ -521,6 +584,10 @@ std::string report_html(const BestPhenotype& b) {
   out += "<h2>Targets (the best genome)</h2>\n" + targets_table(b);
   out += "<h2>Fitness</h2>\n" + fitness_plot(b.run["generations"]);
   out += "<h2>Cell count</h2>\n" + cells_plot(b);
+  if (!b.run["generations"].empty() && b.run["generations"].back().contains("front"))
+    out += "<h2>Non-dominated front</h2>\n<p>Shape and cell-count error of every genome NSGA-II "
+           "evaluated; the front of the last generation, best shape first:</p>\n" +
+           front_plot(b) + front_table(b);
   out +=
       "<h2>Hulls</h2>\n<p>Each target's hull (red) and the best phenotype's (blue), projected; "
       "green: shortest distances from the simulated sample to the target's (the paper's "

@@ -6,10 +6,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "boodle/app/optimise.hpp"
+#include "boodle/app/report.hpp"
 #include "boodle/optimize/experiment.hpp"
 #include "boodle/optimize/pagmo_adapter.hpp"
 #include "optimise_test_util.hpp"
@@ -173,6 +175,14 @@ TEST_F(AppOptimisePagmo, Nsga2RecordsANonDominatedFrontThatImproves) {
   EXPECT_EQ(part.error().code, ErrorCode::kCancelled);
   EXPECT_EQ(resume("nsga2-part"), 2);
   EXPECT_EQ(generations("nsga2-part").dump(), h.dump());
+  // The report draws the front: F over the count error, and a table of the last front.
+  const fs::path html = dir_->path() / "nsga2.html";
+  auto report = app::write_report(dir_->path() / "project", "nsga2-one", html);
+  ASSERT_TRUE(report) << report.error().message();
+  std::ifstream in(html);
+  const std::string page((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"front\""), std::string::npos);
+  EXPECT_NE(page.find("Non-dominated front"), std::string::npos);
 }
 
 TEST_F(AppOptimisePagmo, CmaesImprovesTheScalarFitness) {
