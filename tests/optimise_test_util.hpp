@@ -56,4 +56,15 @@ inline nlohmann::json small_experiment(const nlohmann::json& changes = nlohmann:
   return e;
 }
 
+/// `j` without its timing fields ("wall_s", at any depth): what two runs of one seed must share.
+inline nlohmann::json without_timing(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("wall_s");
+    for (auto& [key, value] : j.items()) value = without_timing(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = without_timing(value);
+  }
+  return j;
+}
+
 }  // namespace boodle::testing

@@ -72,15 +72,7 @@ struct SmallExperiment {
     return without_timing(json::parse(shown.out)["generations"]);
   }
 
-  static json without_timing(json j) {
-    if (j.is_object()) {
-      j.erase("wall_s");
-      for (auto& [key, value] : j.items()) value = without_timing(value);
-    } else if (j.is_array()) {
-      for (auto& value : j) value = without_timing(value);
-    }
-    return j;
-  }
+  static json without_timing(const json& j) { return testing::without_timing(j); }
 };
 
 TEST(OptimiseScaleOut, SameHistoryWithOneThreadTwoThreadsAndMpiRanks) {

@@ -44,17 +44,6 @@ json cmaes(int generations) {
           {"fitness", {{"objectives", {"shape", "cell_count"}}}}};
 }
 
-/// `j` without its timing fields ("wall_s", at any depth).
-json untimed(json j) {
-  if (j.is_object()) {
-    j.erase("wall_s");
-    for (auto& [key, value] : j.items()) value = untimed(value);
-  } else if (j.is_array()) {
-    for (json& value : j) value = untimed(value);
-  }
-  return j;
-}
-
 /// Stops a run before generation `at` (0-based) is evaluated.
 class StopBefore final : public Progress {
  public:
@@ -112,7 +101,7 @@ class AppOptimisePagmo : public ::testing::Test {
   static json generations(const std::string& run) {
     auto shown = app::show_run(dir_->path() / "project", run);
     EXPECT_TRUE(shown) << shown.error().message();
-    return shown ? untimed((*shown)["generations"]) : json();
+    return shown ? testing::without_timing((*shown)["generations"]) : json();
   }
 
   static testing::TempDir* dir_;
