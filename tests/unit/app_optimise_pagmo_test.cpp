@@ -205,13 +205,14 @@ std::string parse_error(const json& changes) {
 
 TEST(OptimizeAlgorithmSettings, BadSettingsAreRefusedWithTheirPointer) {
   json changes = nsga2(2);
-  EXPECT_TRUE(optimize::parse_experiment(testing::small_experiment(changes), "exp.json", "."));
   changes["ga"]["algorithm"] = "pso";
   EXPECT_NE(parse_error(changes).find("exp.json#/ga/algorithm"), std::string::npos);
-  if (!optimize::have_pagmo()) {
+  if (!optimize::have_pagmo()) {  // a build without pagmo2 names the algorithm
     EXPECT_NE(parse_error(nsga2(2)).find("#/ga/algorithm"), std::string::npos);
     return;
   }
+  EXPECT_EQ(parse_error(nsga2(2)), "accepted");
+  EXPECT_EQ(parse_error(cmaes(2)), "accepted");
   changes = nsga2(2);
   changes["ga"]["population"] = 6;  // NSGA-II takes multiples of 4
   EXPECT_NE(parse_error(changes).find("#/ga/population"), std::string::npos);
