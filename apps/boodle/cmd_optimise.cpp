@@ -202,6 +202,16 @@ int run_runs_show(const RunsArgs& a) {
                 g["best_fitness"].get<double>(), g["mean_fitness"].get<double>(),
                 best["bits"].get<std::string>().c_str());
   }
+  // NSGA-II: the last generation's non-dominated front (shape, count error, cells per target).
+  const nlohmann::json& generations = (*run)["generations"];
+  if (!generations.empty() && generations.back().contains("front")) {
+    std::printf("non-dominated front after generation %lld:\n%8s %11s  cells per target\n",
+                static_cast<long long>(generations.back()["generation"].get<std::int64_t>()),
+                "F", "count error");
+    for (const nlohmann::json& m : generations.back()["front"])
+      std::printf("%8.4f %11.4f  %s\n", m["shape"].get<double>(), m["count_error"].get<double>(),
+                  m["cells"].dump().c_str());
+  }
   return 0;
 }
 
@@ -211,6 +221,8 @@ constexpr const char* kOptimiseExamples =
     "  boodle optimise scenes/mock-experiment.json --project demo-out/project --run quick \\\n"
     "      --generations 3 --population 8 --particles 1\n"
     "  boodle optimise --resume quick --project demo-out/project\n"
+    "  boodle optimise scenes/mock-experiment.json --project demo-out/project --run front \\\n"
+    "      --algorithm nsga2 --generations 3 --population 8 --particles 1   # a front (pagmo2)\n"
     "  boodle runs show quick --project demo-out/project --json\n"
     "  mpirun -np 3 boodle optimise scenes/mock-experiment.json --project demo-out/project \\\n"
     "      --run cluster --particles 1     # rank 0 breeds, ranks 1-2 evaluate\n"

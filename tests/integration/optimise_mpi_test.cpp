@@ -108,6 +108,34 @@ TEST(OptimiseScaleOut, SameHistoryWithOneThreadTwoThreadsAndMpiRanks) {
 #endif
 }
 
+#if defined(BOODLE_HAVE_MPI) && defined(BOODLE_HAVE_PAGMO)
+// pagmo2's NSGA-II evaluates through our evaluators too: its history with 3 ranks (2 workers) is
+// the one of a thread run, front included.
+TEST(OptimiseScaleOut, Nsga2UnderMpiGivesTheThreadsHistory) {
+  if (!have_mpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin)";
+  const SmallExperiment x;
+  json e = json::parse(std::ifstream(x.experiment));
+  for (json& t : e["targets"]) t["cells"] = 300;
+  e["ga"] = {{"algorithm", "nsga2"}, {"population", 8}, {"generations", 2}, {"seed", 2}};
+  e["fitness"] = {{"objectives", {"shape", "cell_count"}}};
+  const fs::path file = x.dir / "nsga2.json";
+  std::ofstream(file) << e.dump(2);
+  auto args = [&](const std::string& run) {
+    return "optimise " + file.string() + " --project " + x.project.string() + " --run " + run +
+           " --particles 1";
+  };
+  auto one = boodle_cli(args("one") + " --threads 1", x.dir.path());
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  auto ranks = run_shell(mpirun("-np 3 ") + BOODLE_CLI + " " + args("ranks"), x.dir.path());
+  ASSERT_EQ(ranks.exit_code, 0) << ranks.err;
+  EXPECT_NE(ranks.out.find("evaluator: MPI, 2 workers\n"), std::string::npos) << ranks.out;
+  const json reference = x.history("one");
+  ASSERT_EQ(reference.size(), 2u);
+  ASSERT_TRUE(reference[1].contains("front"));
+  EXPECT_EQ(x.history("ranks"), reference);
+}
+#endif
+
 #ifdef BOODLE_HAVE_MPI
 TEST(OptimiseScaleOut, AWorkerThatCannotEvaluateEndsTheJob) {
   if (!have_mpirun()) GTEST_SKIP() << "mpirun is not installed (Debian: openmpi-bin)";
