@@ -22,6 +22,7 @@ struct OptimiseArgs {
   std::string project;
   std::string run;
   std::string resume;
+  std::string algorithm;  ///< "" : the experiment's
   bool replace = false;
   int generations = -1, population = -1, threads = 0;
   long long seed = -1, particles = -1;
@@ -58,6 +59,9 @@ Expected<app::OptimiseRequest> make_request(const OptimiseArgs& a) {
   request.project = a.project;
   request.run = request.resume ? a.resume : a.run;
   request.replace = a.replace;
+  if (a.algorithm == "binary") request.overrides.algorithm = optimize::Algorithm::kBinary;
+  if (a.algorithm == "nsga2") request.overrides.algorithm = optimize::Algorithm::kNsga2;
+  if (a.algorithm == "cmaes") request.overrides.algorithm = optimize::Algorithm::kCmaes;
   if (a.generations >= 0) request.overrides.generations = a.generations;
   if (a.population >= 0) request.overrides.population = a.population;
   if (a.seed >= 0) request.overrides.seed = static_cast<std::uint64_t>(a.seed);
@@ -198,6 +202,16 @@ int run_runs_show(const RunsArgs& a) {
                 g["best_fitness"].get<double>(), g["mean_fitness"].get<double>(),
                 best["bits"].get<std::string>().c_str());
   }
+  // NSGA-II: the last generation's non-dominated front (shape, count error, cells per target).
+  const nlohmann::json& generations = (*run)["generations"];
+  if (!generations.empty() && generations.back().contains("front")) {
+    std::printf("non-dominated front after generation %lld:\n%8s %11s  cells per target\n",
+                static_cast<long long>(generations.back()["generation"].get<std::int64_t>()),
+                "F", "count error");
+    for (const nlohmann::json& m : generations.back()["front"])
+      std::printf("%8.4f %11.4f  %s\n", m["shape"].get<double>(), m["count_error"].get<double>(),
+                  m["cells"].dump().c_str());
+  }
   return 0;
 }
 
@@ -207,6 +221,8 @@ constexpr const char* kOptimiseExamples =
     "  boodle optimise scenes/mock-experiment.json --project demo-out/project --run quick \\\n"
     "      --generations 3 --population 8 --particles 1\n"
     "  boodle optimise --resume quick --project demo-out/project\n"
+    "  boodle optimise scenes/mock-experiment.json --project demo-out/project --run front \\\n"
+    "      --algorithm nsga2 --generations 3 --population 8 --particles 1   # a front (pagmo2)\n"
     "  boodle runs show quick --project demo-out/project --json\n"
     "  mpirun -np 3 boodle optimise scenes/mock-experiment.json --project demo-out/project \\\n"
     "      --run cluster --particles 1     # rank 0 breeds, ranks 1-2 evaluate\n"
@@ -232,6 +248,10 @@ void register_optimise(CLI::App& root, Registry& registry) {
   sub->add_option("--run", args->run, "Name of the run (default: the experiment's name)");
   sub->add_option("--resume", args->resume, "Continue this run from its last stored generation");
   sub->add_flag("--replace", args->replace, "Replace a stored run of the same name");
+  sub->add_option("--algorithm", args->algorithm,
+                  "binary (the paper's GA), nsga2 (pagmo2: shape and cell-count error) or cmaes "
+                  "(pagmo2: the scalar fitness); default: the experiment's ga.algorithm")
+      ->check(CLI::IsMember({"binary", "nsga2", "cmaes"}));
   sub->add_option("--generations", args->generations, "Generations (default: the experiment's)")
       ->check(CLI::Range(1, 1000000));
   sub->add_option("--population", args->population, "Genomes per generation")
