@@ -2,6 +2,9 @@
 /// What every group of routes shares: the session's options, hub and jobs. Each routes_*.cpp adds
 /// its routes to the Router with one add_*_routes function, called by api.cpp.
 
+#include <filesystem>
+#include <vector>
+
 #include "boodle/server/api.hpp"
 #include "boodle/server/hub.hpp"
 #include "jobs.hpp"
@@ -15,6 +18,10 @@ struct ApiContext {
   Hub hub;
   Jobs jobs;  ///< after hub: destroyed (joined) before it
 };
+
+/// The folders a request may read files from (the import dialogue, its folder browser, landmark
+/// files): ApiOptions::allowed_roots, or the project's parent folder when none are given.
+[[nodiscard]] std::vector<std::filesystem::path> allowed_roots(const ApiOptions& options);
 
 /// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel;
 /// GET/PUT /api/v1/session; POST /api/v1/save.

@@ -1,6 +1,10 @@
 // Landmark sets of a state: list, get, import a file, edit (add, move, rename, remove, show, hide),
 // undo and redo (docs/protocol.md, "Landmarks").
+#include <filesystem>
+#include <vector>
+
 #include "boodle/app/landmarks.hpp"
+#include "boodle/app/view.hpp"
 #include "decode.hpp"
 #include "routes.hpp"
 
@@ -67,8 +71,11 @@ Expected<app::EditLandmarksRequest> decode_edit(const BodyFields& body, app::Sta
   return r;
 }
 
+// The file must lie inside the allowed roots, as the import dialogue's scan does: a page that
+// can name any path could read any landmark-shaped file of the machine.
 Expected<app::ImportLandmarksRequest> decode_import(const BodyFields& body, app::StateRef state,
-                                                    std::string set) {
+                                                    std::string set,
+                                                    const std::vector<std::filesystem::path>& roots) {
   app::ImportLandmarksRequest r{std::move(state), {}, {}, std::move(set), false};
   std::string file;
   if (auto e = first_error(
@@ -77,7 +84,9 @@ Expected<app::ImportLandmarksRequest> decode_import(const BodyFields& body, app:
            body.read_string("path", file), body.read_bool("replace", r.replace)});
       !e)
     return e.error();
-  r.file = file;
+  auto inside = app::resolve_within_roots(file, roots, body.where("path"));
+  if (!inside) return inside.error();
+  r.file = *inside;
   return r;
 }
 
@@ -92,8 +101,9 @@ void add_landmark_routes(Router& router, ApiContext& context) {
                return answer(app::load_landmark_set(on.state, on.args.at("set")));
              }));
   router.add("POST", path("/{set}/import"),
-             state_route(project, Body::kJson, [](const StateRequest& on) {
-               return answer_decoded(decode_import(on.fields(), on.state, on.args.at("set")),
+             state_route(project, Body::kJson, [&context](const StateRequest& on) {
+               return answer_decoded(decode_import(on.fields(), on.state, on.args.at("set"),
+                                                   allowed_roots(context.options)),
                                      app::import_landmarks);
              }));
   router.add("POST", path("/{set}/edit"),

@@ -3,6 +3,7 @@
 // errors a UI toast shows (bad JSON, a missing or malformed field, an unknown name).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -78,6 +79,24 @@ TEST_F(ServerEdit, LandmarkSetsListGetImport) {
   EXPECT_TRUE(imported["warnings"].is_array());
   EXPECT_EQ(error_of("POST", "/landmarks/copy/import", file.dump(), 409)["code"], "conflict");
   call_json("POST", "/landmarks/copy/import", {{"path", file["path"]}, {"replace", true}});
+}
+
+// A landmark file is read only from inside the allowed roots (by default the project's parent
+// folder), as the import dialogue's scan is: not an absolute path elsewhere, not a ".." escape.
+TEST_F(ServerEdit, LandmarkImportRefusesAPathOutsideTheAllowedRoots) {
+  const std::filesystem::path root = tiny_->project.parent_path();
+  for (const std::filesystem::path& outside :
+       {std::filesystem::path("/etc/boodle-e2e-landmarks.fcsv"),
+        root / ".." / tiny_->landmarks_file().filename()}) {
+    const json e = error_of("POST", "/landmarks/outside/import",
+                            json{{"path", outside.string()}}.dump(), 400);
+    EXPECT_EQ(e["code"], "invalid_argument") << e.dump();
+    EXPECT_EQ(e["where"], "request body#/path") << e.dump();
+    EXPECT_NE(e["what"].get<std::string>().find("outside the allowed folders"), std::string::npos)
+        << e.dump();
+  }
+  // Nothing was stored under the set's name.
+  for (const auto& s : call_json("GET", "/landmarks")) EXPECT_NE(s["name"], "outside");
 }
 
 TEST_F(ServerEdit, LandmarkEditsRoundTripAndUndoRedoRestoreTheSet) {
