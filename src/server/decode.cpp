@@ -178,6 +178,16 @@ Expected<void> BodyFields::read_id_list(std::string_view key,
   return read_list(*this, key, "an array of ids (integers)", id, out);
 }
 
+Expected<void> BodyFields::read_number_list(std::string_view key,
+                                            std::vector<double>& out) const {
+  auto number = [](const json& item, const std::string& at) -> Expected<double> {
+    if (!item.is_number() || !std::isfinite(item.get<double>()))
+      return bad_item(at, item.is_number() ? "not finite" : "not a number", "a number");
+    return item.get<double>();
+  };
+  return read_list(*this, key, "an array of numbers", number, out);
+}
+
 Expected<void> BodyFields::read_object(std::string_view key, std::string_view expected,
                                        std::optional<BodyFields>& out) const {
   const json* v = find(key);

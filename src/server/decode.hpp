@@ -75,6 +75,9 @@ class BodyFields {
   /// An array of integers.
   [[nodiscard]] Expected<void> read_id_list(std::string_view key,
                                             std::vector<std::int64_t>& out) const;
+  /// An array of finite numbers.
+  [[nodiscard]] Expected<void> read_number_list(std::string_view key,
+                                                std::vector<double>& out) const;
   /// A nested object (`expected` describes it), its pointer extending this one's.
   [[nodiscard]] Expected<void> read_object(std::string_view key, std::string_view expected,
                                            std::optional<BodyFields>& out) const;

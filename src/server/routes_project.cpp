@@ -1,7 +1,9 @@
 // Group A of the API: the project, its states (summary, voxel cloud, mesh, thumbnail), picking,
 // the import dialogue's folder browser and import. Each route decodes, calls one boodle::app
 // function and encodes (app/json.hpp, binary.hpp).
+#include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -20,12 +22,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr const char* kState = "/api/v1/states/{series}/{index}";
-
-/// ApiOptions::allowed_roots, or the project's parent folder when none are given.
-std::vector<fs::path> allowed_roots(const ApiOptions& options) {
-  if (!options.allowed_roots.empty()) return options.allowed_roots;
-  return {fs::absolute(options.project).lexically_normal().parent_path()};
-}
 
 // The state's voxel cloud, at most ?max_points of them.
 Response get_cloud(const StateRequest& on) {
@@ -77,13 +73,44 @@ Response get_browse(const ApiContext& context, const Request& request) {
   return answer(app::browse_folder({path, allowed_roots(context.options)}));
 }
 
-// Every field of the import dialogue; pipeline settings beyond the downsampling rate keep the
-// CLI's defaults.
+// The dialogue's segmentation settings (the CLI's --filter, --classes, --thresholds,
+// --min-component); what is left out keeps the CLI's default.
+Expected<void> decode_segmentation(const BodyFields& f, preprocess::PipelineParams& p) {
+  std::string filter;
+  std::optional<std::int64_t> classes, min_component;
+  if (auto r = first_error({f.read_string("filter", filter),
+                            f.read_integer("tissue_classes", 1, 4, classes),
+                            f.read_number_list("thresholds", p.segment.thresholds),
+                            f.read_integer("min_component_voxels", 0,
+                                           std::numeric_limits<std::int32_t>::max(),
+                                           min_component)});
+      !r)
+    return r.error();
+  if (!filter.empty()) {
+    auto kind = app::parse_noise_filter(filter);
+    if (!kind) return f.error("filter", "'" + filter + "'", "median, curvature-flow or none");
+    p.filter.kind = *kind;
+  }
+  if (classes) p.segment.tissue_classes = static_cast<int>(*classes);
+  if (!p.segment.thresholds.empty()) {
+    if (!std::is_sorted(p.segment.thresholds.begin(), p.segment.thresholds.end(),
+                        std::less_equal<>()))
+      return f.error("thresholds", "not strictly ascending", "ascending grey values: [900, 1900]");
+    p.segment.method = preprocess::SegmentMethod::kThresholds;
+  }
+  if (min_component) p.components.min_voxels = *min_component;
+  return ok();
+}
+
+// Every field of the import dialogue; pipeline settings it does not show keep the CLI's
+// defaults.
 Expected<scans::ImportRequest> decode_import(const ApiContext& context, const Request& request) {
   auto body = parse_body(request);
   if (!body) return body.error();
   const BodyFields f(*body);
-  if (auto r = f.only({"path", "series", "index", "time_h", "label", "downsample", "replace"}); !r)
+  if (auto r = f.only({"path", "series", "index", "time_h", "label", "downsample", "replace",
+                       "filter", "tissue_classes", "thresholds", "min_component_voxels"});
+      !r)
     return r.error();
   auto path = f.required_string("path", "the scan's file or folder");
   if (!path) return path.error();
@@ -107,6 +134,7 @@ Expected<scans::ImportRequest> decode_import(const ApiContext& context, const Re
     return r.error();
   out.index = static_cast<int>(*index);
   out.params.downsample = downsample.value_or(out.params.downsample);
+  if (auto r = decode_segmentation(f, out.params); !r) return r.error();
   return out;
 }
 
@@ -123,6 +151,11 @@ Response post_import(ApiContext& context, const Request& request) {
 }
 
 }  // namespace
+
+std::vector<fs::path> allowed_roots(const ApiOptions& options) {
+  if (!options.allowed_roots.empty()) return options.allowed_roots;
+  return {fs::absolute(options.project).lexically_normal().parent_path()};
+}
 
 void add_project_routes(Router& router, ApiContext& context) {
   router.add("GET", "/api/v1/project", [&context](const Request&, const RouteArgs&) {

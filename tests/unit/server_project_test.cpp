@@ -452,6 +452,46 @@ TEST(ServerImport, RunsAsAJobWithStageEventsAndReimportIsCached) {
   EXPECT_EQ(project["catalogue"]["series"][0]["states"].size(), 2u);
 }
 
+// The dialogue's segmentation settings: checked field by field, then used by the pipeline (the
+// given thresholds are the ones it segments with, and a changed setting is a new cache key).
+TEST(ServerImport, TakesTheSegmentationSettingsOfTheDialogue) {
+  const auto& t = imported_phantom();
+  TempDir dir("import");
+  Api api({dir / "project", {t.dir.path()}, 1});
+  const json base = {{"path", t.source().string()}, {"series", "s"}, {"index", 0}};
+  struct Case {
+    json fields;
+    std::string where;
+  };
+  for (const auto& [fields, where] : std::vector<Case>{
+           {{{"tissue_classes", 0}}, "request body#/tissue_classes"},
+           {{{"tissue_classes", 5}}, "request body#/tissue_classes"},
+           {{{"filter", "gauss"}}, "request body#/filter"},
+           {{{"thresholds", {900, "x"}}}, "request body#/thresholds/1"},
+           {{{"thresholds", {1900, 900}}}, "request body#/thresholds"},
+           {{{"min_component_voxels", -1}}, "request body#/min_component_voxels"},
+       }) {
+    json body = base;
+    body.update(fields);
+    auto r = api.handle(post("/api/v1/import", body.dump()));
+    EXPECT_EQ(r.status, 400) << body.dump();
+    EXPECT_EQ(json::parse(r.body)["error"]["where"], where) << body.dump() << r.body;
+  }
+
+  json otsu = base;
+  otsu.update({{"filter", "none"}, {"tissue_classes", 1}, {"min_component_voxels", 0}});
+  const auto first = wait_for_job(api, start_import(api, otsu));
+  ASSERT_EQ(first["state"], "done") << first.dump();
+  const auto& found = first["result"]["thresholds"];
+  ASSERT_EQ(found.size(), 1u) << first.dump();
+  json given = base;
+  given.update({{"index", 1}, {"filter", "none"}, {"thresholds", {found[0].get<double>() + 1}}});
+  const auto second = wait_for_job(api, start_import(api, given));
+  ASSERT_EQ(second["state"], "done") << second.dump();
+  EXPECT_FALSE(second["result"]["cached"]);
+  EXPECT_EQ(second["result"]["thresholds"], json::array({found[0].get<double>() + 1}));
+}
+
 TEST(ServerImport, ARealCtSeriesImportsAndItsCloudDecodes) {
   const fs::path real = boodle::testing::real_data("");
   if (!fs::exists(real / "dicom-ct-philips")) GTEST_SKIP() << "no real data at " << real;
