@@ -31,6 +31,11 @@ optimize::Ratings RatingBook::for_report(const optimize::GenerationReport& repor
   return carried;
 }
 
+std::vector<RatingBook::Entry> RatingBook::entries() const {
+  std::lock_guard lock(mutex_);
+  return entries_;
+}
+
 std::size_t RatingBook::size() const {
   std::lock_guard lock(mutex_);
   return entries_.size();

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <system_error>
 
 #include "boodle/core/fs.hpp"
@@ -51,8 +52,33 @@ struct LoadedRun {
   opt::Bits bits;
 };
 
+/// Points `out.best` and `out.best_entry` at the stored genome `chosen` instead of the best.
+Expected<void> choose_genome(LoadedRun& out, GenomeRef chosen, const std::string& where) {
+  const json& generations = out.run["generations"];
+  for (std::size_t i = 0; i < generations.size(); ++i) {
+    if (generations[i].value("generation", std::int64_t{-1}) != chosen.generation) continue;
+    const json genomes = generations[i].value("genomes", json::array());
+    if (!genomes.is_array() || chosen.index >= genomes.size())
+      return make_error(ErrorCode::kNotFound, where,
+                        fmt::format("generation {} has no genome #{}", chosen.generation,
+                                    chosen.index),
+                        fmt::format("a genome index below {}", genomes.size()));
+    const json f = genomes[chosen.index].value("fitness", json());
+    out.best = BestGenome{chosen.generation, chosen.index,
+                          genomes[chosen.index].value("bits", std::string()),
+                          f.is_number() ? f.get<double>() : std::nan("")};
+    out.best_entry = i;
+    return {};
+  }
+  return make_error(ErrorCode::kNotFound, where,
+                    fmt::format("has no stored generation {}", chosen.generation),
+                    fmt::format("a generation of 0 … {}",
+                                static_cast<std::int64_t>(generations.size()) - 1));
+}
+
+/// The run, its experiment and the genome to re-evaluate: `chosen`, or the best one.
 Expected<LoadedRun> load_run(const std::filesystem::path& project, std::string_view name,
-                             Progress* progress) {
+                             Progress* progress, std::optional<GenomeRef> chosen = std::nullopt) {
   LoadedRun out;
   auto shown = show_run(project, name);
   if (!shown) return shown.error();
@@ -71,6 +97,8 @@ Expected<LoadedRun> load_run(const std::filesystem::path& project, std::string_v
   for (std::size_t i = 0; i < generations.size(); ++i)
     if (generations[i].value("generation", std::int64_t{-1}) == out.best.generation)
       out.best_entry = i;
+  if (chosen)
+    if (auto c = choose_genome(out, *chosen, where); !c) return c.error();
   OptimiseRequest request;
   request.project = project;
   request.run = std::string(name);
@@ -124,26 +152,43 @@ Expected<BestGenome> best_genome(const json& generations, std::string_view where
   return *best;
 }
 
+namespace {
+
+/// Re-evaluates the loaded run's chosen genome (`what` names it in the progress).
+BestPhenotype reevaluate(LoadedRun&& loaded, std::string_view what, Progress* progress) {
+  NullProgress quiet;
+  Progress& p = progress ? *progress : quiet;
+  p.begin(fmt::format("re-evaluate {} (generation {}, #{})", what, loaded.best.generation,
+                      loaded.best.index));
+  BestPhenotype out;
+  out.evaluation = opt::evaluate(loaded.prepared.setup, loaded.bits);
+  const json& stored =
+      loaded.run["generations"][loaded.best_entry]["genomes"][loaded.best.index];
+  out.reproduced = reproduces(stored, out.evaluation);
+  p.end(fmt::format("F {:.4f}{}", out.evaluation.fitness,
+                    out.reproduced ? " (as stored)" : ": differs from the stored history"));
+  out.prepared = std::move(loaded.prepared);
+  out.run = std::move(loaded.run);
+  out.best = std::move(loaded.best);
+  out.bits = std::move(loaded.bits);
+  return out;
+}
+
+}  // namespace
+
 Expected<BestPhenotype> best_phenotype(const std::filesystem::path& project, std::string_view run,
                                        Progress* progress) {
   auto loaded = load_run(project, run, progress);
   if (!loaded) return loaded.error();
-  NullProgress quiet;
-  Progress& p = progress ? *progress : quiet;
-  p.begin(fmt::format("re-evaluate the best genome (generation {}, #{})", loaded->best.generation,
-                      loaded->best.index));
-  BestPhenotype out;
-  out.evaluation = opt::evaluate(loaded->prepared.setup, loaded->bits);
-  const json& stored =
-      loaded->run["generations"][loaded->best_entry]["genomes"][loaded->best.index];
-  out.reproduced = reproduces(stored, out.evaluation);
-  p.end(fmt::format("F {:.4f}{}", out.evaluation.fitness,
-                    out.reproduced ? " (as stored)" : ": differs from the stored history"));
-  out.prepared = std::move(loaded->prepared);
-  out.run = std::move(loaded->run);
-  out.best = std::move(loaded->best);
-  out.bits = std::move(loaded->bits);
-  return out;
+  return reevaluate(std::move(*loaded), "the best genome", progress);
+}
+
+Expected<BestPhenotype> genome_phenotype(const std::filesystem::path& project,
+                                         std::string_view run, GenomeRef genome,
+                                         Progress* progress) {
+  auto loaded = load_run(project, run, progress, genome);
+  if (!loaded) return loaded.error();
+  return reevaluate(std::move(*loaded), "the genome", progress);
 }
 
 Expected<ReportResult> write_report(const std::filesystem::path& project, std::string_view run,

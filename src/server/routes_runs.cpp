@@ -139,6 +139,44 @@ Expected<std::vector<app::GenomeRating>> decode_ratings(const BodyFields& body,
   return out;
 }
 
+// The ratings this session recorded for a run, in the order given (they live with the session's
+// GA, not in the store: a stored generation's genomes carry a rating once bred with it).
+Response get_ratings(const ApiContext& context, RunBoard& board, const std::string& run) {
+  if (auto shown = app::show_run(context.options.project, run); !shown)
+    return error_response(shown.error());
+  json list = json::array();
+  for (const app::RatingBook::Entry& e : board.book(run)->entries()) {
+    json item = {{"generation", e.generation},
+                 {"genome", e.rating.genome},
+                 {"rating", e.rating.rating}};
+    if (!e.rating.bits.empty()) item["bits"] = e.rating.bits;
+    list.push_back(std::move(item));
+  }
+  return json_response({{"run", run}, {"ratings", std::move(list)}});
+}
+
+// The best genome's phenotype, or with ?generation=G&genome=I that stored genome's (the
+// gallery's thumbnails): one re-evaluation either way.
+Response get_phenotype(const ApiContext& context, const Request& request, const std::string& run) {
+  const bool chosen = request.param("generation") || request.param("genome");
+  if (!chosen) {
+    auto best = app::best_phenotype(context.options.project, run);
+    return best ? json_response(app::to_json(*best)) : error_response(best.error());
+  }
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  auto generation = query_integer(request, "generation", -1, 0, kMax);
+  if (!generation) return error_response(generation.error());
+  auto genome = query_integer(request, "genome", -1, 0, kMax);
+  if (!genome) return error_response(genome.error());
+  if (*generation < 0 || *genome < 0)
+    return error_response(make_error(ErrorCode::kInvalidArgument,
+                                     *generation < 0 ? "query ?generation" : "query ?genome",
+                                     "missing", "both ?generation=G and ?genome=I, or neither"));
+  auto phenotype = app::genome_phenotype(
+      context.options.project, run, {*generation, static_cast<std::size_t>(*genome)});
+  return phenotype ? json_response(app::to_json(*phenotype)) : error_response(phenotype.error());
+}
+
 }  // namespace
 
 void add_run_routes(Router& router, ApiContext& context) {
@@ -192,9 +230,12 @@ void add_run_routes(Router& router, ApiContext& context) {
                                               "request body#");
                return rated ? json_response(app::to_json(*rated)) : error_response(rated.error());
              });
-  router.add("GET", "/api/v1/runs/{name}/best", [&context](const Request&, const RouteArgs& args) {
-    auto best = app::best_phenotype(context.options.project, args.at("name"));
-    return best ? json_response(app::to_json(*best)) : error_response(best.error());
+  router.add("GET", "/api/v1/runs/{name}/ratings",
+             [&context, board](const Request&, const RouteArgs& args) {
+               return get_ratings(context, *board, args.at("name"));
+             });
+  router.add("GET", "/api/v1/runs/{name}/best", [&context](const Request& r, const RouteArgs& args) {
+    return get_phenotype(context, r, args.at("name"));
   });
 }
 

@@ -310,5 +310,59 @@ TEST_F(ServerSim, ARunReportsGenerationsTakesRatingsAndShowsItsBest) {
   EXPECT_EQ(body_of(call(api, "GET", "/api/v1/jobs/" + again))["state"], "done");
 }
 
+// The optimise gallery: ?generation=G&genome=I re-evaluates that stored genome for its thumbnail
+// (the BEST shape, naming it; a generation or genome the run lacks is a 404, one of the two
+// alone a 400), and GET .../ratings lists the ratings the session recorded.
+TEST_F(ServerSim, AnyStoredGenomesPhenotypeIsShownByGenerationAndIndex) {
+  Api api(options());
+  // GET /api/v1/runs/gallery/best with a query.
+  auto shown_genome = [](Api& a, std::vector<std::pair<std::string, std::string>> query) {
+    return a.handle(Request{"GET", "/api/v1/runs/gallery/best", std::move(query), "", ""});
+  };
+  const std::string experiment = write_experiment().string();
+  auto started = call(api, "POST", "/api/v1/runs",
+                      json{{"experiment", experiment}, {"name", "gallery"}, {"generations", 1},
+                           {"population", 2}, {"particles", 1}}
+                          .dump());
+  ASSERT_EQ(started.status, 202) << started.body;
+  const std::string job = body_of(started)["job"];
+  auto state = [&] { return body_of(call(api, "GET", "/api/v1/jobs/" + job))["state"]; };
+  ASSERT_TRUE(eventually([&] { return state() != "running"; }, 600));
+  ASSERT_EQ(state(), "done") << call(api, "GET", "/api/v1/jobs/" + job).body;
+
+  const json run = body_of(call(api, "GET", "/api/v1/runs/gallery"));
+  ASSERT_EQ(run["generations"].size(), 1u);
+  const json& stored = run["generations"][0]["genomes"][1];
+  auto shown = shown_genome(api, {{"generation", "0"}, {"genome", "1"}});
+  ASSERT_EQ(shown.status, 200) << shown.body;
+  const json g = body_of(shown);
+  EXPECT_EQ(g["generation"], 0);
+  EXPECT_EQ(g["genome"], 1);
+  EXPECT_EQ(g["bits"], stored["bits"]);
+  EXPECT_EQ(g["reproduced"], true);
+  ASSERT_EQ(g["targets"].size(), stored["targets"].size());
+  EXPECT_EQ(g["targets"][0]["cells"], stored["targets"][0]["cells"]);
+  EXPECT_GT(g["targets"][0]["hull"]["vertices"].size(), 3u);
+
+  // A rating of this stored genome is recorded with its bits, and listed.
+  auto rated = call(api, "POST", "/api/v1/runs/gallery/ratings",
+                    R"({"generation": 0, "ratings": [{"genome": 1, "rating": 0.25}]})");
+  ASSERT_EQ(rated.status, 200) << rated.body;
+  const json ratings = body_of(call(api, "GET", "/api/v1/runs/gallery/ratings"));
+  EXPECT_EQ(ratings["run"], "gallery");
+  EXPECT_EQ(ratings["ratings"], json::array({{{"generation", 0},
+                                              {"genome", 1},
+                                              {"rating", 0.25},
+                                              {"bits", stored["bits"]}}}));
+  EXPECT_EQ(call(api, "GET", "/api/v1/runs/nope/ratings").status, 404);
+
+  EXPECT_EQ(shown_genome(api, {{"generation", "3"}, {"genome", "0"}}).status, 404);
+  EXPECT_EQ(shown_genome(api, {{"generation", "0"}, {"genome", "2"}}).status, 404);
+  EXPECT_EQ(bad_field(shown_genome(api, {{"generation", "0"}})),
+            "query ?genome");
+  EXPECT_EQ(bad_field(shown_genome(api, {{"generation", "x"}, {"genome", "0"}})),
+            "query ?generation");
+}
+
 }  // namespace
 }  // namespace boodle::server

@@ -39,11 +39,15 @@ class RatingBook {
   /// Ratings recorded so far.
   [[nodiscard]] std::size_t size() const;
 
- private:
+  /// A rating as recorded: of genome `rating.genome` of generation `generation`.
   struct Entry {
     std::int64_t generation;
     GenomeRating rating;
   };
+  /// Every rating recorded, in the order given (GET /api/v1/runs/{name}/ratings).
+  [[nodiscard]] std::vector<Entry> entries() const;
+
+ private:
   mutable std::mutex mutex_;
   std::vector<Entry> entries_;  ///< in the order given
 };

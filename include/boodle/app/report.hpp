@@ -54,6 +54,20 @@ struct BestPhenotype {
                                                      std::string_view run,
                                                      Progress* progress = nullptr);
 
+/// A stored genome of a run: its generation and its index in that generation's "genomes".
+struct GenomeRef {
+  std::int64_t generation = 0;
+  std::size_t index = 0;
+};
+
+/// As best_phenotype, for any stored genome of the run (the optimise gallery's thumbnail of each
+/// phenotype): `best` names that genome, not the run's best. Errors: best_phenotype's, and a
+/// generation the history does not hold or an index past its genomes (kNotFound, saying what
+/// there is).
+[[nodiscard]] Expected<BestPhenotype> genome_phenotype(const std::filesystem::path& project,
+                                                       std::string_view run, GenomeRef genome,
+                                                       Progress* progress = nullptr);
+
 /// The report of a best phenotype as one self-contained XHTML page (inline CSS and SVG, no
 /// external scripts, fonts or images): a header (the run, its experiment and settings, the best
 /// F and cells per target), fitness over generations, the best genome's cell count over time
