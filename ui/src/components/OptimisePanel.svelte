@@ -4,8 +4,9 @@
   // each with a rating (0–1) that weighs into the next breeding; and the paper's Fig. 8 view of the
   // best phenotype's hull against the target hull with the shortest-distance segments.
   import type { App } from '../lib/app.svelte';
-  import type { BestTarget, RunStarted } from '../lib/api';
+  import { ApiError, type BestTarget, type RunStarted } from '../lib/api';
   import FolderBrowser from './FolderBrowser.svelte';
+  import GenomeThumb from './GenomeThumb.svelte';
   import Param from './Param.svelte';
   import Plot from './Plot.svelte';
 
@@ -32,11 +33,18 @@
     if (job.run) opt.run = job.run;
     opt.jobId = job.job;
     app.saver.change({ run: opt.run });
-    const r = await app.attempt(() => app.finishJob(job.job));
+    // A paused run's job ends cancelled: that is the pause, not an error.
+    let paused = false;
+    const r = await app.finishJob(job.job).catch((e) => {
+      if (e instanceof ApiError && e.code === 'cancelled') paused = true;
+      else app.error(e);
+      return undefined;
+    });
     opt.jobId = null;
     await app.attempt(() => opt.listRuns());
     await app.attempt(() => opt.load());
     if (r) app.toast(`Run ${opt.run} finished`);
+    else if (paused) app.toast(`Run ${opt.run} paused after generation ${opt.current()?.generation ?? '–'}: rate the genomes, then Resume`);
   }
 
   async function run() {
@@ -123,6 +131,7 @@
     <div class="gallery" data-testid="opt-gallery">
       {#each current.genomes ?? [] as g, i (i)}
         <div class="genome" class:best={i === current.best} data-testid={`opt-genome-${i}`}>
+          <GenomeThumb {opt} generation={current.generation} genome={i} {running} testid={`opt-thumb-${i}`} />
           <div><b>#{i}</b> fitness {g.fitness.toFixed(3)}</div>
           <div class="muted">{(g.targets ?? []).map((t) => `${t.cells}`).join(' → ')} cells</div>
           <label title="Your rating of this phenotype, 0 (poor) to 1 (good); weighed into the next breeding">
@@ -145,7 +154,7 @@
           <button class:active={target === i} data-testid={`opt-best-target-${i}`} onclick={() => { target = i; app.scene?.setFig8(t); }}>t = {t.time_s} s</button>
         {/each}
       </div>
-      <p class="readout" data-testid="opt-best-readout">F {best[target].F.toFixed(3)} · d {best[target].d.toFixed(1)} µm · {best[target].cells} cells</p>
+      <p class="readout" data-testid="opt-best-readout" data-segments={best[target].segments.length}>F {best[target].F.toFixed(3)} · d {best[target].d.toFixed(1)} µm · {best[target].cells} cells · {best[target].segments.length} segments</p>
     {/if}
     <button class="small" data-testid="opt-hide-best" onclick={() => { best = null; app.scene?.setFig8(null); }}>Hide</button>
   {/if}

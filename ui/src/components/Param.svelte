@@ -1,6 +1,6 @@
 <script lang="ts">
   // One numeric parameter: label, value with its unit, and a tooltip that says what it is and in
-  // which unit. A slider when both bounds are given, with a number box beside it.
+  // which unit ("no unit" for counts and ratios). A slider when both bounds are given, with a number box beside it.
   interface Props {
     label: string;
     unit: string;
@@ -18,7 +18,7 @@
   // Show the value at the step's precision (a slider's float noise stays out of the box).
   const decimals = $derived(Math.min(6, Math.max(0, -Math.floor(Math.log10(step > 0 ? step : 1)))));
   const shown = $derived(value === null || value === undefined ? '' : Number(value.toFixed(decimals)));
-  const title = $derived(`${tip}${unit ? ` (unit: ${unit})` : ''}${min !== undefined && max !== undefined ? `, ${min}–${max}` : ''}`);
+  const title = $derived(`${tip}${unit ? ` (unit: ${unit})` : ' (no unit)'}${min !== undefined && max !== undefined ? `, ${min}–${max}` : ''}`);
 
   function set(e: Event) {
     const raw = (e.target as HTMLInputElement).value;

@@ -18,6 +18,7 @@
   let rate = $state(60);
   let fastest = $state(true);
   let frameEvery = $state(1);
+  let quantise = $state(false);
 
   async function call(path: string, body: unknown = {}) {
     const r = await app.attempt(async () => app.resultOf<SimulationStatus>(await app.api.post(`/api/v1/simulation${path}`, body)));
@@ -29,6 +30,7 @@
     const body: Record<string, unknown> = { state: app.state, tissue_collider: collider, seed };
     if (scene.trim()) body.scene = scene.trim();
     if (threads) body.threads = threads;
+    if (quantise) body.quantise = true;
     sim.history = [];
     await call('', body);
     await app.attempt(() => sim.refresh());
@@ -49,6 +51,7 @@
   <label class="toggle" title="Cells collide with the tissue's surface"><input type="checkbox" bind:checked={collider} data-testid="sim-collider" /> tissue collider</label>
   <Param label="Seed" unit="" tip="Random seed of the simulation (same seed, same run)" min={0} step={1} slider={false} bind:value={seed} testid="sim-seed" />
   <Param label="Threads" unit="" tip="Worker threads (empty: the server's default); results do not depend on it" min={1} step={1} slider={false} bind:value={threads} testid="sim-threads" />
+  <label class="toggle" title="Stream positions as 16-bit integers over the particles' bounding box (half the bytes per frame; the error is at most half a step of extent / 65535 µm per axis)"><input type="checkbox" bind:checked={quantise} data-testid="sim-quantise" /> quantised frames (u16)</label>
   <button class="primary" data-testid="sim-create" onclick={create} title="Build the simulation from the open state's cells (replaces the session's simulation)">Create from this state</button>
 
   <div class="row controls">
@@ -76,8 +79,8 @@
   <Param label="Particle size" unit="µm" tip="Drawn diameter of a particle" min={0.5} max={20} step={0.5} value={Number((app.scene?.frameSizeUm ?? 3).toFixed(1))}
     oninput={(v) => { if (app.scene) { app.scene.frameSizeUm = v; if (sim.lastFrame) app.scene.setFrame(sim.lastFrame, sim.colourMode); } }} testid="sim-particle-size" />
 
-  <div class="readout" data-testid="sim-status" data-status={st} data-frames={sim.frameCount} data-render-ms={sim.renderMs.toFixed(1)}>
-    <b>{st}</b> · step {sim.status.step} · {sim.status.time_s.toFixed(2)} s · {sim.status.cells} cells · {sim.status.particles} particles · {sim.status.steps_per_s.toFixed(0)} steps/s · frames {sim.frameCount} ({sim.renderMs.toFixed(0)} ms each)
+  <div class="readout" data-testid="sim-status" data-status={st} data-frames={sim.frameCount} data-render-ms={sim.renderMs.toFixed(1)} data-quantised={sim.lastQuantised}>
+    <b>{st}</b> · step {sim.status.step} · {sim.status.time_s.toFixed(2)} s · {sim.status.cells} cells · {sim.status.particles} particles · {sim.status.steps_per_s.toFixed(0)} steps/s · frames {sim.frameCount}{sim.lastQuantised ? ' (u16)' : ''} ({sim.renderMs.toFixed(0)} ms each)
   </div>
   <Plot title="Cells" xLabel="time (s)" series={[{ label: 'cells', colour: '#7fd17f' }]} data={[cols[0], cols[1]]} testid="sim-plot-cells" />
   <Plot title="Stress" xLabel="time (s)" series={[{ label: 'mean stress', colour: '#f0a040' }, { label: 'max stress', colour: '#e04040' }]} data={[cols[0], cols[2], cols[3]]} testid="sim-plot-stress" />

@@ -1,7 +1,7 @@
 // A GA run as the UI sees it: the run's generations (GET /api/v1/runs/{name}), the stream's
 // "generation" events for the live fitness plot, and the job that runs it (pause = cancel).
 
-import type { Api, GenerationRecord, RunDetail, RunRecord } from './api';
+import type { Api, BestTarget, GenerationRecord, RunDetail, RunRecord } from './api';
 import type { Stream, StreamEvent } from './stream';
 
 export interface FitnessPoint {
@@ -30,6 +30,11 @@ export class OptimiseModel {
   private readonly api: Api;
   private reloadTimer: ReturnType<typeof setTimeout> | null = null;
 
+  /** Phenotypes of stored genomes for the gallery's thumbnails, by "run/generation/genome". */
+  private phenotypes = new Map<string, Promise<BestTarget[]>>();
+  /** One re-evaluation at a time: each waits for the one before (a thumbnail costs seconds). */
+  private queue: Promise<unknown> = Promise.resolve();
+
   constructor(api: Api, stream: Stream) {
     this.api = api;
     stream.on('generation', (e) => this.event(e));
@@ -55,6 +60,21 @@ export class OptimiseModel {
     const d = await this.api.get<RunDetail>(`/api/v1/runs/${encodeURIComponent(this.run)}`);
     this.detail = d;
     this.points = pointsOf(d.generations ?? []);
+  }
+
+  /** The targets (hulls, cells) of a stored genome's phenotype: GET /runs/{name}/best with
+   *  ?generation and ?genome, queued behind the earlier ones and kept (a stored genome's phenotype
+   *  does not change). A failure is not kept, so a later look tries again. */
+  phenotype(generation: number, genome: number): Promise<BestTarget[]> {
+    const key = `${this.run}/${generation}/${genome}`;
+    const known = this.phenotypes.get(key);
+    if (known) return known;
+    const url = `/api/v1/runs/${encodeURIComponent(this.run)}/best?generation=${generation}&genome=${genome}`;
+    const next = this.queue.then(() => this.api.get<{ targets: BestTarget[] }>(url)).then((r) => r.targets ?? []);
+    this.queue = next.catch(() => undefined);
+    this.phenotypes.set(key, next);
+    next.catch(() => this.phenotypes.delete(key));
+    return next;
   }
 
   /** The newest generation (the one a rating weighs into the next breeding). */

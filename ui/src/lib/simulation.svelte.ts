@@ -33,6 +33,8 @@ export class SimulationModel {
   frameCount = $state(0);
   /** Milliseconds the last frame took to upload and draw. */
   renderMs = $state(0);
+  /** Whether the last frame came quantised (u16 positions). */
+  lastQuantised = $state(false);
   lastFrame: Frame | null = null;
   private latest: ArrayBuffer | null = null;
   private scheduled = false;
@@ -75,6 +77,7 @@ export class SimulationModel {
         return;
       }
       this.frameCount++;
+      this.lastQuantised = this.lastFrame.quantised;
       this.onFrame?.(this.lastFrame);
     });
   }
