@@ -2,6 +2,9 @@
 /// What every group of routes shares: the session's options, scan cache, hub and jobs. Each
 /// routes_*.cpp adds its routes to the Router with one add_*_routes function, called by api.cpp.
 
+#include <filesystem>
+#include <vector>
+
 #include "boodle/app/scan_cache.hpp"
 #include "boodle/server/api.hpp"
 #include "boodle/server/hub.hpp"
@@ -30,6 +33,10 @@ template <class Request, class Preview, class Store>
   request.cache = &context.scans;
   return is_preview ? answer(preview(request)) : answer(store(request));
 }
+
+/// The folders a request may read files from (the import dialogue, its folder browser, landmark
+/// files): ApiOptions::allowed_roots, or the project's parent folder when none are given.
+[[nodiscard]] std::vector<std::filesystem::path> allowed_roots(const ApiOptions& options);
 
 /// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel;
 /// GET/PUT /api/v1/session; POST /api/v1/save.
