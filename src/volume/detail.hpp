@@ -29,10 +29,15 @@ struct DicomSeries {
 };
 Expected<DicomSeries> find_dicom_series(const fs::path& folder, const std::string& wanted_uid);
 bool looks_like_dicom(const fs::path& file);
-/// Checks the first slice's shape tags and the memory budget, then reads the series.
+/// Checks the first slice's shape tags, the memory budget and the slice positions, then reads
+/// the series. A gantry-tilted series is resampled onto a grid along the slice normal, with a
+/// "warning: ..." note to `progress` naming the tilt angle; uneven slice gaps are refused.
 Expected<Volume> read_dicom_series(const DicomSeries& series, const ReadOptions& options,
                                    Progress* progress);
-Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, PixelType type);
+/// Writes one int16 CT file per slice; options.gantry_tilt_deg slides the slices as a tilted
+/// gantry does (see WriteOptions).
+Expected<void> write_dicom_series(const Volume& v, const fs::path& folder,
+                                  const WriteOptions& options);
 
 // TIFF (tiff.cpp)
 struct TiffInfo {

@@ -9,7 +9,10 @@
 #include <itkMetaDataObject.h>
 #include <itkNumericSeriesFileNames.h>
 
+#include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -47,10 +50,22 @@ bool parse_orientation(const char* text, Eigen::Vector3d* row, Eigen::Vector3d* 
   return !in.fail();
 }
 
-// Real series sometimes have tilted gantries or missing slices. ITK would read them onto a
-// regular, untilted grid and silently misplace every voxel, so refuse them.
-Expected<void> check_slice_geometry(const DicomSeries& series) {
-  if (series.files.size() < 2) return ok();
+/// Where the slices of a series lie: their ImagePositionPatient (mm, LPS) in file order (GDCM
+/// sorts them along the slice normal) and the unit normal of ImageOrientationPatient.
+struct SliceStack {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  std::vector<Eigen::Vector3d> positions_mm;
+  /// 0 when the slices stack along the normal; otherwise the angle (degrees) between the normal
+  /// and the line from the first slice's position to the last one's.
+  double tilt_deg = 0.0;
+};
+
+// Real series sometimes have tilted gantries or missing slices. ITK would read either onto a
+// regular, untilted grid and silently misplace every voxel. A tilt is measured here (and
+// corrected after the read, see detilt); duplicate positions and uneven gaps are refused.
+// nullopt: the slices state no usable positions, and ITK's defaults stand.
+Expected<std::optional<SliceStack>> check_slice_geometry(const DicomSeries& series) {
+  if (series.files.size() < 2) return std::optional<SliceStack>();
   const gdcm::Tag ipp(0x0020, 0x0032);
   const gdcm::Tag iop(0x0020, 0x0037);
   gdcm::Scanner scanner;
@@ -59,37 +74,33 @@ Expected<void> check_slice_geometry(const DicomSeries& series) {
   std::vector<std::string> names;
   names.reserve(series.files.size());
   for (const auto& f : series.files) names.push_back(f.string());
-  if (!scanner.Scan(names)) return ok();  // the reader reports unreadable files
+  // An unscannable series is the reader's to report; missing positions leave ITK's defaults.
+  if (!scanner.Scan(names)) return std::optional<SliceStack>();
   Eigen::Vector3d row, col;
-  if (!parse_orientation(scanner.GetValue(names.front().c_str(), iop), &row, &col)) return ok();
-  const Eigen::Vector3d normal = row.cross(col).normalized();
-  std::vector<Eigen::Vector3d> positions;
+  if (!parse_orientation(scanner.GetValue(names.front().c_str(), iop), &row, &col))
+    return std::optional<SliceStack>();
+  SliceStack stack;
+  stack.normal = row.cross(col).normalized();
   for (const auto& n : names) {
     bool okay = false;
     const Eigen::Vector3d p = parse_triplet(scanner.GetValue(n.c_str(), ipp), &okay);
-    if (!okay) return ok();  // no positions: let ITK use its defaults
-    positions.push_back(p);
+    if (!okay) return std::optional<SliceStack>();
+    stack.positions_mm.push_back(p);
   }
   const std::string where = series.files.front().parent_path().string();
+  const auto& positions = stack.positions_mm;
   double min_gap = 1e300, max_gap = 0.0;
+  bool tilted = false;
   for (std::size_t i = 1; i < positions.size(); ++i) {
     const Eigen::Vector3d d = positions[i] - positions[i - 1];
-    const double along = d.dot(normal);
-    const double across = (d - along * normal).norm();
+    const double along = d.dot(stack.normal);
+    const double across = (d - along * stack.normal).norm();
     if (std::abs(along) < 1e-6) {
       return make_error(ErrorCode::kFormat, where,
                         "two slices share the same position (" + names[i] + ")",
                         "one slice per position along the slice normal");
     }
-    if (across > 1e-3 * std::abs(along) + 1e-4) {
-      const double tilt_deg = std::atan2(across, std::abs(along)) * 180.0 / M_PI;
-      std::ostringstream m;
-      m << std::fixed << std::setprecision(1) << "gantry tilt of " << tilt_deg
-        << " degrees: slices are shifted across the slice plane";
-      return make_error(ErrorCode::kUnsupported, where, m.str(),
-                        "slices stacked along the slice normal; resample the series first (e.g. "
-                        "3D Slicer or dcm2niix)");
-    }
+    tilted = tilted || across > 1e-3 * std::abs(along) + 1e-4;
     min_gap = std::min(min_gap, std::abs(along));
     max_gap = std::max(max_gap, std::abs(along));
   }
@@ -99,7 +110,86 @@ Expected<void> check_slice_geometry(const DicomSeries& series) {
       << " mm (missing slices?)";
     return make_error(ErrorCode::kUnsupported, where, m.str(), "evenly spaced slices");
   }
-  return ok();
+  if (tilted) {
+    const Eigen::Vector3d d = positions.back() - positions.front();
+    const double along = d.dot(stack.normal);
+    stack.tilt_deg = std::atan2((d - along * stack.normal).norm(), std::abs(along)) * 180.0 / M_PI;
+  }
+  return std::optional<SliceStack>(std::move(stack));
+}
+
+/// Bilinear interpolation in slice k of `v` at the fractional pixel (u, w); `pad` outside the
+/// slice. A sample within 1e-6 pixel of the edge counts as on it, so whole-pixel shifts copy
+/// every pixel.
+float sample_in_slice(const Volume& v, std::int64_t k, double u, double w, float pad) {
+  constexpr double kEdge = 1e-6;
+  const std::int64_t nx = v.geometry.size[0], ny = v.geometry.size[1];
+  if (u < -kEdge || w < -kEdge || u > nx - 1 + kEdge || w > ny - 1 + kEdge) return pad;
+  u = std::clamp(u, 0.0, static_cast<double>(nx - 1));
+  w = std::clamp(w, 0.0, static_cast<double>(ny - 1));
+  const std::int64_t i0 = std::min(static_cast<std::int64_t>(u), std::max<std::int64_t>(nx - 2, 0));
+  const std::int64_t j0 = std::min(static_cast<std::int64_t>(w), std::max<std::int64_t>(ny - 2, 0));
+  const std::int64_t i1 = std::min(i0 + 1, nx - 1), j1 = std::min(j0 + 1, ny - 1);
+  const double fu = u - static_cast<double>(i0), fw = w - static_cast<double>(j0);
+  const double low = (1.0 - fu) * v.at(i0, j0, k) + fu * v.at(i1, j0, k);
+  const double high = (1.0 - fu) * v.at(i0, j1, k) + fu * v.at(i1, j1, k);
+  return static_cast<float>((1.0 - fw) * low + fw * high);
+}
+
+/// Gantry-tilt correction, as dcm2niix and 3D Slicer's acquisition geometry regularisation do
+/// it. A tilted gantry's slices are each perpendicular to the slice normal but slid across
+/// their plane by tan(tilt) × their height. The regular grid whose third axis is the normal
+/// therefore has its slices in exactly the planes of the scanned ones: resampling onto it needs
+/// no interpolation between slices, only each slice shifted back by its own in-plane offset
+/// (bilinear, exact for whole-pixel shifts). A 3D resampling would only blur along the normal.
+/// The grid covers the union of the slices' footprints, padded with the volume's minimum.
+/// `tilted` is the stack as ITK read it: in-plane axes, spacing and first slice from the files.
+Expected<Volume> detilt(const Volume& tilted, const SliceStack& stack, const ReadOptions& options,
+                        const fs::path& where) {
+  const Geometry& g = tilted.geometry;
+  const Eigen::Vector3d row = g.direction.col(0), col = g.direction.col(1);
+  const auto& p = stack.positions_mm;
+  assert(static_cast<std::int64_t>(p.size()) == g.size[2] && p.size() >= 2);
+  // Slice k's in-plane offset from the first slice, in pixels along i and j.
+  std::vector<Eigen::Vector2d> shift_px;
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero(), hi = Eigen::Vector2d::Zero();
+  for (const auto& position : p) {
+    const Eigen::Vector3d d_um = (position - p.front()) * kUmPerMm;
+    shift_px.emplace_back(d_um.dot(row) / g.spacing_um[0], d_um.dot(col) / g.spacing_um[1]);
+    lo = lo.cwiseMin(shift_px.back());
+    hi = hi.cwiseMax(shift_px.back());
+  }
+  const auto widen = [](double px) { return static_cast<std::int64_t>(std::ceil(px - 1e-6)); };
+  const double height_um = (p.back() - p.front()).dot(stack.normal) * kUmPerMm;
+  Volume out;
+  out.source_pixel_type = tilted.source_pixel_type;
+  Geometry& o = out.geometry;
+  o.size = {g.size[0] + widen(hi[0] - lo[0]), g.size[1] + widen(hi[1] - lo[1]), g.size[2]};
+  o.spacing_um = {g.spacing_um[0], g.spacing_um[1],
+                  std::abs(height_um) / static_cast<double>(g.size[2] - 1)};
+  o.direction.col(0) = row;
+  o.direction.col(1) = col;
+  o.direction.col(2) = height_um < 0.0 ? Eigen::Vector3d(-stack.normal) : stack.normal;
+  o.origin_um = g.origin_um + lo[0] * g.spacing_um[0] * row + lo[1] * g.spacing_um[1] * col;
+  HeaderFacts facts;  // the wider grid, beside the stack read, is held to the budget too
+  facts.size = {static_cast<std::uint64_t>(o.size[0]), static_cast<std::uint64_t>(o.size[1]),
+                static_cast<std::uint64_t>(o.size[2])};
+  facts.bytes_per_component = sizeof(float);
+  if (auto r = check_memory_budget(facts, where, options); !r) return r.error();
+  const float pad = tilted.values.empty()
+                        ? 0.0f
+                        : *std::min_element(tilted.values.begin(), tilted.values.end());
+  out.values.resize(static_cast<std::size_t>(o.voxel_count()));
+  for (std::int64_t k = 0; k < o.size[2]; ++k) {
+    const Eigen::Vector2d from = lo - shift_px[static_cast<std::size_t>(k)];
+    for (std::int64_t j = 0; j < o.size[1]; ++j) {
+      for (std::int64_t i = 0; i < o.size[0]; ++i) {
+        out.at(i, j, k) = sample_in_slice(tilted, k, static_cast<double>(i) + from[0],
+                                          static_cast<double>(j) + from[1], pad);
+      }
+    }
+  }
+  return out;
 }
 
 /// Rows, Columns, BitsAllocated, SamplesPerPixel and NumberOfFrames of the series' first
@@ -207,7 +297,8 @@ Expected<DicomSeries> find_dicom_series(const fs::path& folder, const std::strin
 Expected<Volume> read_dicom_series(const DicomSeries& series, const ReadOptions& options,
                                    Progress* progress) {
   if (auto r = check_dicom_header(series, options); !r) return r.error();
-  if (auto r = check_slice_geometry(series); !r) return r.error();
+  auto stack = check_slice_geometry(series);
+  if (!stack) return stack.error();
   using Reader = itk::ImageSeriesReader<itk_bridge::FloatImage>;
   auto io = itk::GDCMImageIO::New();
   auto reader = Reader::New();
@@ -227,7 +318,19 @@ Expected<Volume> read_dicom_series(const DicomSeries& series, const ReadOptions&
   Volume v = itk_bridge::from_itk(reader->GetOutput(), pixel_type_of(io->GetComponentType()),
                                   kUmPerMm);
   if (auto r = check_geometry(v.geometry, series.files.front().string()); !r) return r.error();
-  return v;
+  if (!stack->has_value() || (*stack)->tilt_deg == 0.0) return v;
+  const fs::path folder = series.files.front().parent_path();
+  auto corrected = detilt(v, **stack, options, folder);
+  if (!corrected) return corrected.error();
+  if (progress != nullptr) {
+    std::ostringstream m;
+    m << std::fixed << std::setprecision(1) << "warning: " << folder.string()
+      << ": gantry tilt of " << (*stack)->tilt_deg
+      << " degrees (slices shifted across the slice plane): resampled onto a grid along the "
+         "slice normal, each slice shifted back in its plane";
+    progress->note(m.str());
+  }
+  return corrected;
 }
 
 namespace {
@@ -273,17 +376,24 @@ std::string decimal(double x) {
 }
 
 /// The CT header of every slice: one study, series and frame of reference; each slice's position,
-/// and the grid's orientation, spacing and rescale intercept.
-std::vector<itk::MetaDataDictionary> slice_headers(const Geometry& g, double intercept) {
+/// and the grid's orientation, spacing and rescale intercept. A gantry tilt slides slice k
+/// along the column direction by tan(tilt) × its height above the first slice, as a tilted
+/// scanner places it, and is recorded in GantryDetectorTilt.
+std::vector<itk::MetaDataDictionary> slice_headers(const Geometry& g, double intercept,
+                                                   double gantry_tilt_deg) {
   gdcm::UIDGenerator uid;
   const std::string study = uid.Generate();
   const std::string series = uid.Generate();
   const std::string frame = uid.Generate();
   std::vector<itk::MetaDataDictionary> dicts(static_cast<std::size_t>(g.size[2]));
   const Eigen::Vector3d row = g.direction.col(0), col = g.direction.col(1);
+  const Eigen::Vector3d normal = row.cross(col).normalized();
+  const double slide = std::tan(gantry_tilt_deg * M_PI / 180.0);
   for (std::int64_t k = 0; k < g.size[2]; ++k) {
     auto& d = dicts[static_cast<std::size_t>(k)];
-    const Eigen::Vector3d p = g.index_to_world({0.0, 0.0, static_cast<double>(k)}) / kUmPerMm;
+    const Eigen::Vector3d untilted = g.index_to_world({0.0, 0.0, static_cast<double>(k)});
+    const double height_um = (untilted - g.origin_um).dot(normal);
+    const Eigen::Vector3d p = (untilted + slide * height_um * col) / kUmPerMm;
     auto set = [&d](const char* tag, const std::string& value) {
       itk::EncapsulateMetaData<std::string>(d, tag, value);
     };
@@ -308,22 +418,30 @@ std::vector<itk::MetaDataDictionary> slice_headers(const Geometry& g, double int
     set("0018|0088", decimal(g.spacing_um[2] / kUmPerMm));
     set("0028|1052", decimal(intercept));
     set("0028|1053", "1");
+    if (gantry_tilt_deg != 0.0) set("0018|1120", decimal(gantry_tilt_deg));
   }
   return dicts;
 }
 
 }  // namespace
 
-Expected<void> write_dicom_series(const Volume& v, const fs::path& folder, PixelType type) {
+Expected<void> write_dicom_series(const Volume& v, const fs::path& folder,
+                                  const WriteOptions& options) {
+  if (!(std::abs(options.gantry_tilt_deg) < kMaxGantryTiltDeg)) {
+    return make_error(ErrorCode::kInvalidArgument, folder.string(),
+                      "gantry tilt of " + decimal(options.gantry_tilt_deg) + " degrees",
+                      "a tilt between -" + decimal(kMaxGantryTiltDeg) + " and " +
+                          decimal(kMaxGantryTiltDeg) + " degrees");
+  }
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec) {
     return make_error(ErrorCode::kIo, folder.string(), "cannot create folder: " + ec.message());
   }
-  (void)type;
+  // The stored type is always int16 (CT convention), whatever options.pixel_type says.
   auto stored = stored_values(v, folder);
   if (!stored) return stored.error();
-  auto dicts = slice_headers(v.geometry, stored->intercept);
+  auto dicts = slice_headers(v.geometry, stored->intercept, options.gantry_tilt_deg);
   std::vector<itk::MetaDataDictionary*> dict_ptrs;
   std::vector<std::string> names;
   for (std::size_t k = 0; k < dicts.size(); ++k) {

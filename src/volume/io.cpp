@@ -423,7 +423,12 @@ Expected<void> write_volume(const Volume& v, const fs::path& path, const WriteOp
                       "cannot tell the format from the file name",
                       ".nrrd, .nii, .nii.gz, .mha, .tif or a DICOM format option");
   }
-  if (f == Format::kDicom) return detail::write_dicom_series(v, path, options.pixel_type);
+  if (f == Format::kDicom) return detail::write_dicom_series(v, path, options);
+  if (options.gantry_tilt_deg != 0.0) {
+    return make_error(ErrorCode::kInvalidArgument, path.string(),
+                      std::string("a gantry tilt for a ") + to_string(f) + " file",
+                      "a gantry tilt only for a DICOM series");
+  }
   if (f == Format::kTiff) return detail::write_tiff(v, path, options.pixel_type);
   switch (options.pixel_type) {
     case PixelType::kUInt8: return write_typed<std::uint8_t>(v, path, f, options.compress);

@@ -2,7 +2,7 @@
 boodle_add_test(test_core SOURCES core_test.cpp LIBS boodle::core)
 boodle_add_test(test_store SOURCES store_test.cpp store_state_data_test.cpp store_runs_test.cpp
   LIBS boodle::store)
-boodle_add_test(test_volume SOURCES volume_test.cpp LIBS boodle::volume TIFF::TIFF)
+boodle_add_test(test_volume SOURCES volume_test.cpp LIBS boodle::volume boodle_itk TIFF::TIFF)
 boodle_add_test(test_volume_header SOURCES volume_header_test.cpp
   LIBS boodle::volume boodle::app boodle::phantom)
 target_include_directories(test_volume_header PRIVATE ${PROJECT_SOURCE_DIR}/src/volume)

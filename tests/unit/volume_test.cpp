@@ -3,8 +3,15 @@
 
 #include <Eigen/Geometry>
 
+#include <itkGDCMImageIO.h>
+#include <itkMetaDataObject.h>
+
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <string_view>
 
 #include "boodle/volume/io.hpp"
 #include "test_util.hpp"
@@ -215,7 +222,8 @@ TEST(RealData, ImageJTiffStack) {
 
 // --- bad input ---------------------------------------------------------------------------------
 
-void expect_error(const Expected<Volume>& r, ErrorCode code, const std::string& fragment,
+template <class T>
+void expect_error(const Expected<T>& r, ErrorCode code, const std::string& fragment,
                   const std::filesystem::path& path) {
   ASSERT_FALSE(r) << "expected an error mentioning '" << fragment << "'";
   EXPECT_EQ(r.error().code, code) << r.error().message();
@@ -314,15 +322,236 @@ TEST(BadInput, DicomFolderWithTwoSeriesNeedsAChoice) {
   EXPECT_EQ(chosen->geometry.size[2], 8);
 }
 
-TEST(BadInput, GantryTiltIsRefused) {
+// --- gantry tilt: a tilted series imports, resampled along the slice normal ----------------------
+
+/// Keeps the progress notes (the volume reader's warnings).
+class NoteRecorder final : public Progress {
+ public:
+  void begin(std::string_view) override {}
+  void update(double) override {}
+  void end(std::string_view) override {}
+  void note(std::string_view line) override { notes.emplace_back(line); }
+  std::vector<std::string> notes;
+};
+
+/// A sphere of CT values (1000 inside, 0 outside, a linear ramp one pixel wide at the surface)
+/// as an axial scanner with its gantry tilted by `tilt_deg` samples it: slice k lies k × 600 µm
+/// along the normal (+z) and slides along the column direction (+y) by tan(tilt) × its height,
+/// as write_volume's gantry_tilt_deg writes it.
+struct TiltedSphere {
+  Volume scan;  // the acquisition grid, untilted; the voxels are samples at the slid positions
+  Eigen::Vector3d centre_um{2000.0, -1500.0, 30000.0};
+  double radius_um = 3200.0;
+};
+
+TiltedSphere tilted_sphere(double tilt_deg) {
+  TiltedSphere s;
+  Geometry& g = s.scan.geometry;
+  g.size = {40, 40, 16};
+  g.spacing_um = {400.0, 400.0, 600.0};
+  g.origin_um = s.centre_um - Eigen::Vector3d(7800.0, 7800.0, 4500.0);
+  // The slices slide along +y with height; start them lower in y so the sphere stays inside.
+  g.origin_um[1] -= std::tan(tilt_deg * M_PI / 180.0) * 4500.0;
+  s.scan.source_pixel_type = PixelType::kInt16;
+  s.scan.values.resize(static_cast<std::size_t>(g.voxel_count()));
+  const double slide = std::tan(tilt_deg * M_PI / 180.0);
+  for (std::int64_t k = 0; k < g.size[2]; ++k) {
+    for (std::int64_t j = 0; j < g.size[1]; ++j) {
+      for (std::int64_t i = 0; i < g.size[0]; ++i) {
+        Eigen::Vector3d p = g.index_to_world(Eigen::Vector3d(i, j, k));
+        p[1] += slide * (p[2] - g.origin_um[2]);
+        const double inside = 0.5 - ((p - s.centre_um).norm() - s.radius_um) / g.spacing_um[0];
+        s.scan.at(i, j, k) = static_cast<float>(std::round(1000.0 * std::clamp(inside, 0.0, 1.0)));
+      }
+    }
+  }
+  return s;
+}
+
+std::filesystem::path write_tilted(const TiltedSphere& s, const std::filesystem::path& folder,
+                                   double tilt_deg) {
+  WriteOptions options;
+  options.format = Format::kDicom;
+  options.gantry_tilt_deg = tilt_deg;
+  EXPECT_TRUE(write_volume(s.scan, folder, options));
+  return folder;
+}
+
+/// The voxels above 500 as a sphere: centre (their mean) and radius (from their volume).
+struct SphereFit {
+  Eigen::Vector3d centre_um = Eigen::Vector3d::Zero();
+  double radius_um = 0.0;
+};
+
+SphereFit fit_sphere(const Volume& v) {
+  SphereFit fit;
+  std::int64_t count = 0;
+  const Geometry& g = v.geometry;
+  for (std::int64_t k = 0; k < g.size[2]; ++k) {
+    for (std::int64_t j = 0; j < g.size[1]; ++j) {
+      for (std::int64_t i = 0; i < g.size[0]; ++i) {
+        if (v.at(i, j, k) <= 500.0f) continue;
+        fit.centre_um += g.index_to_world(Eigen::Vector3d(i, j, k));
+        ++count;
+      }
+    }
+  }
+  if (count == 0) return fit;
+  fit.centre_um /= static_cast<double>(count);
+  fit.radius_um = std::cbrt(3.0 * count * g.voxel_volume_um3() / (4.0 * M_PI));
+  return fit;
+}
+
+class GantryTilt : public ::testing::TestWithParam<double> {};
+
+TEST_P(GantryTilt, SeriesImportsAsASphereWithAWarning) {
+  const double tilt_deg = GetParam();
   TempDir dir("volume");
+  const TiltedSphere s = tilted_sphere(tilt_deg);
+  const auto folder = write_tilted(s, dir / "tilted", tilt_deg);
+  NoteRecorder notes;
+  auto v = read_volume(folder, {}, &notes);
+  ASSERT_TRUE(v) << v.error().message();
+  // True LPS geometry: the in-plane axes kept, the third axis the slice normal, 600 µm apart.
+  const Geometry& g = v->geometry;
+  EXPECT_LT((g.direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_NEAR(g.spacing_um[2], 600.0, 1e-3);
+  EXPECT_EQ(g.size[2], 16);
+  // The grid widens along y by the slide of the last slice (15 × 600 µm × tan tilt), in pixels.
+  const double slide_px = 15.0 * 600.0 * std::abs(std::tan(tilt_deg * M_PI / 180.0)) / 400.0;
+  EXPECT_EQ(g.size[0], 40);
+  EXPECT_EQ(g.size[1], 40 + static_cast<std::int64_t>(std::ceil(slide_px - 1e-6)));
+  // Every voxel clearly inside the analytic sphere is bright, every one clearly outside dark:
+  // the sphere is where it is in the world, within a voxel.
+  const double voxel_um = g.spacing_um.maxCoeff();
+  for (std::int64_t k = 0; k < g.size[2]; ++k) {
+    for (std::int64_t j = 0; j < g.size[1]; ++j) {
+      for (std::int64_t i = 0; i < g.size[0]; ++i) {
+        const double r = (g.index_to_world(Eigen::Vector3d(i, j, k)) - s.centre_um).norm();
+        if (r < s.radius_um - voxel_um) {
+          ASSERT_GT(v->at(i, j, k), 500.0f) << i << " " << j << " " << k;
+        } else if (r > s.radius_um + voxel_um) {
+          ASSERT_LT(v->at(i, j, k), 500.0f) << i << " " << j << " " << k;
+        }
+      }
+    }
+  }
+  const SphereFit fit = fit_sphere(*v);
+  EXPECT_LT((fit.centre_um - s.centre_um).norm(), 400.0) << fit.centre_um.transpose();
+  EXPECT_NEAR(fit.radius_um, s.radius_um, 400.0);
+  // The padding is the background (the minimum), so nothing new turns bright.
+  EXPECT_FLOAT_EQ(*std::min_element(v->values.begin(), v->values.end()), 0.0f);
+  // One warning, naming the angle.
+  ASSERT_EQ(notes.notes.size(), 1u);
+  std::ostringstream angle;
+  angle << std::fixed << std::setprecision(1) << "gantry tilt of " << std::abs(tilt_deg)
+        << " degrees";
+  EXPECT_NE(notes.notes[0].find(angle.str()), std::string::npos) << notes.notes[0];
+  EXPECT_EQ(notes.notes[0].rfind("warning: ", 0), 0u) << notes.notes[0];
+}
+
+INSTANTIATE_TEST_SUITE_P(Angles, GantryTilt, ::testing::Values(20.0, -12.5, 3.0));
+
+TEST(GantryTilt, WriterSetsGantryDetectorTilt) {
+  TempDir dir("volume");
+  const auto folder = write_tilted(tilted_sphere(20.0), dir / "tilted", 20.0);
+  auto io = itk::GDCMImageIO::New();
+  io->SetFileName((folder / "slice0003.dcm").string());
+  io->ReadImageInformation();
+  std::string tilt;
+  ASSERT_TRUE(itk::ExposeMetaData<std::string>(io->GetMetaDataDictionary(), "0018|1120", tilt));
+  EXPECT_NEAR(std::stod(tilt), 20.0, 1e-9);
+  std::string position;
+  ASSERT_TRUE(itk::ExposeMetaData<std::string>(io->GetMetaDataDictionary(), "0020|0032", position));
+  // Slice 3 is 1.8 mm up and slid by tan(20°) × 1.8 mm along y from the first slice.
+  const TiltedSphere s = tilted_sphere(20.0);
+  std::replace(position.begin(), position.end(), '\\', ' ');
+  std::istringstream in(position);
+  Eigen::Vector3d p;
+  in >> p[0] >> p[1] >> p[2];
+  const Eigen::Vector3d expected =
+      (s.scan.geometry.origin_um + Eigen::Vector3d(0.0, std::tan(20.0 * M_PI / 180.0) * 1800.0, 1800.0)) /
+      1000.0;
+  EXPECT_LT((p - expected).cwiseAbs().maxCoeff(), 1e-6) << position;
+  WriteOptions nrrd;
+  nrrd.gantry_tilt_deg = 5.0;
+  expect_error(write_volume(s.scan, dir / "t.nrrd", nrrd), ErrorCode::kInvalidArgument,
+               "gantry tilt", "t.nrrd");
+  WriteOptions steep;
+  steep.format = Format::kDicom;
+  steep.gantry_tilt_deg = 75.0;
+  expect_error(write_volume(s.scan, dir / "steep", steep), ErrorCode::kInvalidArgument,
+               "gantry tilt of 75", "steep");
+}
+
+TEST(GantryTilt, UntiltedSeriesReadsAsBefore) {
+  // No tilt: no warning, and the voxels and grid come back exactly as written (the reader's
+  // path before the correction existed; nothing is resampled).
+  TempDir dir("volume");
+  const TiltedSphere s = tilted_sphere(0.0);
+  const auto folder = write_tilted(s, dir / "straight", 0.0);
+  NoteRecorder notes;
+  auto v = read_volume(folder, {}, &notes);
+  ASSERT_TRUE(v) << v.error().message();
+  EXPECT_TRUE(notes.notes.empty());
+  expect_same_geometry(s.scan.geometry, v->geometry, 1e-3);
+  expect_same_values(s.scan, *v);
+  auto io = itk::GDCMImageIO::New();
+  io->SetFileName((folder / "slice0000.dcm").string());
+  io->ReadImageInformation();
+  std::string tilt;
+  EXPECT_FALSE(itk::ExposeMetaData<std::string>(io->GetMetaDataDictionary(), "0018|1120", tilt));
+}
+
+TEST(GantryTilt, ShearedGridImportsOnTheSliceNormal) {
+  // Was BadInput.GantryTiltIsRefused: a grid whose third axis leans (slices slide along y by a
+  // quarter of their height) imports now, onto the normal, each slice in place.
   Eigen::Matrix3d sheared = Eigen::Matrix3d::Identity();
-  sheared.col(2) = Eigen::Vector3d(0.0, 0.25, 1.0).normalized();  // slices slide along y
+  sheared.col(2) = Eigen::Vector3d(0.0, 0.25, 1.0).normalized();
   const Volume v = sample_volume(sheared);
+  TempDir dir("volume");
   WriteOptions options;
   options.format = Format::kDicom;
   ASSERT_TRUE(write_volume(v, dir / "tilted", options));
-  expect_error(read_volume(dir / "tilted"), ErrorCode::kUnsupported, "gantry tilt", "tilted");
+  NoteRecorder notes;
+  auto back = read_volume(dir / "tilted", {}, &notes);
+  ASSERT_TRUE(back) << back.error().message();
+  ASSERT_EQ(notes.notes.size(), 1u);
+  EXPECT_NE(notes.notes[0].find("gantry tilt of 14.0 degrees"), std::string::npos)
+      << notes.notes[0];  // atan(0.25)
+  EXPECT_LT((back->geometry.direction - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-6);
+  // Every written voxel is at its world position in the corrected grid (stored as int16: exact).
+  for (std::int64_t k = 0; k < v.geometry.size[2]; ++k) {
+    for (std::int64_t j = 0; j < v.geometry.size[1]; ++j) {
+      for (std::int64_t i = 0; i < v.geometry.size[0]; ++i) {
+        const Eigen::Vector3d at =
+            back->geometry.world_to_index(v.geometry.index_to_world(Eigen::Vector3d(i, j, k)));
+        const double u = at[0], w = at[1];
+        ASSERT_NEAR(at[2], static_cast<double>(k), 1e-6);
+        // Shifts here are fractional; the sampled value lies between its neighbours.
+        if (std::abs(w - std::round(w)) < 1e-6 && std::abs(u - std::round(u)) < 1e-6) {
+          ASSERT_FLOAT_EQ(back->at(std::lround(u), std::lround(w), k), v.at(i, j, k));
+        }
+      }
+    }
+  }
+}
+
+TEST(BadInput, DicomMissingSliceIsRefused) {
+  TempDir dir("volume");
+  const Volume v = sample_volume(Eigen::Matrix3d::Identity());
+  WriteOptions options;
+  options.format = Format::kDicom;
+  ASSERT_TRUE(write_volume(v, dir / "gap", options));
+  std::filesystem::remove(dir / "gap" / "slice0004.dcm");
+  expect_error(read_volume(dir / "gap"), ErrorCode::kUnsupported, "slice spacing varies", "gap");
+}
+
+TEST(BadInput, TiltedDicomMissingSliceIsRefused) {
+  TempDir dir("volume");
+  const auto folder = write_tilted(tilted_sphere(20.0), dir / "tiltgap", 20.0);
+  std::filesystem::remove(folder / "slice0007.dcm");
+  expect_error(read_volume(folder), ErrorCode::kUnsupported, "slice spacing varies", "tiltgap");
 }
 
 TEST(BadInput, TiffSlicesOfDifferentSizes) {

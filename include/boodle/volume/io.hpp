@@ -73,8 +73,10 @@ struct SourceInfo {
 /// The files of a folder that guess_format looks at.
 inline constexpr int kGuessFilesLooked = 64;
 
-/// Reads a 3D volume. Rejects 2D images, 4D images, zero or negative spacing, gantry-tilted
-/// DICOM, and slices of different sizes, each with a clear message. NRRD and MetaImage headers
+/// Reads a 3D volume. Rejects 2D images, 4D images, zero or negative spacing, DICOM slices
+/// with uneven gaps, and slices of different sizes, each with a clear message. A gantry-tilted
+/// DICOM series is resampled onto a regular grid along the slice normal, and a
+/// "warning: ... gantry tilt of X degrees ..." note goes to `progress`. NRRD and MetaImage headers
 /// are checked by Boodle before ITK sees them (dimension, sizes, type, components, spacing, the
 /// raw data's length) and every image is held to the options' memory budget before any voxel
 /// is allocated; see docs/import.md.
@@ -82,10 +84,20 @@ inline constexpr int kGuessFilesLooked = 64;
                                            const ReadOptions& options = {},
                                            Progress* progress = nullptr);
 
+/// The largest gantry tilt a DICOM series may be written with (degrees, exclusive).
+inline constexpr double kMaxGantryTiltDeg = 60.0;
+
 struct WriteOptions {
   Format format = Format::kAuto;  ///< kAuto: from the extension (a folder for DICOM)
   PixelType pixel_type = PixelType::kFloat32;
   bool compress = true;
+  /// DICOM only: write the series as a CT scanner with its gantry tilted by this angle
+  /// (degrees, |tilt| < kMaxGantryTiltDeg) does. Slice k's ImagePositionPatient moves along the
+  /// column direction (the grid's j axis) by tan(tilt) × the slice's height above the first
+  /// slice along the slice normal, and GantryDetectorTilt (0018,1120) holds the angle. The
+  /// voxels are written as given, so they must be the scanner's samples at those slid
+  /// positions. For test series (synthetic tilted CT); 0 writes the grid as it is.
+  double gantry_tilt_deg = 0.0;
 };
 
 /// Writes a volume. DICOM writes one file per slice into the folder `path` (CT modality, with
