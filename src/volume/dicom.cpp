@@ -12,9 +12,9 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-#include <optional>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "boodle/core/units.hpp"
@@ -176,9 +176,8 @@ Expected<Volume> detilt(const Volume& tilted, const SliceStack& stack, const Rea
                 static_cast<std::uint64_t>(o.size[2])};
   facts.bytes_per_component = sizeof(float);
   if (auto r = check_memory_budget(facts, where, options); !r) return r.error();
-  const float pad = tilted.values.empty()
-                        ? 0.0f
-                        : *std::min_element(tilted.values.begin(), tilted.values.end());
+  const float pad =
+      tilted.values.empty() ? 0.0f : *std::min_element(tilted.values.begin(), tilted.values.end());
   out.values.resize(static_cast<std::size_t>(o.voxel_count()));
   for (std::int64_t k = 0; k < o.size[2]; ++k) {
     const Eigen::Vector2d from = lo - shift_px[static_cast<std::size_t>(k)];
@@ -324,8 +323,8 @@ Expected<Volume> read_dicom_series(const DicomSeries& series, const ReadOptions&
   if (!corrected) return corrected.error();
   if (progress != nullptr) {
     std::ostringstream m;
-    m << std::fixed << std::setprecision(1) << "warning: " << folder.string()
-      << ": gantry tilt of " << (*stack)->tilt_deg
+    m << std::fixed << std::setprecision(1) << "warning: " << folder.string() << ": gantry tilt of "
+      << (*stack)->tilt_deg
       << " degrees (slices shifted across the slice plane): resampled onto a grid along the "
          "slice normal, each slice shifted back in its plane";
     progress->note(m.str());

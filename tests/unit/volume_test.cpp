@@ -368,12 +368,13 @@ TiltedSphere tilted_sphere(double tilt_deg) {
   return s;
 }
 
-std::filesystem::path write_tilted(const TiltedSphere& s, const std::filesystem::path& folder,
-                                   double tilt_deg) {
+/// Writes `v` as a DICOM series into `folder`, as a gantry tilted by `tilt_deg` would.
+std::filesystem::path write_dicom(const Volume& v, const std::filesystem::path& folder,
+                                  double tilt_deg = 0.0) {
   WriteOptions options;
   options.format = Format::kDicom;
   options.gantry_tilt_deg = tilt_deg;
-  EXPECT_TRUE(write_volume(s.scan, folder, options));
+  EXPECT_TRUE(write_volume(v, folder, options));
   return folder;
 }
 
@@ -408,7 +409,7 @@ TEST_P(GantryTilt, SeriesImportsAsASphereWithAWarning) {
   const double tilt_deg = GetParam();
   TempDir dir("volume");
   const TiltedSphere s = tilted_sphere(tilt_deg);
-  const auto folder = write_tilted(s, dir / "tilted", tilt_deg);
+  const auto folder = write_dicom(s.scan, dir / "tilted", tilt_deg);
   NoteRecorder notes;
   auto v = read_volume(folder, {}, &notes);
   ASSERT_TRUE(v) << v.error().message();
@@ -454,7 +455,7 @@ INSTANTIATE_TEST_SUITE_P(Angles, GantryTilt, ::testing::Values(20.0, -12.5, 3.0)
 
 TEST(GantryTilt, WriterSetsGantryDetectorTilt) {
   TempDir dir("volume");
-  const auto folder = write_tilted(tilted_sphere(20.0), dir / "tilted", 20.0);
+  const auto folder = write_dicom(tilted_sphere(20.0).scan, dir / "tilted", 20.0);
   auto io = itk::GDCMImageIO::New();
   io->SetFileName((folder / "slice0003.dcm").string());
   io->ReadImageInformation();
@@ -470,7 +471,8 @@ TEST(GantryTilt, WriterSetsGantryDetectorTilt) {
   Eigen::Vector3d p;
   in >> p[0] >> p[1] >> p[2];
   const Eigen::Vector3d expected =
-      (s.scan.geometry.origin_um + Eigen::Vector3d(0.0, std::tan(20.0 * M_PI / 180.0) * 1800.0, 1800.0)) /
+      (s.scan.geometry.origin_um +
+       Eigen::Vector3d(0.0, std::tan(20.0 * M_PI / 180.0) * 1800.0, 1800.0)) /
       1000.0;
   EXPECT_LT((p - expected).cwiseAbs().maxCoeff(), 1e-6) << position;
   WriteOptions nrrd;
@@ -489,7 +491,7 @@ TEST(GantryTilt, UntiltedSeriesReadsAsBefore) {
   // path before the correction existed; nothing is resampled).
   TempDir dir("volume");
   const TiltedSphere s = tilted_sphere(0.0);
-  const auto folder = write_tilted(s, dir / "straight", 0.0);
+  const auto folder = write_dicom(s.scan, dir / "straight");
   NoteRecorder notes;
   auto v = read_volume(folder, {}, &notes);
   ASSERT_TRUE(v) << v.error().message();
@@ -510,11 +512,8 @@ TEST(GantryTilt, ShearedGridImportsOnTheSliceNormal) {
   sheared.col(2) = Eigen::Vector3d(0.0, 0.25, 1.0).normalized();
   const Volume v = sample_volume(sheared);
   TempDir dir("volume");
-  WriteOptions options;
-  options.format = Format::kDicom;
-  ASSERT_TRUE(write_volume(v, dir / "tilted", options));
   NoteRecorder notes;
-  auto back = read_volume(dir / "tilted", {}, &notes);
+  auto back = read_volume(write_dicom(v, dir / "tilted"), {}, &notes);
   ASSERT_TRUE(back) << back.error().message();
   ASSERT_EQ(notes.notes.size(), 1u);
   EXPECT_NE(notes.notes[0].find("gantry tilt of 14.0 degrees"), std::string::npos)
@@ -539,17 +538,14 @@ TEST(GantryTilt, ShearedGridImportsOnTheSliceNormal) {
 
 TEST(BadInput, DicomMissingSliceIsRefused) {
   TempDir dir("volume");
-  const Volume v = sample_volume(Eigen::Matrix3d::Identity());
-  WriteOptions options;
-  options.format = Format::kDicom;
-  ASSERT_TRUE(write_volume(v, dir / "gap", options));
-  std::filesystem::remove(dir / "gap" / "slice0004.dcm");
-  expect_error(read_volume(dir / "gap"), ErrorCode::kUnsupported, "slice spacing varies", "gap");
+  const auto folder = write_dicom(sample_volume(Eigen::Matrix3d::Identity()), dir / "gap");
+  std::filesystem::remove(folder / "slice0004.dcm");
+  expect_error(read_volume(folder), ErrorCode::kUnsupported, "slice spacing varies", "gap");
 }
 
 TEST(BadInput, TiltedDicomMissingSliceIsRefused) {
   TempDir dir("volume");
-  const auto folder = write_tilted(tilted_sphere(20.0), dir / "tiltgap", 20.0);
+  const auto folder = write_dicom(tilted_sphere(20.0).scan, dir / "tiltgap", 20.0);
   std::filesystem::remove(folder / "slice0007.dcm");
   expect_error(read_volume(folder), ErrorCode::kUnsupported, "slice spacing varies", "tiltgap");
 }
