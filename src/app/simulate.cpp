@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
@@ -127,11 +128,44 @@ Expected<BuiltSpec> build_spec(const ModelRequest& r) {
   return built;
 }
 
+namespace {
+
+/// The state's processed grey values, for the graphs' `grey` nodes (docs/graphs.md). The
+/// processed grid is axis-aligned (its direction is not applied).
+Expected<std::shared_ptr<const sim::GreyVolume>> state_grey(const StateRef& ref) {
+  auto s = open_state(ref);
+  if (!s) return s.error();
+  auto scan = scans::load_scan(s->project, ref.series, ref.index);
+  if (!scan) return scan.error();
+  const volume::Geometry& g = scan->grey.geometry;
+  auto grey = std::make_shared<sim::GreyVolume>();
+  for (int a = 0; a < 3; ++a) {
+    grey->origin_um[a] = static_cast<float>(g.origin_um[a]);
+    grey->spacing_um[a] = static_cast<float>(g.spacing_um[a]);
+    grey->dims[a] = static_cast<int>(g.size[static_cast<std::size_t>(a)]);
+  }
+  grey->value = std::move(scan->grey.values);
+  return std::shared_ptr<const sim::GreyVolume>(std::move(grey));
+}
+
+bool samples_grey(const sim::Model& model) {
+  for (const sim::CellType& t : model.types)
+    if (t.graph.samples_grey) return true;
+  return false;
+}
+
+}  // namespace
+
 Expected<BuiltModel> build_model(const ModelRequest& r) {
   auto spec = build_spec(r);
   if (!spec) return spec.error();
   auto model = sim::compile_state_spec(spec->spec, spec->tissue_collider, spec->options);
   if (!model) return model.error();
+  if (r.state && samples_grey(*model)) {
+    auto grey = state_grey(*r.state);
+    if (!grey) return grey.error();
+    model->grey = std::move(*grey);
+  }
   BuiltModel built;
   built.model = std::move(*model);
   built.state_name = spec->state_name;

@@ -34,7 +34,7 @@ bool request_division(const BehaviourContext& ctx, std::uint32_t cell, std::uint
 }
 
 DivisionCause division_request(const BehaviourContext& ctx, std::uint32_t cell) {
-  return static_cast<DivisionCause>(ctx.world.scratch.divide[cell] & ~std::uint32_t{kDivisionRandomAxis});
+  return static_cast<DivisionCause>(ctx.world.scratch.divide[cell] & kDivisionCauseMask);
 }
 
 void request_removal(const BehaviourContext& ctx, std::uint32_t cell) {
@@ -135,13 +135,7 @@ void run_migration(const Ctx& ctx, std::uint32_t i) {
     const double len = std::sqrt(len2);
     for (int a = 0; a < 3; ++a) d[a] = static_cast<float>(len > 1e-12 ? u[a] / len : 0.0);
   }
-  // Each substep of length h scales the velocity by exp(-c h) and moves the cell by h v, so an
-  // impulse dv per step moves a free cell, at steady state, h dv / (1 - exp(-c h)) per step.
-  // dv = speed n (1 - exp(-c h)) makes that speed * dt: the free cell's speed is exactly `speed`.
-  const int n = std::max(1, ctx.model.substeps);
-  const double h = ctx.model.dt_s / n;
-  const float dv = static_cast<float>(speed * n * (1.0 - std::exp(-ctx.model.damping_per_s * h)));
-  add_velocity(ctx.world, i, dv * d[0], dv * d[1], dv * d[2]);
+  detail::migrate_cell(ctx.model, ctx.world, i, d, speed);
 }
 
 // ---- emission: the cell adds its rate per tick at its centre.
@@ -190,6 +184,16 @@ void chemotaxis_cell(const Model& model, World& w, std::uint32_t i, std::size_t 
   if (len < 1e-12f) return;
   const float dv = (attraction ? 1.0f : -1.0f) * accel * static_cast<float>(dt_s) / len;
   add_velocity(w, i, dv * g[0], dv * g[1], dv * g[2]);
+}
+
+void migrate_cell(const Model& model, World& w, std::uint32_t i, const float d[3], float speed) {
+  // Each substep of length h scales the velocity by exp(-c h) and moves the cell by h v, so an
+  // impulse dv per step moves a free cell, at steady state, h dv / (1 - exp(-c h)) per step.
+  // dv = speed n (1 - exp(-c h)) makes that speed * dt: the free cell's speed is exactly `speed`.
+  const int n = std::max(1, model.substeps);
+  const double h = model.dt_s / n;
+  const float dv = static_cast<float>(speed * n * (1.0 - std::exp(-model.damping_per_s * h)));
+  add_velocity(w, i, dv * d[0], dv * d[1], dv * d[2]);
 }
 
 void emit_cell(const Model& model, World& w, std::uint32_t i, std::size_t f, float rate) {

@@ -70,6 +70,21 @@ Vec3f division_axis(const World& world, std::uint32_t cell) {
   return random_unit(world.seed, world.step_index, c.slot[cell]);
 }
 
+/// The axis a division request asks for: a random one, the gradient of a field (the stress axis
+/// where it vanishes), or the stress axis (division_axis).
+Vec3f requested_axis(const Model& model, const World& world, std::uint32_t cell) {
+  const std::uint32_t request = world.scratch.divide[cell];
+  const Cells& c = world.cells;
+  if (request & kDivisionRandomAxis) return random_unit(world.seed, world.step_index, c.slot[cell]);
+  const std::uint32_t f = request >> 16;
+  if ((request & kDivisionGradientAxis) && f < model.fields.size()) {
+    const Vec3f g = gradient(model.fields[f], world.fields[f], {c.cx[cell], c.cy[cell], c.cz[cell]});
+    const float len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    if (len > 1e-12f) return {g[0] / len, g[1] / len, g[2] / len};
+  }
+  return division_axis(world, cell);
+}
+
 /// Daughter B's attribute row: the mother's, then each behaviour's OnDivision rule.
 void split_attributes(const Model& model, World& world, std::uint32_t a, std::uint32_t b) {
   const std::size_t stride = model.attribute_stride;
@@ -113,9 +128,7 @@ bool divide_cell(const Model& model, World& world, std::uint32_t cell) {
   const std::uint32_t type_index = c.type[cell];
   const CellType& type = model.types[type_index];
   const ShellTemplate& t = model.shells[type.shell];
-  const Vec3f a = (world.scratch.divide[cell] & kDivisionRandomAxis)
-                      ? random_unit(world.seed, world.step_index, c.slot[cell])
-                      : division_axis(world, cell);
+  const Vec3f a = requested_axis(model, world, cell);
   const std::uint32_t b = c.begin[cell], n = c.count[cell];
   const float cx = c.cx[cell], cy = c.cy[cell], cz = c.cz[cell];
   const float rest_volume = 0.5f * c.rest_volume_um3[cell];
@@ -222,18 +235,43 @@ void run_phase(const Model& model, World& world, Phase phase) {
 }
 
 /// Each cell's role in this step's divisions (World::scratch.division_role), for the graphs'
-/// division events: set as the engine divides, then carried through the death compaction.
+/// division events: set as the engine divides, then, with the graphs' other per-cell step
+/// values, carried through the death compaction. Daughter B has no bond events of its own and
+/// the mother's neighbours.
 void mark_division(World& world, std::uint32_t mother) {
-  std::vector<std::uint8_t>& role = world.scratch.division_role;
-  role.resize(world.cells.size(), 0);
-  role[mother] = 1;
-  role.back() = 2;
+  StepScratch& s = world.scratch;
+  const std::size_t n = world.cells.size();
+  s.division_role.resize(n, 0);
+  s.division_role[mother] = 1;
+  s.division_role.back() = 2;
+  s.cell_events.resize(n, 0);
+  s.neighbour_count.resize(n, s.neighbour_count[mother]);
 }
-void compact_division_roles(World& world) {
-  std::vector<std::uint8_t>& role = world.scratch.division_role;
-  const std::vector<std::uint32_t>& order = world.scratch.order;  // kept cells, ascending
-  for (std::size_t k = 0; k < order.size(); ++k) role[k] = role[order[k]];
-  role.resize(order.size());
+template <class T>
+void compact_step_column(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+  for (std::size_t k = 0; k < order.size(); ++k) v[k] = v[order[k]];
+  v.resize(order.size());
+}
+void compact_step_columns(World& world) {
+  StepScratch& s = world.scratch;
+  const std::vector<std::uint32_t>& order = s.order;  // kept cells, ascending
+  compact_step_column(s.division_role, order);
+  compact_step_column(s.cell_events, order);
+  compact_step_column(s.neighbour_count, order);
+}
+
+/// The graphs' change_type requests of this step (StepScratch::change_type): the cell takes
+/// the new type's parameters, and its attribute row restarts at the new type's initial values
+/// (its behaviours' and graph's state). Its shell, size and bonds stay (compile allows only a
+/// type of the same particle count).
+void apply_type_changes(const Model& model, World& world) {
+  Cells& c = world.cells;
+  const std::vector<std::uint32_t>& to = world.scratch.change_type;
+  for (std::uint32_t i = 0; i < c.size(); ++i) {
+    if (to[i] == kNoIndex || to[i] == c.type[i]) continue;
+    c.type[i] = to[i];
+    reset_attribute_row(model, world, i);
+  }
 }
 
 }  // namespace
@@ -281,14 +319,16 @@ void run_biology(const Model& model, World& world, StepContext& ctx) {
     s.remove_flag.resize(c.size(), 0);
     for (std::uint32_t f : s.remove_flag) ctx.deaths += f ? 1 : 0;
     compact(world, model.attribute_stride);
-    compact_division_roles(world);
+    compact_step_columns(world);
   }
   s.division_role.resize(c.size(), 0);
+  s.change_type.assign(c.size(), kNoIndex);
 
   // Forces and emission on the new population; requests made now are ignored.
   s.divide.assign(c.size(), 0);
   s.remove_flag.assign(c.size(), 0);
   run_phase(model, world, Phase::kAct);
+  apply_type_changes(model, world);
 }
 
 }  // namespace boodle::sim::detail

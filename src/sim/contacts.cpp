@@ -275,9 +275,9 @@ struct CandidateScan {
   }
 
   /// Appends cell i's particles' candidate lists to `out`, particle by particle, and writes
-  /// each particle's list length to start[particle + 1].
-  void candidates(std::size_t i, std::vector<std::uint32_t>& out, std::uint32_t* start,
-                  std::atomic<std::uint32_t>& overflow) const {
+  /// each particle's list length to start[particle + 1]. Returns the neighbouring cells.
+  std::uint32_t candidates(std::size_t i, std::vector<std::uint32_t>& out, std::uint32_t* start,
+                           std::atomic<std::uint32_t>& overflow) const {
     std::uint32_t nb[kMaxCellNeighbours];  // neighbouring cells, in visit order
     const std::uint32_t k = neighbours(i, nb, overflow);
     const std::uint32_t pb = c.begin[i], cnt = c.count[i];
@@ -285,7 +285,7 @@ struct CandidateScan {
       const std::size_t before = out.size();
       narrow(i, nb, k, [&](std::uint32_t, std::uint32_t q) { out.push_back(q); });
       start[pb + 1] = static_cast<std::uint32_t>(out.size() - before);
-      return;
+      return k;
     }
     // A shell: count per particle, then place each particle's list (same order as emitted).
     std::uint32_t count[kMaxShellParticles];
@@ -301,6 +301,7 @@ struct CandidateScan {
     const std::size_t base = out.size();
     out.resize(base + total);
     narrow(i, nb, k, [&](std::uint32_t a, std::uint32_t q) { out[base + count[a - pb]++] = q; });
+    return k;
   }
 };
 
@@ -351,6 +352,9 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
   s.dy.resize(n);
   s.dz.resize(n);
   s.nbr_start[0] = 0;
+  // A new step's events (bonds formed below, broken after the substeps) and neighbour counts.
+  s.cell_events.assign(nc, 0);
+  s.neighbour_count.assign(nc, 0);
   if (n == 0) {
     s.nbr.clear();
     return 0;
@@ -377,7 +381,9 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
   parallel(pool, nc, grain, [&](std::size_t b, std::size_t e) {
     std::vector<std::uint32_t>& out = s.chunk_nbr[b / grain];
     out.clear();
-    for (std::size_t i = b; i < e; ++i) scan.candidates(i, out, s.nbr_start.data(), overflow);
+    for (std::size_t i = b; i < e; ++i)
+      s.neighbour_count[i] =
+          static_cast<std::uint16_t>(scan.candidates(i, out, s.nbr_start.data(), overflow));
     // Headroom, so that small changes in the contact count do not reallocate every step.
     if (out.capacity() < out.size() + out.size() / 4) out.reserve(out.size() + out.size() / 2);
   });
@@ -497,6 +503,8 @@ std::uint32_t form_bonds(const Model& model, World& world) {
       const std::uint32_t* pi = &s.partner[i * kMaxBondsPerCell];
       if (std::find(pi, pi + c.bond_count[i], j) != pi + c.bond_count[i]) continue;
       add_bond(world, i, j);
+      s.cell_events[i] |= kBondFormedEvent;
+      s.cell_events[j] |= kBondFormedEvent;
       ++formed;
     }
   }
@@ -507,6 +515,7 @@ std::uint32_t break_bonds(const Model& model, World& world) {
   const Bonds& b = world.bonds;
   const Particles& p = world.particles;
   const Cells& c = world.cells;
+  std::vector<std::uint8_t>& events = world.scratch.cell_events;
   return static_cast<std::uint32_t>(compact_bonds(world.bonds, [&](std::size_t k) {
     const std::uint32_t ca = b.cell_a[k], cb = b.cell_b[k];
     const std::uint32_t pa = c.begin[ca] + b.local_a[k], pb = c.begin[cb] + b.local_b[k];
@@ -514,7 +523,12 @@ std::uint32_t break_bonds(const Model& model, World& world) {
     const float d = std::sqrt(ex * ex + ey * ey + ez * ez);
     const float threshold = std::min(model.types[c.type[ca]].cohesion_threshold_um,
                                      model.types[c.type[cb]].cohesion_threshold_um);
-    return !(d - bond_rest_um(world, static_cast<std::uint32_t>(k)) > threshold);
+    const bool keep = !(d - bond_rest_um(world, static_cast<std::uint32_t>(k)) > threshold);
+    if (!keep) {
+      events[ca] |= kBondBrokenEvent;
+      events[cb] |= kBondBrokenEvent;
+    }
+    return keep;
   }));
 }
 

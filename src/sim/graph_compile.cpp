@@ -113,6 +113,7 @@ class GraphCompiler {
   double number_param(std::size_t i, const GraphParam& p, double lo, double hi, bool want_bool,
                       const std::string& at);
   void check_gene(std::size_t i, const GraphParam& p, double lo, double hi, const std::string& at);
+  void check_change_type(std::size_t i);
   void resolve_edges();
   void check_inputs();
   void order();
@@ -159,6 +160,7 @@ void GraphCompiler::resolve_nodes() {
     n_[i].def = d;
     n_[i].inputs.assign(d->inputs.size(), Source{});
     resolve_params(i);
+    if (!error_ && d->type == "change_type") check_change_type(i);
     if (d->type == "state") {
       n_[i].state = static_cast<int>(prog_.states.size());
       prog_.states.push_back({s.id, static_cast<float>(n_[i].params[0]), n_[i].params[1] != 0});
@@ -269,6 +271,18 @@ void GraphCompiler::check_gene(std::size_t i, const GraphParam& p, double lo, do
   if (g.bits < 1 || g.bits > 32)
     fail_node(i, p.name, "gene bits " + std::to_string(g.bits) + " is out of range",
               "an integer in [1, 32]", at + "/gene/bits");
+}
+
+/// A cell changes type in place, keeping its shell: the new type needs the same particle count.
+void GraphCompiler::check_change_type(std::size_t i) {
+  const auto to = static_cast<std::size_t>(n_[i].params[0]);
+  if (to >= env_.type_particles.size() || env_.type >= env_.type_particles.size()) return;
+  const int have = env_.type_particles[env_.type], want = env_.type_particles[to];
+  if (have != want)
+    fail_node(i, "type",
+              "cell type '" + env_.type_names[to] + "' has " + std::to_string(want) +
+                  " particles, this type " + std::to_string(have),
+              "a cell type with the same particle count", "/params/type");
 }
 
 void GraphCompiler::resolve_edges() {
@@ -446,13 +460,17 @@ void GraphCompiler::fill(std::size_t i, GraphInstr& ins) const {
       ins.aux = static_cast<std::uint32_t>(ns.state);
       break;
     case GraphOp::kIsType:
+    case GraphOp::kChangeType:
       ins.aux = static_cast<std::uint32_t>(param("type"));
       break;
     case GraphOp::kDivide: {
       static const DivisionCause kCauses[] = {kDivisionByOther, kDivisionByStress,
                                               kDivisionBySignal};
-      ins.aux = kCauses[static_cast<std::size_t>(param("cause"))] |
-                (param("axis") != 0 ? kDivisionRandomAxis : 0u);
+      const std::uint32_t cause = kCauses[static_cast<std::size_t>(param("cause"))];
+      const double axis = param("axis");  // stress, random, gradient
+      ins.aux = axis == 2   ? division_gradient_cause(cause, static_cast<std::uint32_t>(param("field")))
+                : axis == 1 ? cause | kDivisionRandomAxis
+                            : cause;
       break;
     }
     case GraphOp::kChemotaxis:
@@ -481,6 +499,7 @@ void GraphCompiler::emit_outputs(std::size_t i, int phase) {
     ins.op = static_cast<std::uint16_t>(port.op);
     ins.out = alloc(port.type == PortType::kVec3 ? 3 : 1);
     ins.in = in;
+    prog_.samples_grey = prog_.samples_grey || port.op == GraphOp::kGrey;
     if (port.op == GraphOp::kCopy) ins.in[0] = static_cast<std::uint16_t>(in[0] + port.component);
     fill(i, ins);
     out_reg_[i][o] = ins.out;
@@ -499,6 +518,7 @@ void GraphCompiler::emit_sink(std::size_t i, int phase) {
       ins.in[k] = input_register(i, k, phase);
   }
   fill(i, ins);
+  if (d.op == GraphOp::kMigrate) ins.aux = input_register(i, 3, phase);  // the speed
   prog_.phases[static_cast<std::size_t>(phase)].push_back(ins);
 }
 

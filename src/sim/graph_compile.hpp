@@ -19,6 +19,8 @@ struct GraphEnv {
   std::uint32_t type_field = kNoField;  ///< the type's field: a morphogen node's default
   std::vector<std::string> type_names;
   const std::vector<Behaviour>& behaviours;
+  std::vector<int> type_particles;  ///< per type (change_type keeps the shell)
+  std::uint32_t type = 0;           ///< the type whose graph this is
 };
 
 /// Checks `graph` and compiles it into a program. Errors name a pointer relative to the graph

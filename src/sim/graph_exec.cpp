@@ -75,6 +75,12 @@ bool run_input(const Batch& b, const GraphInstr& in, GraphOp op) {
     case GraphOp::kBondCount:
       each(b, o, [&](std::uint32_t i) { return c.bond_count[i]; });
       return true;
+    case GraphOp::kNeighbourCount:
+      each(b, o, [&](std::uint32_t i) { return b.world.scratch.neighbour_count[i]; });
+      return true;
+    case GraphOp::kCellEvent:
+      each(b, o, [&](std::uint32_t i) { return (b.world.scratch.cell_events[i] & in.aux) != 0; });
+      return true;
     case GraphOp::kTime:
       std::fill(o, o + b.n, b.world.time_s);
       return true;
@@ -115,6 +121,10 @@ bool run_sampled(const Batch& b, const GraphInstr& in, GraphOp op) {
       vec3([&](std::uint32_t i) {
         return gradient(b.model.fields[f], b.world.fields[f], b.centre(i));
       });
+      return true;
+    case GraphOp::kGrey:
+      if (!b.model.grey) return std::fill(o, o + b.n, 0.0), true;
+      each(b, o, [&](std::uint32_t i) { return b.model.grey->sample(b.centre(i)); });
       return true;
     case GraphOp::kRandom:
       // The stream of a built-in behaviour (BehaviourContext::rng) or the node's own.
@@ -212,15 +222,26 @@ float within(double v, double lo, double hi) {
   return static_cast<float>(v != v ? 0.0 : std::min(std::max(v, lo), hi));
 }
 
+/// Migration of the j-th cell: along its direction (in[2], normalised; nothing when it is 0 or
+/// not finite) at the speed of register aux, within [0, 1000] um/s as the built-in's.
+void migrate(const Batch& b, const GraphInstr& in, std::size_t j) {
+  const double* d = b.r(in.in[2]);
+  const double x = d[j], y = d[b.n + j], z = d[2 * b.n + j];
+  const double len = std::sqrt(x * x + y * y + z * z);
+  if (!(len > 1e-12) || !std::isfinite(len)) return;
+  const float u[3] = {static_cast<float>(x / len), static_cast<float>(y / len),
+                      static_cast<float>(z / len)};
+  migrate_cell(b.model, b.world, b.cells[j], u, within(b.r(static_cast<std::uint16_t>(in.aux))[j], 0, 1000));
+}
+
 /// The actions, for each cell whose trigger and condition hold, through the built-ins' paths.
 void run_action(const Batch& b, const GraphInstr& in, GraphOp op) {
   const BehaviourContext ctx{b.model, b.world, b.model.dt_s, {}, {}, 0};
   const double* trigger = in.in[0] == kAlways ? nullptr : b.r(in.in[0]);
   const double* cond = in.in[1] == kAlways ? nullptr : b.r(in.in[1]);
-  const double* v = in.in[2] == kAlways || op == GraphOp::kDie || op == GraphOp::kDivide ||
-                            op == GraphOp::kDividePartner
-                        ? nullptr
-                        : b.r(in.in[2]);
+  const bool takes_value = op != GraphOp::kDie && op != GraphOp::kDivide &&
+                           op != GraphOp::kDividePartner && op != GraphOp::kChangeType;
+  const double* v = in.in[2] == kAlways || !takes_value ? nullptr : b.r(in.in[2]);
   const std::uint32_t f = in.aux;
   for (std::size_t j = 0; j < b.n; ++j) {
     if ((trigger && trigger[j] == 0) || (cond && cond[j] == 0)) continue;
@@ -247,6 +268,12 @@ void run_action(const Batch& b, const GraphInstr& in, GraphOp op) {
         break;
       case GraphOp::kStateStore:
         b.state(i, in.aux) = static_cast<float>(v[j]);
+        break;
+      case GraphOp::kMigrate:
+        migrate(b, in, j);
+        break;
+      case GraphOp::kChangeType:
+        b.world.scratch.change_type[i] = in.aux;
         break;
       default:
         break;

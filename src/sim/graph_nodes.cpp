@@ -4,6 +4,8 @@
 
 #include "graph_nodes.hpp"
 
+#include "boodle/sim/world.hpp"
+
 namespace boodle::sim::detail {
 
 namespace {
@@ -48,13 +50,22 @@ void events_and_inputs(std::vector<NodeDef>& v) {
                           {choice("role", {"mother", "daughter"})});
   division.act_only = true;
   v.push_back(division);
+  auto event = [&](const char* type, std::uint32_t bit) {
+    NodeDef d = node(type, "events", {}, {out("out", P::kEvent, Op::kCellEvent)}, {});
+    d.aux = bit;
+    v.push_back(d);
+  };
+  event("on_bond_formed", kBondFormedEvent);
+  event("on_bond_broken", kBondBrokenEvent);
   v.push_back(node(
       "cell", "inputs", {},
       {out("stress", P::kNumber, Op::kStress),
        out("tensile_stress", P::kNumber, Op::kTensileStress),
        out("volume", P::kNumber, Op::kVolume), out("rest_volume", P::kNumber, Op::kRestVolume),
        out("age", P::kNumber, Op::kAge), out("type", P::kCellType, Op::kType),
-       out("bond_count", P::kNumber, Op::kBondCount), out("position", P::kVec3, Op::kPosition)}));
+       out("bond_count", P::kNumber, Op::kBondCount), out("position", P::kVec3, Op::kPosition),
+       out("neighbour_count", P::kNumber, Op::kNeighbourCount)}));
+  v.push_back(node("grey", "inputs", {}, {out("value", P::kNumber, Op::kGrey)}));
   v.push_back(node(
       "morphogen", "inputs", {},
       {out("concentration", P::kNumber, Op::kMorphogen), out("gradient", P::kVec3, Op::kGradient)},
@@ -135,12 +146,17 @@ void state_and_actions(std::vector<NodeDef>& v) {
   action("grow", Op::kGrow, Phase::kGrow, {in("rate", P::kNumber, D::kParam, -10, 10)}, {});
   action("die", Op::kDie, Phase::kDecide, {}, {});
   action("divide", Op::kDivide, Phase::kDecide, {},
-         {choice("cause", {"other", "stress", "signal"}), choice("axis", {"stress", "random"})});
+         {choice("cause", {"other", "stress", "signal"}),
+          choice("axis", {"stress", "random", "gradient"}), field()});
   action("divide_partner", Op::kDividePartner, Phase::kPropagate, {}, {});
   action("emit", Op::kEmit, Phase::kAct, {in("rate", P::kNumber, D::kParam, 0, 127)}, {field()});
   action("chemotaxis", Op::kChemotaxis, Phase::kAct,
          {in("accel_um_per_s2", P::kNumber, D::kParam, 0, 1e6)},
          {field(), {"attraction", ParamType::kBool, 0, 1, 1, {}}});
+  action("migrate", Op::kMigrate, Phase::kAct,
+         {in("direction", P::kVec3), in("speed_um_per_s", P::kNumber, D::kParam, 0, 1000)}, {});
+  action("change_type", Op::kChangeType, Phase::kAct, {},
+         {{"type", ParamType::kTypeName, 0, 0, 0, {}}});
 }
 
 std::vector<NodeDef> make_library() {

@@ -22,6 +22,9 @@ enum class GraphOp : std::uint16_t {
   kAge,        ///< time since the last division, s
   kType,       ///< the cell's type index
   kBondCount,  ///< cohesion bonds of the cell
+  kNeighbourCount,  ///< neighbouring cells of the contact broadphase (StepScratch)
+  kCellEvent,       ///< 1 when CellEvent bit aux happened to the cell in this step
+  kGrey,            ///< Model::grey at the centre (0 without one)
   kPosition,   ///< centre, 3 registers
   kMorphogen,  ///< field aux at the centre (0 without a field)
   kGradient,   ///< its gradient, 3 registers
@@ -54,6 +57,8 @@ enum class GraphOp : std::uint16_t {
   kEmit,        ///< field aux
   kChemotaxis,  ///< field aux, k[0] 1 attraction / 0 repulsion
   kStateStore,  ///< state register aux = in[2]
+  kMigrate,     ///< direction in[2] (3 registers), speed register aux
+  kChangeType,  ///< to type aux, at the end of the biology stage
 };
 
 enum CompareOp : std::uint32_t { kLess, kLessEqual, kGreater, kGreaterEqual, kEqual, kNotEqual };

@@ -30,6 +30,10 @@ void divide_bond_partner(const BehaviourContext& ctx, std::uint32_t cell);
 /// Chemotaxis: an acceleration along (attraction) or against the gradient of field f.
 void chemotaxis_cell(const Model& model, World& world, std::uint32_t cell, std::size_t f,
                      bool attraction, float accel_um_per_s2, double dt_s);
+/// Migration: the velocity change per step that moves a free cell at `speed_um_per_s` along the
+/// unit direction d against the medium's drag (the built-in `migration`'s pull).
+void migrate_cell(const Model& model, World& world, std::uint32_t cell, const float d[3],
+                  float speed_um_per_s);
 /// Emission: `rate` added to field f at the cell's centre (nothing when rate <= 0).
 void emit_cell(const Model& model, World& world, std::uint32_t cell, std::size_t f, float rate);
 /// The biology stage's graph programs of `phase` for every cell type that has one
@@ -47,6 +51,9 @@ void push_cell_record(const Model& model, World& world, std::uint32_t type, std:
 /// a) and daughter B (row b, already made by push_cell_record). The kDivision columns and the
 /// attribute rows are the caller's.
 void split_cell_columns(Cells& cells, std::uint32_t a, std::uint32_t b);
+/// Sets cell's attribute row to its type's initial values (behaviour attributes, graph states;
+/// 0 elsewhere): a new cell's, or one whose type changed.
+void reset_attribute_row(const Model& model, World& world, std::uint32_t cell);
 void push_particle(World& world, float x, float y, float z, float vx, float vy, float vz,
                    float inv_mass, float radius_um, std::uint32_t cell);
 

@@ -167,6 +167,33 @@ Expected<ShellTemplate> make_shell_template(int n) {
   return t;
 }
 
+float GreyVolume::sample(Vec3f p_um) const {
+  if (dims[0] < 1 || dims[1] < 1 || dims[2] < 1 ||
+      value.size() != std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]))
+    return 0;
+  float u[3];
+  int i0[3];
+  for (int a = 0; a < 3; ++a) {
+    u[a] = (p_um[a] - origin_um[a]) / spacing_um[a];
+    // Beyond the faces of the volume (or NaN): nothing was scanned there.
+    if (!(u[a] >= -0.5f && u[a] <= static_cast<float>(dims[a]) - 0.5f)) return 0;
+    u[a] = std::clamp(u[a], 0.0f, static_cast<float>(dims[a] - 1));
+    i0[a] = std::min(static_cast<int>(u[a]), std::max(0, dims[a] - 2));
+    u[a] -= static_cast<float>(i0[a]);
+  }
+  auto at = [&](int di, int dj, int dk) {
+    const int i = std::min(i0[0] + di, dims[0] - 1), j = std::min(i0[1] + dj, dims[1] - 1),
+              k = std::min(i0[2] + dk, dims[2] - 1);
+    return value[static_cast<std::size_t>(i) +
+                 static_cast<std::size_t>(dims[0]) *
+                     (static_cast<std::size_t>(j) + static_cast<std::size_t>(dims[1]) * k)];
+  };
+  auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
+  const float x00 = lerp(at(0, 0, 0), at(1, 0, 0), u[0]), x10 = lerp(at(0, 1, 0), at(1, 1, 0), u[0]);
+  const float x01 = lerp(at(0, 0, 1), at(1, 0, 1), u[0]), x11 = lerp(at(0, 1, 1), at(1, 1, 1), u[0]);
+  return lerp(lerp(x00, x10, u[1]), lerp(x01, x11, u[1]), u[2]);
+}
+
 float Collider::sphere_radius_at(double t_s) const {
   const double v0 = 4.0 / 3.0 * std::numbers::pi * std::pow(static_cast<double>(radius_um), 3);
   const double v = std::max(0.0, v0 + static_cast<double>(volume_rate_um3_per_s) * t_s);

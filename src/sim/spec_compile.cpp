@@ -10,6 +10,7 @@
 #include <string>
 
 #include "boodle/sim/fields.hpp"
+#include "boodle/sim/graph_swap.hpp"
 #include "boodle/sim/spec.hpp"
 #include "graph_compile.hpp"
 #include "kernels/geometry.hpp"
@@ -391,27 +392,17 @@ std::optional<GraphSpec> graph_of(Checker& c, const std::string& ptr, const Grap
 
 /// Each type's graph, compiled once every type and field is known (graphs name them).
 void compile_graphs(Checker& c, const SceneSpec& s, const CompileOptions& options, Model& m) {
-  std::vector<std::string> names;
-  for (const CellType& t : m.types) names.push_back(t.name);
   for (std::size_t i = 0; i < s.cell_types.size() && !c.failed(); ++i) {
     if (!s.cell_types[i].graph) continue;
     const std::string ptr = item("cell_types", i) + "/graph";
     const std::optional<GraphSpec> g = graph_of(c, ptr, *s.cell_types[i].graph, options);
     if (!g) return;
-    CellType& t = m.types[i];
-    const detail::GraphEnv env{m.fields, t.field < m.fields.size() ? t.field : kNoField, names,
-                               m.behaviours};
-    auto program = detail::compile_graph(*g, env);
+    auto program = compile_graph_for(m, static_cast<std::uint32_t>(i), *g);
     if (!program) {
       const Error& e = program.error();
       return c.fail(ptr + e.where, e.what, e.expected);
     }
-    // make_world reserves the registers for max_cells cells (8 bytes each).
-    if (std::uint64_t{program->registers} * m.max_cells > (std::uint64_t{1} << 27))
-      return c.fail(ptr, std::to_string(program->registers) + " registers per cell for " +
-                             std::to_string(m.max_cells) + " cells",
-                    "registers * max_cells <= 134217728 (1 GiB of registers)");
-    t.graph = std::move(*program);
+    m.types[i].graph = std::move(*program);
   }
 }
 

@@ -43,16 +43,22 @@ void push_cell_record(const Model& model, World& world, std::uint32_t type, std:
   c.scale_um[dense] = scale_um;
   c.rest_volume_um3[dense] = rest_volume_um3;
   c.volume_um3[dense] = rest_volume_um3;
-  // The behaviours' attributes at their initial values.
-  const std::size_t row = dense * model.attribute_stride;
-  for (const BehaviourInstance& inst : model.types[type].behaviours) {
+  reset_attribute_row(model, world, dense);
+}
+
+void reset_attribute_row(const Model& model, World& world, std::uint32_t cell) {
+  Cells& c = world.cells;
+  const std::size_t row = std::size_t{cell} * model.attribute_stride;
+  std::fill_n(c.attributes.begin() + static_cast<std::ptrdiff_t>(row), model.attribute_stride,
+              0.0f);
+  const CellType& type = model.types[c.type[cell]];
+  for (const BehaviourInstance& inst : type.behaviours) {
     const Behaviour& b = model.behaviours[inst.behaviour];
     for (std::size_t k = 0; k < b.attributes.size(); ++k)
       c.attributes[row + inst.attribute_offset + k] = b.attributes[k].initial;
   }
-  const GraphProgram& graph = model.types[type].graph;
-  for (std::size_t k = 0; k < graph.states.size(); ++k)
-    c.attributes[row + graph.state_offset + k] = graph.states[k].initial;
+  for (std::size_t k = 0; k < type.graph.states.size(); ++k)
+    c.attributes[row + type.graph.state_offset + k] = type.graph.states[k].initial;
 }
 
 void split_cell_columns(Cells& c, std::uint32_t a, std::uint32_t b) {
@@ -131,7 +137,8 @@ void reserve_world(const Model& model, World& world) {
   s.cell_bucket_start.reserve(4 * cells + 4097);  // dense grid <= max(4n, 4096) buckets
   s.partner.reserve(cells * kMaxBondsPerCell);
   reserve_all(cells, s.divide, s.remove_flag, s.remap, s.order, s.old_begin, s.new_begin);
-  reserve_all(cells, s.graph_cells, s.division_role);
+  reserve_all(cells, s.graph_cells, s.division_role, s.cell_events, s.neighbour_count,
+              s.change_type);
   std::size_t graph_registers = 0;
   for (const CellType& t : model.types)
     graph_registers = std::max<std::size_t>(graph_registers, t.graph.registers);

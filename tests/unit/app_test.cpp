@@ -442,5 +442,36 @@ TEST(AppSimulate, AStoredStateJoinsTheSceneWithItsTissueCollider) {
   EXPECT_EQ(walled->model.cells.size(), 9u + populated->ids.size());
 }
 
+// A scene whose graph reads grey values gets the stored state's processed scan (Model::grey);
+// one without a grey node does not load it.
+TEST(AppSimulate, GreyNodesReadTheStatesScan) {
+  const Tiny t;
+  t.import_with_landmarks();
+  ASSERT_TRUE(app::make_selection(t.tissue_sphere()));
+  auto pop = t.tissue_population();
+  pop.particles = 1;
+  ASSERT_TRUE(app::populate_selection(pop));
+  const TempDir dir("app-sim-grey");
+  app::ModelRequest request = field_scene(dir);
+  request.state = t.state();
+  auto plain = app::build_model(request);
+  ASSERT_TRUE(plain) << plain.error().message();
+  EXPECT_EQ(plain->model.grey, nullptr);
+  nlohmann::json scene = nlohmann::json::parse(kFieldScene);
+  scene["cell_types"][0]["graph"] = nlohmann::json::parse(R"({"boodle_graph": 1, "nodes": [
+    {"id": "g", "type": "grey"}, {"id": "keep", "type": "state"}],
+    "edges": [{"from": ["g", "value"], "to": ["keep", "value"]}]})");
+  std::ofstream(request.scene) << scene.dump();
+  auto grey = app::build_model(request);
+  ASSERT_TRUE(grey) << grey.error().message();
+  ASSERT_NE(grey->model.grey, nullptr);
+  const sim::GreyVolume& g = *grey->model.grey;
+  EXPECT_GT(g.dims[0] * g.dims[1] * g.dims[2], 0);
+  EXPECT_EQ(g.value.size(), std::size_t(g.dims[0]) * std::size_t(g.dims[1]) * std::size_t(g.dims[2]));
+  float peak = 0;
+  for (float v : g.value) peak = std::max(peak, v);
+  EXPECT_GT(peak, 0.0f) << "the phantom's tissue is brighter than 0";
+}
+
 }  // namespace
 }  // namespace boodle

@@ -6,11 +6,13 @@
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "boodle/core/parallel.hpp"
 #include "boodle/sim/graph.hpp"
+#include "boodle/sim/graph_swap.hpp"
 #include "boodle/sim/scene.hpp"
 #include "boodle/sim/spec.hpp"
 #include "boodle/sim/step.hpp"
@@ -525,6 +527,244 @@ TEST(SimGraph, AddAndReplaceModes) {
   EXPECT_NEAR(field_total(stepped(builtin, 1)), 2 * 5.0, 1e-9);
   EXPECT_NEAR(field_total(stepped(add, 1)), 2 * 8.0, 1e-9);
   EXPECT_NEAR(field_total(stepped(replace, 1)), 2 * 3.0, 1e-9);
+}
+
+// ---- the second set of nodes: neighbours, bonds and their events, grey values, migration,
+// change of type, division along the gradient
+
+namespace second_set {
+
+/// The scene of scene_with, its cells at (-4, 0, 0) and (4, 0, 0) (touching, within the cohesion
+/// distance of 12 um: a bond forms in the first step) and a third far away.
+json touching_scene(const json& graph) {
+  json s = scene_with(graph);
+  s["cell_types"][0]["max_clusters"] = 1;
+  s["cohesion_compliance"] = 1;  // a soft bond, which a migration can break
+  s["cells"] = json::parse(R"([{"type": "a", "position_um": [-4, 0, 0]},
+    {"type": "a", "position_um": [4, 0, 0]}, {"type": "a", "position_um": [0, 60, 0]}])");
+  return s;
+}
+
+/// The value `port` of node `from` kept in state `id` each step.
+void keep(json& nodes, json& edges, const std::string& id, const char* from, const char* port) {
+  nodes.push_back(node(id, "state"));
+  edges.push_back(edge(from, port, id.c_str(), "value"));
+}
+
+/// Counts in state `id` the steps in which event node `event` fired.
+void count(json& nodes, json& edges, const std::string& id, const std::string& event) {
+  nodes.push_back(node(id, "state"));
+  nodes.push_back(node(id + "_inc", "add", {{"b", 1}}));
+  edges.push_back(edge(id.c_str(), "out", (id + "_inc").c_str(), "a"));
+  edges.push_back(edge((id + "_inc").c_str(), "out", id.c_str(), "value"));
+  edges.push_back(edge(event.c_str(), "out", id.c_str(), "trigger"));
+}
+
+TEST(SimGraph, NeighbourAndBondCounts) {
+  json nodes = {node("cell", "cell")}, edges = json::array();
+  keep(nodes, edges, "nb", "cell", "neighbour_count");
+  keep(nodes, edges, "bonds", "cell", "bond_count");
+  const World w = stepped(touching_scene(graph_of(nodes, edges)), 1);
+  ASSERT_EQ(w.cells.size(), 3u);
+  const std::size_t stride = w.cells.attributes.size() / 3;
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(w.cells.attributes[i * stride], 1.0f) << "cell " << i << " touches the other";
+    EXPECT_EQ(w.cells.attributes[i * stride + 1], 1.0f) << "and is bonded to it";
+  }
+  EXPECT_EQ(w.cells.attributes[2 * stride], 0.0f);
+  EXPECT_EQ(w.cells.attributes[2 * stride + 1], 0.0f);
+}
+
+// The touching cells bond in step 1, then migrate apart (away from the origin, at the largest
+// speed) until the bond breaks: each fires on_bond_formed once and on_bond_broken once.
+TEST(SimGraph, BondEventsAndMigration) {
+  json nodes = {node("formed", "on_bond_formed"), node("broken", "on_bond_broken"),
+                node("cell", "cell"), node("go", "migrate", {{"speed_um_per_s", 1000}})};
+  json edges = {edge("cell", "position", "go", "direction")};
+  count(nodes, edges, "n_formed", "formed");
+  count(nodes, edges, "n_broken", "broken");
+  const World w = stepped(touching_scene(graph_of(nodes, edges)), 8);
+  ASSERT_EQ(w.cells.size(), 3u);
+  EXPECT_EQ(w.bonds_formed, 1u);
+  EXPECT_EQ(w.bonds_broken, 1u);
+  const std::size_t stride = w.cells.attributes.size() / 3;
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(w.cells.attributes[i * stride], 1.0f) << "formed, cell " << i;
+    EXPECT_EQ(w.cells.attributes[i * stride + 1], 1.0f) << "broken, cell " << i;
+  }
+  EXPECT_EQ(w.cells.attributes[2 * stride], 0.0f);
+  EXPECT_LT(w.cells.cx[0], -40.0f);
+  EXPECT_GT(w.cells.cx[1], 40.0f);
+  EXPECT_NEAR(w.cells.cy[0], 0.0f, 1e-3f);
+  EXPECT_GT(w.cells.cy[2], 60.0f) << "the far cell migrates along +y";
+}
+
+// A free cell pulled along +y at 5 um/s reaches that speed against the drag (as the built-in
+// migration's pull); a zero direction does nothing.
+TEST(SimGraph, MigrateAtSpeed) {
+  // The direction is the cell's position, (0, 1, 0) at the start, and stays along +y.
+  json nodes = {node("cell", "cell"), node("go", "migrate", {{"speed_um_per_s", 5}})};
+  json s = scene_with(graph_of(nodes, edge("cell", "position", "go", "direction")));
+  s["cells"] = json::parse(R"([{"type": "a", "position_um": [0, 1, 0]}])");
+  const World w = stepped(s, 240);  // 4 s: the speed settles within 1 / damping (0.2 s)
+  const float moved = w.cells.cy[0] - 1.0f;
+  EXPECT_GT(moved, 5.0f * 3.5f);
+  EXPECT_LT(moved, 5.0f * 4.0f + 0.5f);
+  EXPECT_NEAR(w.cells.cx[0], 0.0f, 1e-3f);
+}
+
+TEST(SimGraph, GreyValueAtTheCentre) {
+  GreyVolume g;
+  g.origin_um = {-20, -20, -20};
+  g.spacing_um = {10, 10, 10};
+  g.dims = {5, 5, 5};
+  g.value.resize(125);
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) g.value[static_cast<std::size_t>(i + 5 * (j + 5 * k))] = float(i * 100);
+  EXPECT_FLOAT_EQ(g.sample({0, 0, 0}), 200.0f);
+  EXPECT_FLOAT_EQ(g.sample({5, 3, -7}), 250.0f) << "trilinear between voxel centres";
+  EXPECT_FLOAT_EQ(g.sample({22, 0, 0}), 400.0f) << "the edge voxel out to the face";
+  EXPECT_EQ(g.sample({26, 0, 0}), 0.0f) << "nothing was scanned beyond the face";
+
+  json nodes = {node("grey", "grey")}, edges = json::array();
+  keep(nodes, edges, "g", "grey", "value");
+  auto model = compile_scene(scene_with(graph_of(nodes, edges)), "scene.json");
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  EXPECT_TRUE(model->types[0].graph.samples_grey);
+  World w = make_world(*model, 1);
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  step(*model, w, ctx);
+  EXPECT_EQ(w.cells.attributes[0], 0.0f) << "no volume: 0";
+  model->grey = std::make_shared<GreyVolume>(g);
+  step(*model, w, ctx);
+  const std::size_t stride = w.cells.attributes.size() / 2;
+  EXPECT_NEAR(w.cells.attributes[0], 200.0f, 1.0f);          // cell at x = 0
+  EXPECT_NEAR(w.cells.attributes[stride], 400.0f, 1.0f);     // cell at x = 20
+}
+
+// The cell right of x = 10 becomes type b (its behaviours and graph from then on); a type of
+// another particle count is a compile error at the node.
+TEST(SimGraph, ChangeType) {
+  json nodes = {node("cell", "cell"), node("split", "vec3_split"),
+                node("right", "threshold", {{"level", 10}}),
+                node("become", "change_type", {{"type", "b"}})};
+  json edges = {edge("cell", "position", "split", "v"), edge("split", "x", "right", "x"),
+                edge("right", "out", "become", "when")};
+  json s = scene_with(graph_of(nodes, edges));
+  s["cell_types"].push_back({{"name", "b"}, {"particles", 1}, {"max_clusters", 0},
+                             {"emission_rate", 2}});
+  const World w = stepped(s, 2);
+  ASSERT_EQ(w.cells.size(), 2u);
+  EXPECT_EQ(w.cells.type[0], 0u);
+  EXPECT_EQ(w.cells.type[1], 1u);
+  EXPECT_NEAR(field_total(w), 2.0, 1e-9) << "the new type emits from the next step";
+  s["cell_types"][1]["particles"] = 12;
+  expect_error(s, "scene.json#/cell_types/0/graph/nodes/3/params/type", "12 particles");
+}
+
+// A cell divides along the gradient of its field (here along y), not a random axis.
+TEST(SimGraph, DivideAlongTheGradient) {
+  auto daughters = [](const char* axis) {
+    json g = graph_of({node("split", "divide", {{"axis", axis}})});
+    json s = scene_with(g);
+    s["cells"].erase(1);
+    auto model = compile_scene(s, "scene.json");
+    EXPECT_TRUE(model.has_value()) << (model ? "" : model.error().message());
+    World w = make_world(*model, 1);
+    const FieldSpec& f = model->fields[0];
+    for (int k = 0; k < f.dims[2]; ++k)  // amount rising along y
+      for (int j = 0; j < f.dims[1]; ++j)
+        for (int i = 0; i < f.dims[0]; ++i)
+          w.fields[0].value[static_cast<std::size_t>(i + f.dims[0] * (j + f.dims[1] * k))] = j;
+    ParallelFor pool(1);
+    StepContext ctx{&pool};
+    step(*model, w, ctx);
+    EXPECT_EQ(w.cells.size(), 2u);
+    return std::array<float, 3>{w.cells.cx[1] - w.cells.cx[0], w.cells.cy[1] - w.cells.cy[0],
+                                w.cells.cz[1] - w.cells.cz[0]};
+  };
+  const auto d = daughters("gradient");
+  EXPECT_GT(std::abs(d[1]), 1.0f);
+  EXPECT_NEAR(d[0], 0.0f, 1e-4f);
+  EXPECT_NEAR(d[2], 0.0f, 1e-4f);
+  const auto r = daughters("random");
+  EXPECT_GT(std::abs(r[0]) + std::abs(r[2]), 1e-2f) << "a random axis is not along y";
+}
+
+}  // namespace second_set
+
+// ---- hot swap
+
+/// A counter in state `id` (from `initial`, +1 each step).
+json counter(json& nodes, json& edges, const std::string& id, double initial = 0) {
+  nodes.push_back(node(id, "state", {{"initial", initial}}));
+  nodes.push_back(node(id + "_inc", "add", {{"b", 1}}));
+  edges.push_back(edge(id.c_str(), "out", (id + "_inc").c_str(), "a"));
+  edges.push_back(edge((id + "_inc").c_str(), "out", id.c_str(), "value"));
+  return nodes;
+}
+
+GraphProgram compiled_for(const Model& m, const json& graph) {
+  auto g = read_graph(graph, "swap.json");
+  EXPECT_TRUE(g.has_value()) << (g ? "" : g.error().message());
+  auto p = compile_graph_for(m, 0, *g);
+  EXPECT_TRUE(p.has_value()) << (p ? "" : p.error().message());
+  return *p;
+}
+
+// Swapped between steps 5 and 6, the cells keep "steps" (same id) and start "extra" at its
+// initial value; "gone" is dropped. Swapping in the same graph changes nothing: the state hash
+// is that of the run without a swap, which also holds with the migration behaviour's attributes
+// before the graph's states in the row.
+TEST(SimGraph, HotSwapKeepsRegistersByNodeId) {
+  json n1 = json::array(), e1 = json::array();
+  counter(n1, e1, "gone", 100);
+  counter(n1, e1, "steps");
+  json scene = scene_with(graph_of(n1, e1));
+  scene["cell_types"][0]["behaviours"] = {{{"name", "migration"}}};
+  auto model = compile_scene(scene, "scene.json");
+  ASSERT_TRUE(model.has_value()) << model.error().message();
+  const std::uint32_t base = model->types[0].graph.state_offset;
+  EXPECT_EQ(base, 3u) << "migration's direction comes first";
+  World w = make_world(*model, 1), same = w, plain = w;
+  Model same_model = *model, plain_model = *model;
+  ParallelFor pool(1);
+  StepContext ctx{&pool};
+  for (int s = 0; s < 5; ++s) {
+    step(*model, w, ctx);
+    step(same_model, same, ctx);
+    step(plain_model, plain, ctx);
+  }
+  json n2 = json::array(), e2 = json::array();
+  counter(n2, e2, "extra", 7);
+  counter(n2, e2, "steps");
+  ASSERT_TRUE(swap_graph(*model, w, 0, compiled_for(*model, graph_of(n2, e2))));
+  ASSERT_TRUE(swap_graph(same_model, same, 0, compiled_for(same_model, graph_of(n1, e1))));
+  for (int s = 0; s < 3; ++s) {
+    step(*model, w, ctx);
+    step(same_model, same, ctx);
+    step(plain_model, plain, ctx);
+  }
+  EXPECT_EQ(state_hash(same), state_hash(plain));
+  const std::size_t stride = model->attribute_stride;
+  for (std::size_t i = 0; i < w.cells.size(); ++i) {
+    const float* row = &w.cells.attributes[i * stride];
+    const float* before = &plain.cells.attributes[i * stride];
+    EXPECT_EQ(row[base], 10.0f) << "extra: 7, then 3 steps";
+    EXPECT_EQ(row[base + 1], 8.0f) << "steps: kept across the swap";
+    for (std::uint32_t k = 0; k < base; ++k) EXPECT_EQ(row[k], before[k]) << "migration";
+  }
+  // A graph with more states grows the row; cells of the type keep their counts.
+  json n3 = json::array(), e3 = json::array();
+  for (const char* id : {"a", "b", "c", "steps"}) counter(n3, e3, id);
+  ASSERT_TRUE(swap_graph(*model, w, 0, compiled_for(*model, graph_of(n3, e3))));
+  EXPECT_EQ(model->attribute_stride, base + 4);
+  step(*model, w, ctx);
+  EXPECT_EQ(w.cells.attributes[base + 3], 9.0f);
+  EXPECT_EQ(w.cells.attributes[base], 1.0f);
+  EXPECT_FALSE(swap_graph(*model, w, 5, GraphProgram{}));
 }
 
 }  // namespace

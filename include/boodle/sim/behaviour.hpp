@@ -207,11 +207,22 @@ enum DivisionCause : std::uint32_t {
   /// Or-ed into a request's cause: divide along a random axis rather than the stress axis
   /// (a graph's divide node with "axis": "random"). division_request returns the cause without it.
   kDivisionRandomAxis = 0x100,
+  /// Or-ed into a request's cause with the field's index in the top 16 bits
+  /// (division_gradient_cause): divide along the gradient of that morphogen at the cell's centre
+  /// (the stress axis where the gradient vanishes or the field does not exist).
+  kDivisionGradientAxis = 0x200,
+  kDivisionCauseMask = 0xff,  ///< the cause without the axis flags
 };
+
+/// A cause that divides along the gradient of field `field` (kDivisionGradientAxis).
+[[nodiscard]] constexpr std::uint32_t division_gradient_cause(std::uint32_t cause,
+                                                              std::uint32_t field) {
+  return cause | kDivisionGradientAxis | (field << 16);
+}
 
 /// Asks the engine to divide `cell`. Refused (false) while the cell is refractory
 /// (CellType::min_division_interval_s since its last division), dying, or already dividing.
-/// `cause` may carry kDivisionRandomAxis.
+/// `cause` may carry kDivisionRandomAxis or kDivisionGradientAxis.
 bool request_division(const BehaviourContext& ctx, std::uint32_t cell, std::uint32_t cause);
 /// The cell's pending division request (kNoDivision when none).
 [[nodiscard]] DivisionCause division_request(const BehaviourContext& ctx, std::uint32_t cell);

@@ -107,6 +107,7 @@ struct GraphProgram {
   std::vector<State> states;
   std::uint32_t state_offset = 0;  ///< first state register in the attribute row
   std::uint32_t nodes = 0;         ///< nodes of the source graph
+  bool samples_grey = false;       ///< a `grey` node reads Model::grey
   [[nodiscard]] bool empty() const { return nodes == 0; }
   [[nodiscard]] std::size_t instructions() const {
     return phases[0].size() + phases[1].size() + phases[2].size() + phases[3].size();

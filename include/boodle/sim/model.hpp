@@ -10,6 +10,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,18 @@ struct InitialCell {
   float radius_um = 0;  ///< 0: the type's radius
 };
 
+/// A read-only grey-value volume (a state's processed scan) that behaviour graphs sample at a
+/// cell's centre (the `grey` node). Axis-aligned: voxel (i, j, k) is centred at origin_um +
+/// (i, j, k) * spacing_um; values x fastest.
+struct GreyVolume {
+  Vec3f origin_um{0, 0, 0};
+  Vec3f spacing_um{1, 1, 1};
+  std::array<int, 3> dims{0, 0, 0};
+  std::vector<float> value;
+  /// Trilinear between voxel centres, the edge voxels' value out to the volume's faces, 0 beyond.
+  [[nodiscard]] float sample(Vec3f p_um) const;
+};
+
 /// Smallest world (particles) that the periodic spatial sort reorders (Model::sort_every_steps).
 inline constexpr std::size_t kSortMinParticles = 8192;
 
@@ -210,6 +223,9 @@ struct Model {
   std::vector<FieldSpec> fields;
   std::vector<Reaction> reactions;  ///< applied in this order after diffusion, every step
   std::vector<InitialCell> cells;
+  /// The grey values that `grey` nodes read (null: they read 0). Shared, never written: worlds,
+  /// copies of the model and evaluations of the optimiser read one scan.
+  std::shared_ptr<const GreyVolume> grey;
   /// The behaviours the types may use (a copy of the registry the scene was compiled with).
   std::vector<Behaviour> behaviours = BehaviourRegistry::builtin().all();
 

@@ -196,6 +196,13 @@ struct StepScratch {
   std::vector<std::uint32_t> graph_cells;
   std::vector<double> graph_registers;
   std::vector<std::uint8_t> division_role;
+  // per cell, for behaviour graphs: this step's CellEvent bits (bonds formed and broken), the
+  // neighbouring cells of the contact broadphase (bounding spheres within the contact margin,
+  // at most kMaxCellNeighbours) and a pending change of type (kNoIndex: none), applied at the
+  // end of the biology stage. Carried through divisions and deaths like division_role.
+  std::vector<std::uint8_t> cell_events;
+  std::vector<std::uint16_t> neighbour_count;
+  std::vector<std::uint32_t> change_type;
   struct SortKey {
     std::uint64_t key;
     std::uint32_t cell;
@@ -206,6 +213,9 @@ struct StepScratch {
   std::vector<std::uint16_t> tmp_h;
   std::vector<double> chunk_sum;
 };
+
+/// Bits of StepScratch::cell_events: what happened to a cell in this step before the biology.
+enum CellEvent : std::uint8_t { kBondFormedEvent = 1, kBondBrokenEvent = 2 };
 
 /// The mutable world. Plain data; the functions below and step() keep it consistent.
 struct World {
