@@ -61,5 +61,6 @@ void register_runs(CLI::App& root, Registry& registry);
 void register_report(CLI::App& root, Registry& registry);
 void register_export(CLI::App& root, Registry& registry);
 void register_serve(CLI::App& root, Registry& registry);
+void register_graph(CLI::App& root, Registry& registry);
 
 }  // namespace boodle::cli

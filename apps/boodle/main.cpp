@@ -50,6 +50,7 @@ int run(int argc, char** argv) {
   register_report(app, registry);
   register_export(app, registry);
   register_serve(app, registry);
+  register_graph(app, registry);
   CLI11_PARSE(app, argc, argv);
   return registry.run_parsed();
 }
