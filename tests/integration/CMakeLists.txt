@@ -12,7 +12,7 @@ boodle_add_test(test_optimise_mpi CLI SOURCES optimise_mpi_test.cpp
 # `boodle serve` as a process: the URL line, the token, Origin, SIGINT, two servers at once.
 boodle_add_test(test_serve_cli CLI SOURCES serve_cli_test.cpp LIBS boodle_server_client boodle::volume)
 # `boodle graph check | dot` (behaviour graphs, docs/graphs.md).
-boodle_add_test(test_graph_cli CLI SOURCES graph_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+boodle_add_test(test_graph_cli CLI SOURCES graph_cli_test.cpp LIBS boodle::volume nlohmann_json::nlohmann_json)
 
 # The web UI: its unit tests (vitest) and the end-to-end walk through the workflow in headless
 # Chromium against the real `boodle serve` (ui/e2e/run.mjs). Both skip (exit 77) when Node, the
