@@ -12,6 +12,7 @@
 
 #include "access.hpp"
 #include "boodle/store/project.hpp"
+#include "selection_blob.hpp"
 #include "sqlite.hpp"
 
 namespace boodle::store {
@@ -96,29 +97,6 @@ auto with_state(const Project& project, std::int64_t state_id, Transaction::Kind
 
 constexpr auto kRead = Transaction::Kind::kRead;
 constexpr auto kWrite = Transaction::Kind::kWrite;
-
-// Packs uint32 indices little-endian (the store's blob format for voxel lists).
-std::string pack_u32(const std::vector<std::uint32_t>& values) {
-  std::string bytes(values.size() * 4, '\0');
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    const std::uint32_t v = values[i];
-    for (int b = 0; b < 4; ++b) bytes[i * 4 + b] = static_cast<char>((v >> (8 * b)) & 0xffu);
-  }
-  return bytes;
-}
-
-std::vector<std::uint32_t> unpack_u32(const std::string& bytes, std::size_t offset,
-                                      std::size_t count) {
-  std::vector<std::uint32_t> values(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    std::uint32_t v = 0;
-    for (int b = 0; b < 4; ++b)
-      v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[offset + i * 4 + b]))
-           << (8 * b);
-    values[i] = v;
-  }
-  return values;
-}
 
 Expected<json> parse_json(const std::string& text, const std::string& where) {
   json j = json::parse(text, nullptr, false);
@@ -306,28 +284,8 @@ Expected<SelectionInfo> selection_info(const StateScope& state, const Statement&
 // sources (JSON text) and source_voxels (packed).
 Expected<landmarks::Selection> selection_voxels(const Statement& row, int first,
                                                 const std::string& where) {
-  landmarks::Selection result;
-  const auto count = static_cast<std::size_t>(row.column_int64(first));
-  const std::string voxels = row.column_blob(first + 1);
-  if (voxels.size() != count * 4)
-    return make_error(ErrorCode::kFormat, where, "stored voxel list has the wrong size");
-  result.voxels = unpack_u32(voxels, 0, count);
-  auto sources = parse_json(row.column_text(first + 2), where);
-  if (!sources) return sources.error();
-  const std::string source_voxels = row.column_blob(first + 3);
-  std::size_t offset = 0;
-  for (const auto& src : *sources) {
-    landmarks::SelectionSource source;
-    source.landmark_id = src.value("landmark_id", std::uint64_t{0});
-    source.label = src.value("label", std::string());
-    const auto n = src.value("count", std::size_t{0});
-    if ((offset + n) * 4 > source_voxels.size())
-      return make_error(ErrorCode::kFormat, where, "stored source voxels are truncated");
-    source.voxels = unpack_u32(source_voxels, offset * 4, n);
-    offset += n;
-    result.sources.push_back(std::move(source));
-  }
-  return result;
+  return detail::decode_selection(row.column_blob(first + 1), row.column_int64(first),
+                                  row.column_text(first + 2), row.column_blob(first + 3), where);
 }
 
 Expected<void> check_new_cell(const StoredCell& c, const std::vector<std::string>& known_types,
@@ -592,13 +550,7 @@ Expected<void> Project::save_selection(std::int64_t state_id, const StoredSelect
     const std::string where = state.about("selection", selection.name);
     if (auto r = check_new_selection(state, selection, replace, where); !r) return r;
     const auto& result = selection.result;
-    json sources = json::array();
-    std::vector<std::uint32_t> source_voxels;
-    for (const auto& s : result.sources) {
-      sources.push_back(
-          {{"landmark_id", s.landmark_id}, {"label", s.label}, {"count", s.voxels.size()}});
-      source_voxels.insert(source_voxels.end(), s.voxels.begin(), s.voxels.end());
-    }
+    const detail::SelectionColumns columns = detail::encode_selection(result);
     auto stmt = state.prepare(
         "INSERT INTO selections (state_id, name, landmark_set, spec, stats, voxel_count, voxels, "
         "sources, source_voxels) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) "
@@ -607,11 +559,11 @@ Expected<void> Project::save_selection(std::int64_t state_id, const StoredSelect
         "voxels = excluded.voxels, sources = excluded.sources, source_voxels = "
         "excluded.source_voxels, updated_utc = strftime('%Y-%m-%dT%H:%M:%SZ', 'now')",
         where, selection.name, selection.landmark_set, landmarks::to_json(selection.spec).dump(),
-        to_json(selection.stats).dump(), static_cast<std::int64_t>(result.voxels.size()));
+        to_json(selection.stats).dump(), columns.voxel_count);
     if (!stmt) return stmt.error();
-    stmt->bind_blob(7, pack_u32(result.voxels))
-        .bind(8, std::string_view(sources.dump()))
-        .bind_blob(9, pack_u32(source_voxels));
+    stmt->bind_blob(7, columns.voxels)
+        .bind(8, std::string_view(columns.sources_json))
+        .bind_blob(9, columns.source_voxels);
     return stmt->run();
   });
 }
