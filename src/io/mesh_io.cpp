@@ -16,6 +16,8 @@
 #include <fstream>
 #include <string>
 
+#include "ply_header.hpp"
+
 namespace boodle::io {
 namespace fs = std::filesystem;
 
@@ -111,6 +113,9 @@ Expected<void> write_mesh_ply(const preprocess::TriangleMesh& mesh, const fs::pa
 
 Expected<preprocess::TriangleMesh> read_mesh_ply(const fs::path& path) {
   if (!fs::exists(path)) return make_error(ErrorCode::kNotFound, path.string(), "no such file");
+  // VTK's reader crashes on some broken headers: Boodle checks the header first.
+  auto facts = detail::check_ply_header(path);
+  if (!facts) return facts.error();
   vtkNew<vtkPLYReader> reader;
   if (reader->CanReadFile(path.c_str()) == 0) {
     return make_error(ErrorCode::kFormat, path.string(), "not a PLY file", "a PLY mesh");
@@ -132,6 +137,14 @@ Expected<preprocess::TriangleMesh> read_mesh_ply(const fs::path& path) {
   vtkNew<vtkIdList> ids;
   vtkCellArray* polys = poly->GetPolys();
   for (polys->InitTraversal(); polys->GetNextCell(ids);) {
+    for (vtkIdType c = 0; c < ids->GetNumberOfIds(); ++c) {
+      if (ids->GetId(c) < 0 || ids->GetId(c) >= points->GetNumberOfPoints()) {
+        return make_error(ErrorCode::kFormat, path.string(),
+                          "a face names vertex " + std::to_string(ids->GetId(c)) + " of " +
+                              std::to_string(points->GetNumberOfPoints()),
+                          "vertex indices below the vertex count");
+      }
+    }
     // Fan-triangulate polygons with more than three corners.
     for (vtkIdType c = 2; c < ids->GetNumberOfIds(); ++c) {
       mesh.triangles.push_back({static_cast<std::uint32_t>(ids->GetId(0)),

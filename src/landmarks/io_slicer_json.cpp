@@ -193,6 +193,10 @@ Expected<std::vector<LandmarkSet>> parse_slicer_json(std::string_view text, std:
   } catch (const json::parse_error& e) {
     return syntax_error(source, line_of_byte(text, e.byte == 0 ? 0 : e.byte - 1),
                         std::string("invalid JSON: ") + e.what(), "a Slicer markups JSON document");
+  } catch (const json::exception& e) {
+    // out_of_range 406: a number literal beyond double ("1e999"); nlohmann gives no position.
+    return make_error(ErrorCode::kFormat, std::string(source),
+                      std::string("invalid JSON: ") + e.what(), "a Slicer markups JSON document");
   }
   if (!doc.is_object())
     return at_pointer(source, "", "the document is not an object",

@@ -216,6 +216,10 @@ Expected<PopulationRules> read_rules(const std::filesystem::path& path) {
         1 + std::count(text->begin(), text->begin() + static_cast<std::ptrdiff_t>(byte), '\n');
     return make_error(ErrorCode::kFormat, fmt::format("{}:{}", path.string(), line),
                       std::string("invalid JSON: ") + e.what(), "a population rules document");
+  } catch (const json::exception& e) {
+    // out_of_range 406: a number literal beyond double ("1e999"); nlohmann gives no position.
+    return make_error(ErrorCode::kFormat, path.string(), std::string("invalid JSON: ") + e.what(),
+                      "a population rules document");
   }
   return rules_from_json(j, path.string());
 }

@@ -24,6 +24,8 @@ using text::trim;
 /// Headers are short text; a file whose header does not end within this many bytes is not one
 /// the readers should be given.
 constexpr std::size_t kMaxHeaderBytes = std::size_t{1} << 20;
+/// The longest NRRD header line accepted: far beyond any field Teem or ITK writes.
+constexpr std::size_t kMaxNrrdLineBytes = 4096;
 constexpr const char* kDimensionExpected = "2 or 3 (or 4 with a last axis of length 1)";
 
 std::string lower(std::string_view s) {
@@ -300,8 +302,16 @@ Expected<NrrdFields> nrrd_fields(const fs::path& path, std::string_view head) {
       break;
     }
     if (line->text.front() == '#') continue;
+    // NrrdIO overran a buffer (glibc: "buffer overflow detected") on a megabyte-long line that
+    // was neither a field nor a key/value pair (a fuzz finding): such lines are refused here.
+    if (line->text.size() > kMaxNrrdLineBytes)
+      return field_error(path, "NRRD", "header line", line->text,
+                         fmt::format("a header line of at most {} bytes", kMaxNrrdLineBytes));
     const std::size_t colon = line->text.find(": ");
     const std::size_t pair = line->text.find(":=");
+    if (colon == std::string_view::npos && pair == std::string_view::npos)
+      return field_error(path, "NRRD", "header line", line->text,
+                         "'field: value', 'key:=value' or a '#' comment");
     if (colon == std::string_view::npos || (pair != std::string_view::npos && pair < colon))
       continue;
     std::string key = lower(trim(line->text.substr(0, colon)));

@@ -423,4 +423,14 @@ TEST(LandmarkFormats, Latin1LabelsAreDecodedWithAWarningNamingTheLine) {
   EXPECT_EQ(w.size(), 1u);
 }
 
+// A fuzz finding (tests/fuzz/landmarks_fuzz.cpp): a number beyond double in a Slicer JSON file
+// escaped as nlohmann's out_of_range 406; it is a format error naming the file.
+TEST(LandmarkIo, ANumberBeyondDoubleInSlicerJsonIsAFormatError) {
+  auto r = parse_landmark_specimens("[552,-92.0,1e+3838]", LandmarkFormat::kSlicerJson, "x.mrk.json");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kFormat);
+  EXPECT_NE(r.error().message().find("x.mrk.json"), std::string::npos);
+  EXPECT_NE(r.error().message().find("number overflow"), std::string::npos);
+}
+
 }  // namespace

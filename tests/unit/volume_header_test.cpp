@@ -168,6 +168,21 @@ TEST(HeaderCheck, NrrdDimensionSizesAndType) {
   }
 }
 
+// Fuzz findings (tests/fuzz/volume_read_fuzz.cpp): NrrdIO overran a buffer ("buffer overflow
+// detected") on a megabyte-long line that was no field; such lines are refused first.
+TEST(HeaderCheck, NrrdLinesThatAreNoFieldsOrTooLongAreRefused) {
+  TempDir dir("header");
+  const std::string sizes = "type: uchar\ndimension: 3\nsizes: 3 2 2\n";
+  const fs::path garbage = dir / "garbage.nrrd";
+  write_bytes(garbage, nrrd_header(sizes + "space direc{\"a\":{\"a\":1}}\nencoding: raw\n") +
+                           std::string(12, '\0'));
+  expect_refused(garbage, {"'header line'", "field: value"});
+  const fs::path long_line = dir / "long.nrrd";
+  write_bytes(long_line, nrrd_header(sizes + "content: " + std::string(5000, 'x') +
+                                     "\nencoding: raw\n") + std::string(12, '\0'));
+  expect_refused(long_line, {"at most 4096 bytes"});
+}
+
 TEST(HeaderCheck, NrrdRawDataMustBeAsLongAsDeclared) {
   TempDir dir("header");
   // About 20 GB declared, a tiny file: refused by its size, before any allocation.

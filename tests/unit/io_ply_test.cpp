@@ -1,0 +1,69 @@
+// The PLY header check before VTK (src/io/ply_header.hpp): a header VTK's reader would crash on
+// is refused with one line naming the file. Found by tests/fuzz/store_fuzz.cpp.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "boodle/io/mesh_io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path write(const std::string& name, const std::string& bytes) {
+  const fs::path p = fs::temp_directory_path() / (std::to_string(::getpid()) + "-" + name);
+  std::ofstream(p, std::ios::binary) << bytes;
+  return p;
+}
+
+std::string refusal(const std::string& bytes) {
+  const fs::path p = write("bad.ply", bytes);
+  auto mesh = boodle::io::read_mesh_ply(p);
+  fs::remove(p);
+  EXPECT_FALSE(mesh.has_value());
+  if (mesh) return "";
+  const std::string m = mesh.error().message();
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  EXPECT_NE(m.find("bad.ply"), std::string::npos) << m;
+  return m;
+}
+
+const std::string kHead = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n";
+
+TEST(IoPly, AVertexElementWithoutCoordinatesIsRefused) {
+  // The fuzz finding: VTK's find_element segfaulted on this header.
+  const std::string m = refusal(kHead + "proace 1\nproperty list uchar uint vertex_indices\n"
+                                        "end_header\n" + std::string(40, '\0'));
+  EXPECT_NE(m.find("header"), std::string::npos) << m;
+  EXPECT_NE(refusal(kHead + "element face 1\nend_header\n").find("x, y and z"), std::string::npos);
+}
+
+TEST(IoPly, CountsPastTheDataAndUnknownTypesAreRefused) {
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  EXPECT_NE(refusal("ply\nformat binary_little_endian 1.0\nelement vertex 2147483647\n" + xyz +
+                    "end_header\n")
+                .find("more elements"),
+            std::string::npos);
+  EXPECT_NE(refusal(kHead + "property float128 x\nend_header\n").find("unknown property type"),
+            std::string::npos);
+  EXPECT_NE(refusal(kHead + xyz).find("end_header"), std::string::npos);
+  EXPECT_NE(refusal("ply\nelement vertex 1\n" + xyz + "end_header\n0 0 0\n").find("format"),
+            std::string::npos);
+}
+
+TEST(IoPly, AValidMeshStillReads) {
+  const fs::path p = write("ok.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                     "property float y\nproperty float z\nelement face 1\n"
+                                     "property list uchar int vertex_indices\nend_header\n"
+                                     "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  auto mesh = boodle::io::read_mesh_ply(p);
+  fs::remove(p);
+  ASSERT_TRUE(mesh) << mesh.error().message();
+  EXPECT_EQ(mesh->vertices_um.size(), 3U);
+  EXPECT_EQ(mesh->triangles.size(), 1U);
+}
+
+}  // namespace
