@@ -1,7 +1,9 @@
 # One test executable per module.
 boodle_add_test(test_core SOURCES core_test.cpp LIBS boodle::core)
 boodle_add_test(test_store SOURCES store_test.cpp store_state_data_test.cpp store_runs_test.cpp
-  LIBS boodle::store)
+  store_selection_blob_test.cpp LIBS boodle::store)
+target_include_directories(test_store PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
+boodle_add_test(test_io SOURCES io_ply_test.cpp LIBS boodle::io)
 boodle_add_test(test_volume SOURCES volume_test.cpp LIBS boodle::volume TIFF::TIFF)
 boodle_add_test(test_volume_header SOURCES volume_header_test.cpp
   LIBS boodle::volume boodle::app boodle::phantom)
