@@ -26,6 +26,33 @@ target_link_libraries(boodle_itk INTERFACE ${ITK_LIBRARIES} ${ITKGDCM_LIBRARIES}
 # One Eigen per translation unit: ITK's bundled Eigen 3.3 and Debian's Eigen 3.4 share include
 # guards, so make ITK use the system one that Boodle uses everywhere else.
 target_compile_definitions(boodle_itk INTERFACE ITK_USE_SYSTEM_EIGEN)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  # Debian's ITK 5.2 was configured with GCC, so its itk_compiler_detection.h knows only GCC
+  # and stops clang (the fuzz preset) at "#error Unsupported compiler". A copy of it that gives
+  # clang every C++ feature the GCC branch can report is force-included first; the copy's
+  # include guard then keeps ITK's own out. Nothing changes for GCC.
+  find_file(BOODLE_ITK_DETECTION itk_compiler_detection.h PATHS ${ITK_INCLUDE_DIRS}
+            NO_DEFAULT_PATH REQUIRED)
+  get_filename_component(itk_include_dir "${BOODLE_ITK_DETECTION}" DIRECTORY)
+  file(READ "${BOODLE_ITK_DETECTION}" itk_detection)
+  file(READ "${itk_include_dir}/compilers/ITK_COMPILER_INFO_GNU_CXX.h" itk_gnu_info)
+  string(REGEX MATCHALL "define ITK_COMPILER_CXX_[A-Z_]+ 1" itk_features "${itk_gnu_info}")
+  list(REMOVE_DUPLICATES itk_features)
+  list(TRANSFORM itk_features PREPEND "#  ")
+  list(JOIN itk_features "\n" itk_features)
+  set(itk_gnu_branch "#  if ITK_COMPILER_IS_GNU\n\n#    include \"compilers/ITK_COMPILER_INFO_GNU_CXX.h\"\n")
+  string(FIND "${itk_detection}" "${itk_gnu_branch}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "BoodleDependencies: ${BOODLE_ITK_DETECTION} is not the ITK 5.2 header "
+                        "this workaround knows; clang cannot build against this ITK")
+  endif()
+  string(REPLACE "${itk_gnu_branch}"
+         "${itk_gnu_branch}\n#  elif ITK_COMPILER_IS_Clang\n${itk_features}\n" itk_detection
+         "${itk_detection}")
+  set(BOODLE_ITK_CLANG_DETECTION "${CMAKE_BINARY_DIR}/itk_clang/itk_compiler_detection.h")
+  file(WRITE "${BOODLE_ITK_CLANG_DETECTION}" "${itk_detection}")
+  target_compile_options(boodle_itk INTERFACE -include "${BOODLE_ITK_CLANG_DETECTION}")
+endif()
 if(BOODLE_SANITIZE)
   # ITK 5.2's neighbourhood iterators offset null pointers in header templates that get
   # instantiated in our translation units; UBSan would abort on ITK's code, not ours.
