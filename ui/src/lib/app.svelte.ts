@@ -15,6 +15,9 @@ import { OptimiseModel } from './optimise.svelte';
 import { SimulationModel } from './simulation.svelte';
 import { Stream, streamUrl, type StreamEvent } from './stream';
 
+/** Voxels in a state's first picture; the whole cloud follows when the scan has more. */
+export const kFirstCloudPoints = 200_000;
+
 export type Menu = 'import' | 'landmarks' | 'cells' | 'simulate' | 'save' | 'optimise';
 
 /** The main menu, left to right as the paper's (Figs. 4, 5), plus Optimise. */
@@ -258,26 +261,44 @@ export class App {
       this.stateInfo = await this.api.get<Record<string, unknown>>(statePath(ref));
       this.loading = { label: `Voxels of ${ref.series} #${ref.index}`, fraction: 0 };
       const label = this.loading.label;
-      const bytes = await this.api.binary(statePath(ref, '/cloud'), (f) => (this.loading = { label, fraction: 0.9 * f }));
-      const cloud = decodeCloud(bytes);
+      // A first picture from at most kFirstCloudPoints voxels, then the whole cloud (up to the
+      // server's 1 M default) in its place: a large scan shows at once and fills in.
+      const first = decodeCloud(
+        await this.api.binary(statePath(ref, `/cloud?max_points=${kFirstCloudPoints}`), (f) => (this.loading = { label, fraction: 0.5 * f })),
+      );
       if (!sameState(this.state, ref)) return;
-      this.cloudInfo = { count: cloud.count, total: cloud.total, stride: cloud.stride };
-      this.greyRange = [cloud.greyMin, cloud.greyMax];
-      this.threshold = threshold ?? cloud.greyMin;
-      this.scene?.setCloud(cloud);
-      this.scene?.setThreshold(this.threshold);
-      if (this.restoredCamera) this.scene?.setPose(this.restoredCamera);
-      else this.scene?.fit();
-      this.restoredCamera = null;
+      this.showCloud(first, threshold, true);
       // The first picture now, not at the next animation frame (the benchmark reads this mark).
-      this.scene?.renderNow();
       performance.mark('boodle:cloud-shown');
+      if (first.count < first.total) {
+        const whole = decodeCloud(
+          await this.api.binary(statePath(ref, '/cloud'), (f) => (this.loading = { label, fraction: 0.5 + 0.4 * f })),
+        );
+        if (!sameState(this.state, ref)) return;
+        this.showCloud(whole, this.threshold, false);
+      }
       this.loading = { label: 'Tissue mesh', fraction: 0.95 };
       const mesh = await this.api.binary(statePath(ref, '/mesh')).then(decodeMesh, () => null);
       if (sameState(this.state, ref)) this.scene?.setMesh(mesh);
     }).finally(() => (this.loading = null));
     await Promise.all([this.loadLandmarks(), this.loadCellTypes()]);
     await this.loadCells();
+  }
+
+  /** Draws a decoded voxel cloud at `threshold` (the cloud's minimum grey when undefined);
+   *  `fit` places the camera (the restored pose, else the whole cloud). */
+  private showCloud(cloud: ReturnType<typeof decodeCloud>, threshold: number | undefined, fit: boolean): void {
+    this.cloudInfo = { count: cloud.count, total: cloud.total, stride: cloud.stride };
+    this.greyRange = [cloud.greyMin, cloud.greyMax];
+    this.threshold = threshold ?? cloud.greyMin;
+    this.scene?.setCloud(cloud);
+    this.scene?.setThreshold(this.threshold);
+    if (fit) {
+      if (this.restoredCamera) this.scene?.setPose(this.restoredCamera);
+      else this.scene?.fit();
+      this.restoredCamera = null;
+    }
+    this.scene?.renderNow();
   }
 
   /** Reloads the open state's cells and draws them (after a place, populate or remove). */
