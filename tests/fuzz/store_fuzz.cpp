@@ -44,7 +44,10 @@ std::uint64_t take_integer(std::string_view& in, std::size_t n) {
 }
 
 std::string_view take_bytes(std::string_view& in) {
-  const std::uint64_t n = std::min<std::uint64_t>(take_integer(in, 4), in.size());
+  // Taken first, in its own statement: it shortens `in` (as an argument of std::min beside
+  // in.size() the order of the two was unspecified, and n could pass the end).
+  const std::uint64_t declared = take_integer(in, 4);
+  const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(declared, in.size()));
   const std::string_view bytes = in.substr(0, n);
   in.remove_prefix(n);
   return bytes;

@@ -175,6 +175,13 @@ TEST_F(AppOptimisePagmo, Nsga2RecordsANonDominatedFrontThatImproves) {
 }
 
 TEST_F(AppOptimisePagmo, CmaesImprovesTheScalarFitness) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Eigen turns EIGEN_MALLOC_ALREADY_ALIGNED off under ASan (its Memory.h), Debian's libpagmo was
+  // built with it on: CMA-ES's Eigen members, copied in our code and freed in libpagmo, meet two
+  // allocators ("free on address which was not malloc()-ed"). Release builds agree. Until the
+  // sanitizer preset defines EIGEN_MALLOC_ALREADY_ALIGNED=1 everywhere, CMA-ES runs only there.
+  GTEST_SKIP() << "CMA-ES under ASan: Eigen's allocator differs from libpagmo's";
+#endif
   auto one = run(cmaes(4), "cmaes-one", 1);
   ASSERT_TRUE(one) << one.error().message();
   const json h = generations("cmaes-one");

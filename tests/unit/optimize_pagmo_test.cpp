@@ -96,6 +96,13 @@ TEST(OptimizePagmo, Nsga2AsksTheSameTwiceAndItsFrontIsNonDominated) {
 
 TEST(OptimizePagmo, CmaesImprovesOnASphere) {
   if (!have_pagmo()) GTEST_SKIP() << "built without pagmo2";
+#if defined(__SANITIZE_ADDRESS__)
+  // Eigen turns EIGEN_MALLOC_ALREADY_ALIGNED off under ASan (its Memory.h), Debian's libpagmo was
+  // built with it on: CMA-ES's Eigen members, copied in our code and freed in libpagmo, meet two
+  // allocators ("free on address which was not malloc()-ed"). Release builds agree. Until the
+  // sanitizer preset defines EIGEN_MALLOC_ALREADY_ALIGNED=1 everywhere, CMA-ES runs only there.
+  GTEST_SKIP() << "CMA-ES under ASan: Eigen's allocator differs from libpagmo's";
+#endif
   auto a = make_pagmo_algorithm(settings(PagmoSettings::Kind::kCmaes, 6));
   ASSERT_TRUE(a) << a.error().message();
   const auto x0 = corners(6);
