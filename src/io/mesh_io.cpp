@@ -113,8 +113,8 @@ Expected<void> write_mesh_ply(const preprocess::TriangleMesh& mesh, const fs::pa
 
 Expected<preprocess::TriangleMesh> read_mesh_ply(const fs::path& path) {
   if (!fs::exists(path)) return make_error(ErrorCode::kNotFound, path.string(), "no such file");
-  // VTK's reader crashes on some broken headers: Boodle checks the header first.
-  auto facts = detail::check_ply_header(path);
+  // VTK's reader crashes on broken headers and trusts the data: Boodle checks both first.
+  auto facts = detail::check_ply(path);
   if (!facts) return facts.error();
   vtkNew<vtkPLYReader> reader;
   if (reader->CanReadFile(path.c_str()) == 0) {

@@ -1,8 +1,9 @@
 #pragma once
-// Boodle's own check of a PLY header, done before VTK's reader sees the file: vtkPLY
-// dereferences what a broken header leaves unset (a segfault in find_element on a vertex
-// element without properties) and trusts element counts. Like the volume header checks
-// (src/volume/header_check.hpp), a hostile or broken header is refused with one line.
+// Boodle's own check of a PLY file, done before VTK's reader sees it: vtkPLY dereferences what
+// a broken header leaves unset (a segfault in find_element on a vertex element without
+// properties) and trusts the data (a short ASCII row, a binary list count past the end: both
+// segfault). Like the volume header checks (src/volume/header_check.hpp), a hostile or broken
+// file is refused with one line.
 
 #include <cstdint>
 #include <filesystem>
@@ -23,7 +24,9 @@ struct PlyFacts {
 /// kFormat at `path` unless its header is a PLY 1.0 header (ascii, binary_little_endian or
 /// binary_big_endian) whose elements have known property types, with a "vertex" element with x,
 /// y and z and, where a "face" element is declared, one list property vertex_indices (or
-/// vertex_index), and whose element counts fit the bytes after the header.
-[[nodiscard]] Expected<PlyFacts> check_ply_header(const std::filesystem::path& path);
+/// vertex_index), and unless its data holds every row the header declares: each binary list
+/// count within the data, each ASCII row one line with a number per value, and every face index
+/// naming a vertex. The error names the element and row.
+[[nodiscard]] Expected<PlyFacts> check_ply(const std::filesystem::path& path);
 
 }  // namespace boodle::io::detail

@@ -1,4 +1,4 @@
-add_library(boodle_volume STATIC volume.cpp io.cpp dicom.cpp tiff.cpp header_check.cpp header_nifti.cpp)
+add_library(boodle_volume STATIC volume.cpp io.cpp dicom.cpp dicom_walk.cpp tiff.cpp header_check.cpp header_nifti.cpp)
 add_library(boodle::volume ALIAS boodle_volume)
 target_link_libraries(boodle_volume PUBLIC boodle::core PRIVATE boodle_itk TIFF::TIFF ZLIB::ZLIB)
 target_include_directories(boodle_volume PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -19,6 +19,7 @@
 
 #include "boodle/core/units.hpp"
 #include "detail.hpp"
+#include "dicom_walk.hpp"
 #include "header_check.hpp"
 #include "itk_bridge.hpp"
 
@@ -243,8 +244,30 @@ bool looks_like_dicom(const fs::path& file) {
   return io->CanReadFile(file.c_str());
 }
 
+namespace {
+
+/// Every file of `folder` with DICOM's "DICM" magic, walked before GDCM lists the series (GDCM
+/// allocates whatever an element declares). Files without the magic are left to GDCM, which
+/// skips what is not DICOM.
+Expected<void> check_dicom_folder(const fs::path& folder) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (!entry.is_regular_file(ec)) continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    char magic[4] = {};
+    in.seekg(128);
+    in.read(magic, 4);
+    if (in.gcount() != 4 || std::string(magic, 4) != "DICM") continue;
+    if (auto r = check_dicom_elements(entry.path()); !r) return r.error();
+  }
+  return ok();
+}
+
+}  // namespace
+
 Expected<DicomSeries> find_dicom_series(const fs::path& folder, const std::string& wanted_uid) {
   const std::string where = folder.string();
+  if (auto r = check_dicom_folder(folder); !r) return r.error();
   auto names = itk::GDCMSeriesFileNames::New();
   names->SetUseSeriesDetails(true);
   names->SetRecursive(false);

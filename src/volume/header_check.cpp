@@ -373,15 +373,24 @@ Expected<void> check_space_directions(const fs::path& path, std::string_view val
   return ok();
 }
 
-/// Where a NRRD's raw voxels are, or nullopt when they are not raw bytes to count.
-std::optional<RawData> nrrd_raw_data(const fs::path& path, const NrrdFields& f) {
-  if (lower(field_text(f.values, "encoding")) != "raw") return std::nullopt;
+/// Where a NRRD's data starts: after the header, or in its one detached data file; nullopt for
+/// a list or pattern of data files (not checked here).
+std::optional<RawData> nrrd_data_start(const fs::path& path, const NrrdFields& f) {
   RawData data{path, f.end, false};
   if (const std::string file = field_text(f.values, "datafile"); !file.empty()) {
     if (file.find(' ') != std::string::npos || file.starts_with("LIST")) return std::nullopt;
     const fs::path p(file);
     data = {p.is_absolute() ? p : path.parent_path() / p, 0, false};
   }
+  return data;
+}
+
+/// Where a NRRD's raw voxels are, or nullopt when they are not raw bytes to count.
+std::optional<RawData> nrrd_raw_data(const fs::path& path, const NrrdFields& f) {
+  if (lower(field_text(f.values, "encoding")) != "raw") return std::nullopt;
+  auto start = nrrd_data_start(path, f);
+  if (!start) return std::nullopt;
+  RawData data = *start;
   if (const std::string skip = field_text(f.values, "byteskip"); !skip.empty()) {
     if (trim(skip) == "-1")
       data.at_end = true;
@@ -443,6 +452,37 @@ Expected<void> check_raw_size(const fs::path& path, std::string_view format,
                     facts.components * facts.bytes_per_component, data.file.filename().string(),
                     held),
         "a data file as long as its header declares (truncated file?)");
+  }
+  return ok();
+}
+
+Expected<void> check_ascii_tokens(const fs::path& path, std::string_view format,
+                                  const RawData& data) {
+  std::ifstream in(data.file, std::ios::binary);
+  if (!in)
+    return make_error(ErrorCode::kNotFound, path.string(),
+                      "cannot open the data file " + data.file.string(),
+                      "the data file beside its header");
+  in.seekg(static_cast<std::streamoff>(data.offset));
+  std::vector<char> buffer(std::size_t{1} << 16);
+  std::uint64_t at = data.offset, token_start = 0, run = 0;
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    for (std::size_t i = 0; i < got; ++i, ++at) {
+      if (std::isspace(static_cast<unsigned char>(buffer[i])) != 0) {
+        run = 0;
+        continue;
+      }
+      if (run++ == 0) token_start = at;
+      if (run > kMaxAsciiTokenChars)
+        return make_error(ErrorCode::kFormat, path.string(),
+                          fmt::format("the {} ASCII data has a token of more than {} characters "
+                                      "at byte {} of {}",
+                                      format, kMaxAsciiTokenChars, token_start,
+                                      data.file.filename().string()),
+                          "numbers separated by white space");
+    }
   }
   return ok();
 }
@@ -554,6 +594,9 @@ Expected<HeaderFacts> check_nrrd_header(const fs::path& path) {
                        "raw, gzip, bzip2, ascii or hex");
   if (const auto raw = nrrd_raw_data(path, *f))
     if (auto r = check_raw_size(path, kFormat, *facts, *raw); !r) return r.error();
+  if (e == "ascii" || e == "text" || e == "txt")
+    if (const auto data = nrrd_data_start(path, *f))
+      if (auto r = check_ascii_tokens(path, kFormat, *data); !r) return r.error();
   return facts;
 }
 

@@ -70,6 +70,13 @@ struct RawData {
   std::uint64_t offset = 0;
   bool at_end = false;
 };
+/// The longest token ASCII voxel data may hold: far more than any number needs, and below the
+/// fixed buffer that ITK's NrrdIO reads each token into with an unbounded fscanf (1 024 bytes).
+inline constexpr std::uint64_t kMaxAsciiTokenChars = 256;
+/// Refuses ASCII voxel data (from `data` on) with a token longer than kMaxAsciiTokenChars,
+/// before NrrdIO reads it; the error names the byte.
+[[nodiscard]] Expected<void> check_ascii_tokens(const std::filesystem::path& path,
+                                                std::string_view format, const RawData& data);
 /// kFormat at `path` unless `data` holds the facts' data_bytes(): a header that declares more
 /// bytes than the file has (truncated, or a hostile size) is refused before any allocation.
 [[nodiscard]] Expected<void> check_raw_size(const std::filesystem::path& path,

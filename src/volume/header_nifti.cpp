@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -77,6 +78,9 @@ struct NiftiFields {
   std::int16_t datatype = 0, bitpix = 0;
   double vox_offset = 0.0;
   std::int64_t header_bytes = 348;
+  std::int32_t qform_code = 0, sform_code = 0;
+  std::array<double, 6> quatern{};            ///< quatern_b, c, d, qoffset_x, y, z
+  std::array<std::array<double, 4>, 3> srow{};  ///< srow_x, srow_y, srow_z
 };
 
 NiftiFields nifti_fields(const NiftiBytes& h, bool version2) {
@@ -90,6 +94,11 @@ NiftiFields nifti_fields(const NiftiBytes& h, bool version2) {
       f.pixdim[i] = h.at<double>(104 + 8 * i);
     }
     f.vox_offset = static_cast<double>(h.at<std::int64_t>(168));
+    f.qform_code = h.at<std::int32_t>(344);
+    f.sform_code = h.at<std::int32_t>(348);
+    for (std::size_t i = 0; i < 6; ++i) f.quatern[i] = h.at<double>(352 + 8 * i);
+    for (std::size_t r = 0; r < 3; ++r)
+      for (std::size_t c = 0; c < 4; ++c) f.srow[r][c] = h.at<double>(400 + 32 * r + 8 * c);
   } else {
     f.datatype = h.at<std::int16_t>(70);
     f.bitpix = h.at<std::int16_t>(72);
@@ -98,8 +107,52 @@ NiftiFields nifti_fields(const NiftiBytes& h, bool version2) {
       f.pixdim[i] = h.at<float>(76 + 4 * i);
     }
     f.vox_offset = h.at<float>(108);
+    f.qform_code = h.at<std::int16_t>(252);
+    f.sform_code = h.at<std::int16_t>(254);
+    for (std::size_t i = 0; i < 6; ++i) f.quatern[i] = h.at<float>(256 + 4 * i);
+    for (std::size_t r = 0; r < 3; ++r)
+      for (std::size_t c = 0; c < 4; ++c) f.srow[r][c] = h.at<float>(280 + 16 * r + 4 * c);
   }
   return f;
+}
+
+/// The orientation ITK builds its direction matrix from: a qform (quaternion and offset) or an
+/// sform (an affine), when their codes say they are set. A non-finite value or a singular
+/// affine gives a direction with NaNs, on which ITK's matrix code aborts the process.
+Expected<void> check_nifti_orientation(const fs::path& path, const NiftiFields& f) {
+  static constexpr const char* kQuatern[] = {"quatern_b", "quatern_c", "quatern_d",
+                                             "qoffset_x", "qoffset_y", "qoffset_z"};
+  if (f.qform_code > 0) {
+    for (std::size_t i = 0; i < 6; ++i)
+      if (!std::isfinite(f.quatern[i]))
+        return nifti_error(path, kQuatern[i], fmt::format("{}", f.quatern[i]),
+                           "a finite number (the qform is set: qform_code > 0)");
+    const double bcd = f.quatern[0] * f.quatern[0] + f.quatern[1] * f.quatern[1] +
+                       f.quatern[2] * f.quatern[2];
+    if (bcd > 1.0 + 1e-5)
+      return nifti_error(path, "quatern_b/c/d",
+                         fmt::format("{} {} {}", f.quatern[0], f.quatern[1], f.quatern[2]),
+                         "a unit quaternion's b, c, d (b^2 + c^2 + d^2 <= 1)");
+  }
+  if (f.sform_code > 0) {
+    static constexpr const char* kRow[] = {"srow_x", "srow_y", "srow_z"};
+    for (std::size_t r = 0; r < 3; ++r)
+      for (double v : f.srow[r])
+        if (!std::isfinite(v))
+          return nifti_error(path, kRow[r], fmt::format("{}", v),
+                             "finite numbers (the sform is set: sform_code > 0)");
+    const auto& m = f.srow;
+    const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    double scale = 0.0;
+    for (std::size_t r = 0; r < 3; ++r)
+      for (std::size_t c = 0; c < 3; ++c) scale = std::max(scale, std::abs(m[r][c]));
+    if (!std::isfinite(det) || !(std::abs(det) > 1e-12 * scale * scale * scale))
+      return nifti_error(path, "srow_x/y/z", fmt::format("an affine of determinant {}", det),
+                         "an invertible voxel-to-world affine");
+  }
+  return ok();
 }
 
 Expected<NiftiBytes> read_nifti_bytes(const fs::path& path) {
@@ -168,6 +221,7 @@ Expected<HeaderFacts> check_nifti_header(const fs::path& path) {
       return nifti_error(path, fmt::format("pixdim[{}]", axis), fmt::format("{}", p),
                          fmt::format("a finite, non-zero voxel spacing along axis {}", axis - 1));
   }
+  if (auto r = check_nifti_orientation(path, f); !r) return r.error();
   if (!std::isfinite(f.vox_offset) || f.vox_offset < static_cast<double>(f.header_bytes) ||
       f.vox_offset > 1e12)
     return nifti_error(

@@ -95,3 +95,9 @@ boodle_add_fuzz_target(experiment SOURCES experiment_fuzz.cpp LIBS boodle::optim
   DEFINES BOODLE_FUZZ_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   SEEDS ${PROJECT_SOURCE_DIR}/scenes/mock-experiment.json
   MUTATIONS 2000)
+
+# Behaviour graphs: the reader, the compiler (inside a small scene, beside the built-ins and
+# replacing them) and a few steps of the executor.
+boodle_add_fuzz_target(graph SOURCES graph_fuzz.cpp LIBS boodle::sim nlohmann_json::nlohmann_json
+  SEEDS ${PROJECT_SOURCE_DIR}/scenes/graphs
+  MUTATIONS 2000)

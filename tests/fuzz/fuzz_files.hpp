@@ -66,18 +66,4 @@ inline Detached split_detached(std::string_view input) {
   return {input.substr(0, at + 1), input.substr(at + kMarker.size()), true};
 }
 
-/// Whether a NRRD header declares ASCII data ("encoding: ascii", "txt" or "text"). Open finding
-/// (docs/testing.md): ITK's NrrdIO reads ASCII tokens with an unbounded fscanf and overruns its
-/// stack buffer on a long one; until Boodle checks the tokens first, the volume targets do not
-/// read such files (tests/fuzz/findings/volume_read-ascii-nrrd-long-token.nrrd).
-inline bool nrrd_ascii_data(std::string_view header) {
-  const std::size_t end = header.find("\n\n");
-  const std::string_view head = header.substr(0, end);
-  for (std::string_view e : {"encoding: ascii", "encoding: txt", "encoding: text", "encoding:ascii",
-                             "encoding:txt", "encoding:text"}) {
-    if (head.find(e) != std::string_view::npos) return true;
-  }
-  return false;
-}
-
 }  // namespace boodle::fuzz

@@ -81,13 +81,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const boodle::fuzz::ScratchDir scratch;  // one per process: the harness, not the library
   const std::string_view input(reinterpret_cast<const char*>(data), size);
   if (input.starts_with("ply")) {
-    // Boodle's own PLY header check only. Open finding (docs/testing.md): VTK's PLY reader
-    // trusts the data after a valid header (a short ASCII row, a binary list count past the
-    // data: segfaults); until Boodle checks the rows first, read_mesh_ply is not called here
-    // (tests/fuzz/findings/store-*-ply-*.ply).
-    consume(boodle::io::detail::check_ply_header(scratch.write("blob.ply", input)));
+    // A mesh blob: Boodle's PLY check (header and rows), then VTK's reader on what passes.
+    consume(boodle::io::read_mesh_ply(scratch.write("blob.ply", input)));
   } else if (input.starts_with("NRRD")) {
-    if (boodle::fuzz::nrrd_ascii_data(input)) return 0;  // open finding, fuzz_files.hpp
     consume(boodle::volume::read_labels(scratch.write("blob.nrrd", input)));
   } else if (input.starts_with("{")) {
     stored_json(input);

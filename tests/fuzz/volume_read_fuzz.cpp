@@ -14,8 +14,6 @@
 
 namespace {
 
-constexpr bool kReadDicom = false;
-
 enum class Kind { kNone, kNrrd, kMeta, kNifti, kNiftiGz, kTiff, kDicom };
 
 Kind sniff(std::string_view h) {
@@ -59,7 +57,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case Kind::kNone:
       return 0;
     case Kind::kNrrd:
-      if (boodle::fuzz::nrrd_ascii_data(parts.header)) return 0;  // open finding, fuzz_files.hpp
       path = scratch.write(parts.has_data ? "fuzz.nhdr" : "fuzz.nrrd", parts.header);
       labels = true;
       break;
@@ -77,11 +74,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       path = scratch.write("fuzz.tif", input);
       break;
     case Kind::kDicom:
-      // Open finding (docs/testing.md): GDCM allocates and zeroes whatever length a data
-      // element declares (up to 4 GB, per element) before Boodle sees the file, so a damaged
-      // slice takes minutes. Until Boodle walks the elements itself first, DICOM inputs are not
-      // read here; tests/fuzz/findings/volume_read-dicom-element-length.dcm is the input.
-      if (!kReadDicom) return 0;
       scratch.write("dicom/slice1.dcm", parts.header);
       if (parts.has_data) scratch.write("dicom/slice2.dcm", parts.data);
       path = scratch.path() / "dicom";

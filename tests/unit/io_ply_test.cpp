@@ -54,6 +54,51 @@ TEST(IoPly, CountsPastTheDataAndUnknownTypesAreRefused) {
             std::string::npos);
 }
 
+// Fuzz findings (docs/testing.md): VTK's reader trusts the rows after a valid header. A short
+// ASCII row (a NUL byte ends its words) and a binary face list count past the data segfaulted
+// in vtkPLY; Boodle walks the rows first and names the element and row.
+TEST(IoPly, RowsThatDoNotMatchTheHeaderAreRefused) {
+  const std::string ascii_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                 "property float y\nproperty float z\nelement face 1\n"
+                                 "property list uchar int vertex_indices\nend_header\n";
+  std::string m = refusal(ascii_head + "0 0 0\n1 " + std::string(1, '\3') + std::string(1, '\0') +
+                          "0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(m.find("element 'vertex' row 1"), std::string::npos) << m;
+  m = refusal(ascii_head + "0 0 0\n1 0 0\n0 1 0\n4 0 1 2\n");
+  EXPECT_NE(m.find("a list 'vertex_indices' of 4 values"), std::string::npos) << m;
+  m = refusal(ascii_head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  EXPECT_NE(m.find("vertex 7 of 3"), std::string::npos) << m;
+  m = refusal(ascii_head + "0 0 0\n1 0 0\n");
+  EXPECT_NE(m.find("element 'vertex' row 2"), std::string::npos) << m;
+
+  // Binary: three vertices, then a face whose list count (200) runs past the data.
+  const std::string bin_head = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                               "property float x\nproperty float y\nproperty float z\n"
+                               "element face 1\nproperty list uchar uint vertex_indices\n"
+                               "end_header\n";
+  std::string body(36, '\0');
+  m = refusal(bin_head + body + std::string(1, char(200)) + std::string(12, '\0'));
+  EXPECT_NE(m.find("element 'face' row 0"), std::string::npos) << m;
+  EXPECT_NE(m.find("200 values"), std::string::npos) << m;
+  // A face naming vertex 9 of 3.
+  std::string face = std::string(1, '\3') + std::string(4, '\0') + std::string(1, '\1') +
+                     std::string(3, '\0') + std::string(1, '\11') + std::string(3, '\0');
+  m = refusal(bin_head + body + face);
+  EXPECT_NE(m.find("vertex 9 of 3"), std::string::npos) << m;
+  // Big-endian counts read the right way round: the same face with index 2 reads.
+  const std::string big_head = "ply\nformat binary_big_endian 1.0\nelement vertex 3\n"
+                               "property float x\nproperty float y\nproperty float z\n"
+                               "element face 1\nproperty list uchar uint vertex_indices\n"
+                               "end_header\n";
+  const std::string big_face = std::string(1, '\3') + std::string(3, '\0') + "\1" +
+                               std::string(3, '\0') + "\2" + std::string(4, '\0');
+  const fs::path p = write("big.ply", big_head + body + big_face);
+  auto mesh = boodle::io::read_mesh_ply(p);
+  fs::remove(p);
+  ASSERT_TRUE(mesh) << mesh.error().message();
+  EXPECT_EQ(mesh->triangles.size(), 1U);
+}
+
 TEST(IoPly, AValidMeshStillReads) {
   const fs::path p = write("ok.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
                                      "property float y\nproperty float z\nelement face 1\n"

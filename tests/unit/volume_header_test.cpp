@@ -15,6 +15,7 @@
 #include "boodle/app/scans.hpp"
 #include "boodle/phantom/phantom.hpp"
 #include "boodle/volume/io.hpp"
+#include "dicom_walk.hpp"
 #include "header_check.hpp"
 #include "test_util.hpp"
 
@@ -183,6 +184,28 @@ TEST(HeaderCheck, NrrdLinesThatAreNoFieldsOrTooLongAreRefused) {
   expect_refused(long_line, {"at most 4096 bytes"});
 }
 
+// A fuzz finding (docs/testing.md): NrrdIO reads ASCII voxel tokens into a fixed buffer with an
+// unbounded fscanf, so a long token overran its stack (segfault). The header check refuses it
+// first; ASCII data of ordinary numbers still reads.
+TEST(HeaderCheck, NrrdAsciiDataWithAnOverlongTokenIsRefused) {
+  TempDir dir("header");
+  const std::string head = "type: short\ndimension: 3\nsizes: 3 2 2\nspacings: 1 1 1\n";
+  write_bytes(dir / "long-token.nrrd", nrrd_header(head + "encoding: ascii\n") +
+                                           "-6 -5 -4 -3 -2 -1 0 " + std::string(5000, '7') +
+                                           " 2 3 4 5\n");
+  expect_refused(dir / "long-token.nrrd", {"ASCII data", "token of more than 256", "byte"});
+  write_bytes(dir / "detached.nhdr", "NRRD0004\n" + head + "encoding: txt\ndata file: d.txt\n");
+  write_bytes(dir / "d.txt", "1 2 3 " + std::string(300, '9') + "\n");
+  expect_refused(dir / "detached.nhdr", {"d.txt", "token of more than 256"});
+  write_bytes(dir / "fine.nrrd",
+              nrrd_header(head + "encoding: ascii\n") + "-6 -5 -4\n-3 -2 -1\n0 1 2\n3 4 5\n");
+  auto fine = read_volume(dir / "fine.nrrd");
+  ASSERT_TRUE(fine) << fine.error().message();
+  EXPECT_EQ(fine->values.size(), 12u);
+  EXPECT_FLOAT_EQ(fine->values[0], -6.0f);
+  EXPECT_FLOAT_EQ(fine->values[11], 5.0f);
+}
+
 TEST(HeaderCheck, NrrdRawDataMustBeAsLongAsDeclared) {
   TempDir dir("header");
   // About 20 GB declared, a tiny file: refused by its size, before any allocation.
@@ -281,6 +304,15 @@ TEST(HeaderCheck, NiftiHeaderFields) {
   expect_refused(patched_nifti(dir, "pix.nii", 84, std::numeric_limits<float>::quiet_NaN()),
                  {"'pixdim[2]'", "spacing"});
   expect_refused(patched_nifti(dir, "off.nii", 108, 1e20f), {"'vox_offset'"});
+  // The orientation ITK builds its direction from (Boodle writes qform_code = sform_code = 1
+  // and a diagonal affine): a NaN in the sform (a fuzz finding: ITK's matrix code aborted), a
+  // singular sform, a quaternion that is no rotation.
+  expect_refused(patched_nifti(dir, "nan-sform.nii", 320, std::numeric_limits<float>::quiet_NaN()),
+                 {"'srow_z'", "finite"});
+  expect_refused(patched_nifti(dir, "flat-sform.nii", 320, 0.0f), {"determinant 0", "invertible"});
+  expect_refused(patched_nifti(dir, "quatern.nii", 256, 2.0f), {"'quatern_b/c/d'", "unit"});
+  expect_refused(patched_nifti(dir, "qoffset.nii", 268, std::numeric_limits<float>::infinity()),
+                 {"'qoffset_x'"});
   // A cut file: 960 int16 voxels declared after vox_offset.
   const auto cut = patched_nifti(dir, "cut.nii", 40, std::int16_t{3});
   fs::resize_file(cut, fs::file_size(cut) - 100);
@@ -310,6 +342,62 @@ TEST(HeaderCheck, TiffAndDicomAreHeldToTheBudget) {
   EXPECT_NE(dicom.error().message().find("512x512x6 voxels of 2 bytes"), std::string::npos)
       << dicom.error().message();
   EXPECT_TRUE(read_volume(real_data("dicom-ct-philips")));
+}
+
+/// The byte offset of the first `tag` (4 bytes, little endian group then element) in `file`.
+std::size_t find_tag(const fs::path& file, const std::string& tag) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  const std::size_t at = bytes.str().find(tag);
+  EXPECT_NE(at, std::string::npos);
+  return at;
+}
+
+// A fuzz finding (docs/testing.md): GDCM allocates and zeroes whatever length an element
+// declares (up to 4 GB) while ITK lists the series, so a damaged slice took minutes. Boodle
+// walks every DICOM file's elements first and refuses the folder, naming the file, the byte and
+// the element.
+TEST(HeaderCheck, DicomElementsThatDoNotFitTheFileAreRefused) {
+  TempDir dir("header");
+  Volume v;
+  v.geometry.size = {12, 10, 4};
+  v.values.assign(480, 100.0f);
+  WriteOptions w;
+  w.format = Format::kDicom;
+  ASSERT_TRUE(write_volume(v, dir / "huge", w));
+  ASSERT_TRUE(write_volume(v, dir / "cut", w));
+  ASSERT_TRUE(write_volume(v, dir / "fine", w));
+  // Boodle's slices are implicit VR little endian: the pixel data's tag, then its 4-byte length.
+  const std::string pixel_data("\xE0\x7F\x10\x00", 4);
+  // The pixel data of one slice declares 3 GB.
+  const fs::path slice = fs::directory_iterator(dir / "huge")->path();
+  {
+    std::fstream f(slice, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(find_tag(slice, pixel_data) + 4));
+    const std::uint32_t huge = 0xC0000000u;
+    f.write(reinterpret_cast<const char*>(&huge), 4);
+  }
+  expect_refused(dir / "huge", {slice.filename().string(), "element (7FE0,0010) of 3221225472 bytes"});
+  // A slice cut short inside its pixel data.
+  const fs::path cut = fs::directory_iterator(dir / "cut")->path();
+  fs::resize_file(cut, fs::file_size(cut) - 50);
+  expect_refused(dir / "cut", {cut.filename().string(), "(7FE0,0010)", "bytes remain"});
+  // An untouched series and the real Philips CT series (with sequences) pass the walk.
+  EXPECT_TRUE(boodle::volume::detail::check_dicom_elements(fs::directory_iterator(dir / "fine")->path()));
+  EXPECT_TRUE(read_volume(dir / "fine"));
+  const fs::path philips = real_data("dicom-ct-philips");
+  if (fs::exists(philips))
+    for (const auto& e : fs::directory_iterator(philips)) {
+      auto r = boodle::volume::detail::check_dicom_elements(e.path());
+      EXPECT_TRUE(r) << r.error().message();
+    }
+  // The fuzzer's input itself.
+  const fs::path finding = fs::path(BOODLE_SOURCE_DIR) /
+                           "tests/fuzz/corpus/volume_read/finding-dicom-element-length.dcm";
+  fs::create_directories(dir / "finding");
+  fs::copy_file(finding, dir / "finding" / "slice.dcm");
+  expect_refused(dir / "finding", {"slice.dcm", "(4601,C902)", "bytes remain"});
 }
 
 /// Every file under `dir` with its bytes: a project's whole state on disk.
