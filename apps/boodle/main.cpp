@@ -3,6 +3,11 @@
 #include <new>
 #include <string>
 
+#include <fmt/format.h>
+
+#include <string_view>
+
+#include "boodle/core/text.hpp"
 #include "commands.hpp"
 
 namespace boodle::cli {
@@ -19,7 +24,28 @@ std::string one_line(std::string text) {
   return text;
 }
 
+/// Every argument must be UTF-8: names, labels and paths go into the store's JSON, which
+/// holds only UTF-8, and a byte that is not would fail deep inside a command instead of here.
+Expected<void> check_arguments_are_utf8(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg(argv[i]);
+    if (const auto at = text::first_invalid_utf8(arg)) {
+      std::string shown;
+      for (char c : arg.substr(0, 60))
+        shown += static_cast<unsigned char>(c) < 0x80 && c >= ' '
+                     ? std::string(1, c)
+                     : fmt::format("\\x{:02X}", static_cast<unsigned char>(c));
+      return make_error(ErrorCode::kInvalidArgument, fmt::format("argument {}", i),
+                        fmt::format("'{}' is not valid UTF-8 (byte 0x{:02X} at offset {})", shown,
+                                    static_cast<unsigned char>(arg[*at]), *at),
+                        "UTF-8 text (a terminal set to a UTF-8 locale writes it)");
+    }
+  }
+  return ok();
+}
+
 int run(int argc, char** argv) {
+  if (auto r = check_arguments_are_utf8(argc, argv); !r) return report(r.error());
   CLI::App app{
       "Boodle: a biologist-in-the-loop environment for developmental biology.\n"
       "Import CT scans of embryos, mark landmarks, populate them with cells, simulate and fit.",

@@ -252,7 +252,7 @@ std::string stem_of(const std::filesystem::path& path, std::vector<std::string>*
       break;
     }
   }
-  if (id::is_utf8(stem)) return stem;
+  if (boodle::text::is_utf8(stem)) return stem;
   if (warnings != nullptr)
     warnings->push_back(path.string() +
                         ": file name that is not valid UTF-8, read as Latin-1 (ISO 8859-1)");

@@ -61,9 +61,6 @@ Expected<Eigen::Vector3d> parse_xyz(std::span<const std::string_view> tokens,
                                     std::string_view source, std::size_t line,
                                     std::string_view expected);
 
-/// Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, surrogates or code points
-/// above U+10FFFF).
-bool is_utf8(std::string_view s);
 /// Every byte of `s` as the Latin-1 (ISO 8859-1) character of that number, in UTF-8.
 std::string latin1_to_utf8(std::string_view s);
 /// nullopt when `text` is UTF-8. Otherwise the text with each line that is not UTF-8 decoded

@@ -165,6 +165,10 @@ TEST_F(CliTest, BadInputGivesOneClearLineAndChangesNothing) {
       {"import " + stage1 + " --index 1 --downsample 1.0", "between 1.2 and 2.2"},
       {"import " + (small_phantom() / "stage2.nii.gz").string() + " --index 0",
        "already has a state at index 0"},
+      // Issue 11: a name that is not UTF-8 (a Latin-1 'é') would have failed inside the store's
+      // JSON as an internal error; every argument is checked first.
+      {"import " + stage1 + " --index 1 --series caf\xE9", "not valid UTF-8 (byte 0xE9 at offset 3)"},
+      {"landmarks add --series default --index 0 --label caf\xE9 --at 1,2,3", "caf\\xE9"},
   };
   for (const auto& c : cases) {
     auto r = boodle_cli(c.args + " --project " + project.string(), dir.path());

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "boodle/core/text.hpp"
+
 #include <string>
 #include <string_view>
 #include <vector>
@@ -85,6 +87,8 @@ TEST(LandmarkText, ReadersReportTheFileLineOfABadCoordinate) {
 namespace {
 
 TEST(LandmarkText, Utf8CheckFollowsRfc3629) {
+  using boodle::text::first_invalid_utf8;
+  using boodle::text::is_utf8;
   EXPECT_TRUE(is_utf8("plain ascii"));
   EXPECT_TRUE(is_utf8("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x90\x94"));  // é, €, a chicken
   EXPECT_FALSE(is_utf8("caf\xE9"));                                  // Latin-1 é
@@ -92,6 +96,9 @@ TEST(LandmarkText, Utf8CheckFollowsRfc3629) {
   EXPECT_FALSE(is_utf8("\xED\xA0\x80"));                             // a surrogate
   EXPECT_FALSE(is_utf8("\xF4\x90\x80\x80"));                         // above U+10FFFF
   EXPECT_FALSE(is_utf8("\xE2\x82"));                                 // cut short
+  EXPECT_EQ(first_invalid_utf8("caf\xE9"), 3u);
+  EXPECT_EQ(first_invalid_utf8("\xC3\xA9t\xC3\xA9\xFF"), 5u);
+  EXPECT_FALSE(first_invalid_utf8("caf\xC3\xA9").has_value());
   EXPECT_EQ(latin1_to_utf8("caf\xE9 \xFF"), "caf\xC3\xA9 \xC3\xBF");
 }
 

@@ -2,6 +2,7 @@
 /// Small text helpers shared by the file readers (landmark formats, volume headers).
 
 #include <cctype>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -27,5 +28,12 @@ namespace boodle::text {
   }
   return out;
 }
+
+/// The byte offset of the first byte of `s` that is not part of well-formed UTF-8 (RFC 3629: no
+/// overlong forms, surrogates or code points above U+10FFFF), or nullopt when `s` is UTF-8.
+[[nodiscard]] std::optional<std::size_t> first_invalid_utf8(std::string_view s);
+
+/// Whether `s` is well-formed UTF-8.
+[[nodiscard]] inline bool is_utf8(std::string_view s) { return !first_invalid_utf8(s); }
 
 }  // namespace boodle::text
