@@ -17,6 +17,12 @@ function(boodle_target_defaults target)
   # -Wrestrict: GCC 12 false positives inside std::string at -O3 (GCC bug 105329).
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -Wno-missing-field-initializers
                          $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+  # -Wmaybe-uninitialized under ThreadSanitizer: GCC 12's flow analysis with -fsanitize=thread
+  # takes the members of a moved std::variant / std::optional for uninitialised (false
+  # positives in app/landmarks.cpp's edit history, found by a clean tsan build).
+  if(BOODLE_TSAN AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
 endfunction()
 
 # Version string stored with every scan, so cached results know which code made them.
