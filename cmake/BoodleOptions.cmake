@@ -5,6 +5,13 @@ if(BOODLE_SANITIZE)
   # vptr is off: ITK/VTK objects cross shared-library boundaries and trip it falsely.
   set(BOODLE_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize=vptr
       -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # Eigen's Memory.h turns EIGEN_MALLOC_ALREADY_ALIGNED off when __SANITIZE_ADDRESS__ is set, so
+  # our Eigen code would over-allocate and offset its heap blocks (handmade_aligned_malloc), while
+  # Debian's libpagmo, built without ASan, frees the CMA-ES members' blocks with plain free():
+  # "attempting free on address which was not malloc()-ed". glibc's malloc is 16-byte aligned on
+  # x86-64 and under ASan too (Eigen's own reason for the default; its aligned_malloc asserts it in
+  # the dev preset, which keeps assertions), so agree with the libraries we link.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 elseif(BOODLE_TSAN)
   set(BOODLE_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
 endif()

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "boodle/optimize/experiment.hpp"
 #include "boodle/optimize/pagmo_adapter.hpp"
 
 namespace boodle::optimize {
@@ -96,13 +97,6 @@ TEST(OptimizePagmo, Nsga2AsksTheSameTwiceAndItsFrontIsNonDominated) {
 
 TEST(OptimizePagmo, CmaesImprovesOnASphere) {
   if (!have_pagmo()) GTEST_SKIP() << "built without pagmo2";
-#if defined(__SANITIZE_ADDRESS__)
-  // Eigen turns EIGEN_MALLOC_ALREADY_ALIGNED off under ASan (its Memory.h), Debian's libpagmo was
-  // built with it on: CMA-ES's Eigen members, copied in our code and freed in libpagmo, meet two
-  // allocators ("free on address which was not malloc()-ed"). Release builds agree. Until the
-  // sanitizer preset defines EIGEN_MALLOC_ALREADY_ALIGNED=1 everywhere, CMA-ES runs only there.
-  GTEST_SKIP() << "CMA-ES under ASan: Eigen's allocator differs from libpagmo's";
-#endif
   auto a = make_pagmo_algorithm(settings(PagmoSettings::Kind::kCmaes, 6));
   ASSERT_TRUE(a) << a.error().message();
   const auto x0 = corners(6);
@@ -156,6 +150,32 @@ TEST(OptimizePagmo, ABuildWithoutPagmoSaysSo) {
   auto a = make_pagmo_algorithm(settings(PagmoSettings::Kind::kNsga2, 8));
   ASSERT_FALSE(a);
   EXPECT_EQ(a.error().code, ErrorCode::kUnsupported);
+}
+
+TEST(OptimizePagmo, TheExperimentChecksNameABuildWithoutPagmo) {
+  // What `--algorithm nsga2|cmaes` over an experiment file meets (app::prepare_experiment calls
+  // check_algorithm after the overrides): accepted with pagmo2, else an error at the algorithm.
+  Experiment e;
+  e.ga.population = 8;
+  e.fitness.objectives = {Objective::kShape, Objective::kCellCount};
+  TargetSpec t3;
+  t3.time_s = 60;
+  t3.cells = 1296;
+  e.targets.push_back(t3);
+  for (Algorithm a : {Algorithm::kNsga2, Algorithm::kCmaes}) {
+    e.ga.algorithm = a;
+    auto ok = check_algorithm(e, "--algorithm over exp.json");
+    if (have_pagmo()) {
+      EXPECT_TRUE(ok) << ok.error().message();
+      continue;
+    }
+    ASSERT_FALSE(ok);
+    EXPECT_EQ(ok.error().where, "--algorithm over exp.json#/ga/algorithm");
+    EXPECT_NE(ok.error().message().find("in a build without pagmo2"), std::string::npos)
+        << ok.error().message();
+  }
+  e.ga.algorithm = Algorithm::kBinary;  // the paper's GA needs no pagmo2
+  EXPECT_TRUE(check_algorithm(e, "exp.json"));
 }
 
 }  // namespace
