@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <utility>
 
@@ -25,6 +26,7 @@ constexpr const char* kBlue = "#1f77b4";    // best F, the simulated hull, the s
 constexpr const char* kOrange = "#ff7f0e";  // mean F
 constexpr const char* kRed = "#d62728";     // the target hull and the targets' counts
 constexpr const char* kGreen = "#2ca02c";   // shortest-distance segments (Fig. 8)
+constexpr const char* kBlack = "#000000";   // the front's chosen genome
 
 /// Text for XML content and attribute values.
 std::string esc(std::string_view text) {
@@ -288,6 +290,33 @@ std::string fitness_plot(const json& generations) {
   return plot.svg();
 }
 
+/// A number of a history entry (0 for a missing or null one: NaN is stored as null).
+double number_of(const json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
+}
+
+/// Whether a front member's cell count at the last target is within +-20 % of `expected` (the
+/// issue's bar for the mock's t3: 1 296 cells).
+bool near_count(const json& member, std::int64_t expected) {
+  const json cells = member.value("cells", json::array());
+  if (expected <= 0 || !cells.is_array() || cells.empty() || !cells.back().is_number())
+    return false;
+  const auto e = static_cast<double>(expected);
+  return std::abs(cells.back().get<double>() - e) <= 0.2 * e;
+}
+
+std::int64_t last_expected_cells(const BestPhenotype& b) {
+  const auto& targets = b.prepared.setup.targets;
+  return targets.empty() ? 0 : targets.back().expected_cells;
+}
+
+/// The last front's chosen member (chosen_front_member), or null.
+const json* chosen_member(const BestPhenotype& b) {
+  const json& generations = b.run["generations"];
+  const auto i = chosen_front_member(generations, last_expected_cells(b));
+  return i ? &generations.back()["front"][*i] : nullptr;
+}
+
 std::string cells_plot(const BestPhenotype& b) {
   std::vector<Xy> counts, expected;
   std::vector<double> xs{0}, ys;
@@ -301,6 +330,16 @@ std::string cells_plot(const BestPhenotype& b) {
     expected.push_back({t.time_s, static_cast<double>(t.expected_cells)});
     ys.push_back(expected.back()[1]);
   }
+  // A multi-objective run's chosen front member: its counts at the target times.
+  std::vector<Xy> chosen;
+  if (const json* c = chosen_member(b)) {
+    const json cells = c->value("cells", json::array());
+    for (std::size_t k = 0; k < cells.size() && k < b.prepared.setup.targets.size(); ++k) {
+      if (!cells[k].is_number()) continue;
+      chosen.push_back({b.prepared.setup.targets[k].time_s, cells[k].get<double>()});
+      ys.push_back(chosen.back()[1]);
+    }
+  }
   const auto [lo, hi] = std::minmax_element(ys.begin(), ys.end());
   // A linear axis unless the counts span more than a decade (a diverging genome's growth).
   const bool log = !ys.empty() && *lo > 0 && *hi / *lo > 10;
@@ -308,30 +347,17 @@ std::string cells_plot(const BestPhenotype& b) {
                Axis::fit(ys, log ? "cells (log)" : "cells", log));
   plot.line(counts, kBlue, false);
   plot.markers(expected, kRed, 4.5);
+  plot.markers(chosen, kGreen, 4);
   plot.legend("best genome", kBlue);
   plot.legend("target's expected count", kRed, true);
+  if (!chosen.empty()) plot.legend("chosen front member at the targets", kGreen, true);
   return plot.svg();
 }
 
-/// A number of a history entry (0 for a missing or null one: NaN is stored as null).
-double number_of(const json& j, const char* key) {
-  return j.is_object() && j.contains(key) && j[key].is_number() ? j[key].get<double>() : 0.0;
-}
-
-/// Whether a front member's cell count at the last target is within +-20 % of its expected
-/// count (the bar for the mock's t3: 1 296 cells).
-bool near_last_count(const json& member, const BestPhenotype& b) {
-  const auto& targets = b.prepared.setup.targets;
-  if (targets.empty() || targets.back().expected_cells <= 0) return false;
-  const json& cells = member.value("cells", json::array());
-  if (cells.size() != targets.size() || !cells.back().is_number()) return false;
-  const auto expected = static_cast<double>(targets.back().expected_cells);
-  return std::abs(cells.back().get<double>() - expected) <= 0.2 * expected;
-}
-
 /// NSGA-II's non-dominated front (the history's "front") over every genome evaluated: shape F
-/// against the cell-count error, the first generation's front and the last's, and in green the
-/// last front's members within +-20 % of the last target's expected count.
+/// against the cell-count error, the first generation's front and the last's, in green the last
+/// front's members within +-20 % of the last target's expected count, and ringed in black the
+/// chosen one of those (chosen_front_member).
 std::string front_plot(const BestPhenotype& b) {
   const json& generations = b.run["generations"];
   std::vector<Xy> all, first, last, near;
@@ -345,35 +371,63 @@ std::string front_plot(const BestPhenotype& b) {
   for (const json& m : generations.front().value("front", json::array())) add(first, m);
   for (const json& m : generations.back().value("front", json::array())) {
     add(last, m);
-    if (near_last_count(m, b)) near.push_back(last.back());
+    if (near_count(m, last_expected_cells(b))) near.push_back(last.back());
   }
+  std::vector<Xy> chosen;
+  if (const json* c = chosen_member(b)) add(chosen, *c);
   std::sort(last.begin(), last.end());
   SvgPlot plot("front", "Non-dominated front (NSGA-II)", Axis::fit(xs, "cell-count error"),
                Axis::fit(ys, "shape F"));
   plot.markers(all, "#bbbbbb", 2);
   plot.markers(first, kOrange, 3.5);
   plot.line(last, kBlue, true);
+  plot.markers(chosen, kBlack, 7.5);  // a black ring around its green dot
   plot.markers(near, kGreen, 5);
   plot.legend("every genome", "#bbbbbb", true);
   plot.legend("front, generation 0", kOrange, true);
   plot.legend("front, last generation", kBlue);
   plot.legend("within 20 % of the last target's count", kGreen, true);
+  if (!chosen.empty()) plot.legend("chosen: the best F among those", kBlack, true);
   return plot.svg();
 }
 
-/// The last front's members, best shape first.
+/// Which front member the report picks, in words: the bar, met or missed.
+std::string chosen_text(const BestPhenotype& b) {
+  const auto& targets = b.prepared.setup.targets;
+  const std::int64_t expected = last_expected_cells(b);
+  if (expected <= 0) return "<p>The last target has no expected cell count: no genome is chosen.</p>\n";
+  const std::string band = fmt::format("within ±20 % of {} cells at {:g} s", expected,
+                                       targets.back().time_s);
+  const json* c = chosen_member(b);
+  if (!c) return "<p>No member of the last front is " + band + ".</p>\n";
+  std::string cells;
+  for (const json& n : c->value("cells", json::array()))
+    cells += (cells.empty() ? "" : " / ") + n.dump();
+  return fmt::format(
+      "<p id=\"chosen\">Chosen genome (the best shape among the last front's members {}): "
+      "F {:.4f}, count error {:.3f}, cells {} at the targets.</p>\n",
+      band, number_of(*c, "shape"), number_of(*c, "count_error"), cells);
+}
+
+/// The last front's members, best shape first; the chosen one in bold.
 std::string front_table(const BestPhenotype& b) {
-  std::string out = "<table><tr><th>F</th><th>count error</th><th>fitness</th>";
+  std::string out = "<table><tr><th></th><th>F</th><th>count error</th><th>fitness</th>";
   for (const opt::PreparedTarget& t : b.prepared.setup.targets)
     out += fmt::format("<th>cells at {:g} s</th>", t.time_s);
   out += "</tr>\n";
-  for (const json& m : b.run["generations"].back().value("front", json::array())) {
-    out += fmt::format("<tr><td>{:.4f}</td><td>{:.3f}</td><td>{:.4f}</td>", number_of(m, "shape"),
-                       number_of(m, "count_error"), number_of(m, "fitness"));
+  const json* chosen = chosen_member(b);
+  for (const json& m : b.run["generations"].back()["front"]) {
+    const char* mark = &m == chosen                                 ? "chosen"
+                       : near_count(m, last_expected_cells(b)) ? "±20 %"
+                                                                   : "";
+    out += fmt::format("<tr{}><td>{}</td><td>{:.4f}</td><td>{:.3f}</td><td>{:.4f}</td>",
+                       &m == chosen ? " style=\"font-weight:bold\"" : "", mark,
+                       number_of(m, "shape"), number_of(m, "count_error"),
+                       number_of(m, "fitness"));
     for (const json& c : m.value("cells", json::array())) out += "<td>" + c.dump() + "</td>";
     out += "</tr>\n";
   }
-  return out + "</table>\n";
+  return chosen_text(b) + out + "</table>\n";
 }
 
 /// The outline of points in the plane (Andrew's monotone chain): a convex hull's silhouette.
@@ -573,6 +627,21 @@ constexpr const char* kStyle =
     "table.facts th{background:#f4f4f4}svg{margin:4px}h2{margin-top:1.5em}";
 
 }  // namespace
+
+std::optional<std::size_t> chosen_front_member(const json& generations,
+                                               std::int64_t expected_last_cells) {
+  if (!generations.is_array() || generations.empty()) return std::nullopt;
+  const json& front = generations.back().is_object() && generations.back().contains("front")
+                          ? generations.back()["front"]
+                          : json::array();
+  if (!front.is_array()) return std::nullopt;
+  std::optional<std::size_t> chosen;
+  for (std::size_t i = 0; i < front.size(); ++i) {
+    if (!near_count(front[i], expected_last_cells)) continue;
+    if (!chosen || number_of(front[i], "shape") > number_of(front[*chosen], "shape")) chosen = i;
+  }
+  return chosen;
+}
 
 std::string report_html(const BestPhenotype& b) {
   std::string out =

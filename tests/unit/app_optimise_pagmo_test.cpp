@@ -172,16 +172,12 @@ TEST_F(AppOptimisePagmo, Nsga2RecordsANonDominatedFrontThatImproves) {
   const std::string page((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("<svg xmlns=\"http://www.w3.org/2000/svg\" id=\"front\""), std::string::npos);
   EXPECT_NE(page.find("Non-dominated front"), std::string::npos);
+  // It says which front member meets the +-20 % bar at the last target, or that none does.
+  EXPECT_TRUE(page.find("<p id=\"chosen\">Chosen genome") != std::string::npos ||
+              page.find("No member of the last front is within") != std::string::npos);
 }
 
 TEST_F(AppOptimisePagmo, CmaesImprovesTheScalarFitness) {
-#if defined(__SANITIZE_ADDRESS__)
-  // Eigen turns EIGEN_MALLOC_ALREADY_ALIGNED off under ASan (its Memory.h), Debian's libpagmo was
-  // built with it on: CMA-ES's Eigen members, copied in our code and freed in libpagmo, meet two
-  // allocators ("free on address which was not malloc()-ed"). Release builds agree. Until the
-  // sanitizer preset defines EIGEN_MALLOC_ALREADY_ALIGNED=1 everywhere, CMA-ES runs only there.
-  GTEST_SKIP() << "CMA-ES under ASan: Eigen's allocator differs from libpagmo's";
-#endif
   auto one = run(cmaes(4), "cmaes-one", 1);
   ASSERT_TRUE(one) << one.error().message();
   const json h = generations("cmaes-one");

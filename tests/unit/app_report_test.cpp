@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -137,6 +138,25 @@ TEST(AppReportBest, HighestFitnessEarliestGenerationLowestIndex) {
   ASSERT_FALSE(none);
   EXPECT_EQ(none.error().code, ErrorCode::kNotFound);
   EXPECT_NE(none.error().message().find("no generations yet"), std::string::npos);
+}
+
+TEST(AppReportBest, ChosenFrontMemberIsTheBestShapeWithinTwentyPercentAtTheLastTarget) {
+  // The last front, cells per target: 1 000 at t3 is 22.8 % short of 1 296, 1 100 and 1 500
+  // are within 20 %; of those two, the better shape is 0.80.
+  const json generations = json::parse(R"([
+    {"generation": 0, "front": [{"shape": 0.99, "cells": [300, 600, 1296]}]},
+    {"generation": 1, "front": [{"shape": 0.95, "cells": [500, 800, 1000]},
+                                {"shape": 0.70, "cells": [500, 800, 1100]},
+                                {"shape": 0.80, "cells": [500, 800, 1500]},
+                                {"shape": 0.90, "cells": [500, 800, 8392]}]}
+  ])");
+  EXPECT_EQ(app::chosen_front_member(generations, 1296), std::optional<std::size_t>(2));
+  EXPECT_EQ(app::chosen_front_member(generations, 8392), std::optional<std::size_t>(3));
+  EXPECT_EQ(app::chosen_front_member(generations, 100), std::nullopt);  // none in the band
+  EXPECT_EQ(app::chosen_front_member(generations, 0), std::nullopt);    // no expected count
+  EXPECT_EQ(app::chosen_front_member(json::array(), 1296), std::nullopt);
+  const json binary = json::parse(R"([{"generation": 0, "genomes": []}])");  // no front
+  EXPECT_EQ(app::chosen_front_member(binary, 1296), std::nullopt);
 }
 
 TEST_F(AppReport, BestPhenotypeReproducesTheStoredBest) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -32,6 +33,14 @@ struct BestGenome {
 /// without genomes (kFormat).
 [[nodiscard]] Expected<BestGenome> best_genome(const nlohmann::json& generations,
                                                std::string_view where);
+
+/// The multi-objective run's pick (the bar for the mock's t3): of the last generation's
+/// NSGA-II "front" in `generations`, the member with the best shape F among those whose cell
+/// count at the last target is within +-20 % of `expected_last_cells`; ties go to the first
+/// listed. Its index in that front, or nullopt: no front, no expected count (<= 0), or no member
+/// in the band.
+[[nodiscard]] std::optional<std::size_t> chosen_front_member(const nlohmann::json& generations,
+                                                             std::int64_t expected_last_cells);
 
 /// A run's best phenotype, re-evaluated.
 struct BestPhenotype {
