@@ -227,7 +227,17 @@ constexpr const char* kOptimiseExamples =
     "  mpirun -np 3 boodle optimise scenes/mock-experiment.json --project demo-out/project \\\n"
     "      --run cluster --particles 1     # rank 0 breeds, ranks 1-2 evaluate\n"
     "Each generation is stored (with the GA's checkpoint) as soon as it is evaluated: a run that\n"
-    "was stopped or killed continues with --resume, to the same result.";
+    "was stopped or killed continues with --resume, to the same result.\n"
+    "Algorithms (the experiment's \"ga\" keys; docs/optimise.md):\n"
+    "  binary  the paper's bit-string GA (default): selection, tournament_size, crossover,\n"
+    "          crossover_rate [0, 1] (0.9), mutation_rate per bit (< 0: 1 / bits), elitism (1)\n"
+    "  nsga2   pagmo2 NSGA-II over (shape F, cell-count error); population a multiple of 4, >= 8;\n"
+    "          crossover_rate [0, 1) (0.9, SBX), mutation_rate per gene (< 0: 1 / free genes),\n"
+    "          eta_c (10) and eta_m (50): SBX and polynomial-mutation distribution indices,\n"
+    "          unitless, [1, 100] (larger: children nearer their parents)\n"
+    "  cmaes   pagmo2 CMA-ES on the scalar fitness; population >= 5; sigma0 (0.5): the first\n"
+    "          step as a fraction of each gene's range, (0, 1]\n"
+    "nsga2 and cmaes need a build with pagmo2 (libpagmo-dev, BOODLE_WITH_PAGMO=ON).";
 
 constexpr const char* kRunsExamples =
     "Examples:\n"
