@@ -16,10 +16,14 @@ void print_check(const app::GraphCheck& c) {
     return;
   }
   std::printf("%s: ok%s\n", c.file.c_str(), c.name.empty() ? "" : (" (" + c.name + ")").c_str());
-  std::printf("  %zu nodes, %zu edges\n", c.nodes, c.edges);
-  std::printf("  %zu instructions (grow %zu, decide %zu, propagate %zu, act %zu), %zu registers\n",
-              c.instructions, c.phase_instructions[0], c.phase_instructions[1],
-              c.phase_instructions[2], c.phase_instructions[3], c.registers);
+  std::printf("  %s graph, %zu nodes, %zu edges\n", c.kind.c_str(), c.nodes, c.edges);
+  if (c.kind == "population")
+    std::printf("  %zu instructions per candidate, %zu registers\n", c.instructions, c.registers);
+  else
+    std::printf(
+        "  %zu instructions (grow %zu, decide %zu, propagate %zu, act %zu), %zu registers\n",
+        c.instructions, c.phase_instructions[0], c.phase_instructions[1], c.phase_instructions[2],
+        c.phase_instructions[3], c.registers);
   std::printf("  %zu state registers, %zu genes\n", c.states, c.genes.size());
   for (const app::GraphCheck::Gene& g : c.genes)
     std::printf("    %-36s [%g, %g] %lld bits\n", g.name.c_str(), g.min, g.max,
@@ -29,7 +33,8 @@ void print_check(const app::GraphCheck& c) {
 }  // namespace
 
 void register_graph(CLI::App& root, Registry& registry) {
-  auto* graph = root.add_subcommand("graph", "Check or draw a behaviour graph (docs/graphs.md).");
+  auto* graph = root.add_subcommand(
+      "graph", "Check or draw a behaviour or population-rule graph (docs/graphs.md).");
   graph->require_subcommand(1);
   struct Args {
     std::string file;

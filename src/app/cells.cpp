@@ -7,8 +7,8 @@ namespace {
 
 constexpr std::string_view kPopulate = "populate";
 
-// The request's rules: given, read from a file, or one type from the flags.
-Expected<population::PopulationRules> rules_of(const PopulateRequest& r) {
+// The request's rules without a graph: given, read from a file, or one type from the flags.
+Expected<population::PopulationRules> base_rules_of(const PopulateRequest& r) {
   if (r.rules) {
     if (auto v = population::validate(*r.rules, "rules"); !v) return v.error();
     return *r.rules;
@@ -16,6 +16,24 @@ Expected<population::PopulationRules> rules_of(const PopulateRequest& r) {
   if (!r.rules_file.empty()) return population::read_rules(r.rules_file);
   auto rules = population::single_type_rules(r.radius_um, r.type, r.particles);
   if (auto v = population::validate(rules, "--radius/--type"); !v) return v.error();
+  return rules;
+}
+
+// The request's rules, with its population-rule graph when it has one (checked here, so a bad
+// graph fails before the scan is read).
+Expected<population::PopulationRules> rules_of(const PopulateRequest& r) {
+  auto rules = base_rules_of(r);
+  if (!rules) return rules;
+  if (r.rules_graph) {
+    rules->graph = *r.rules_graph;
+  } else if (!r.rules_graph_file.empty()) {
+    auto g = sim::read_graph_file(r.rules_graph_file);
+    if (!g) return g.error();
+    rules->graph = std::move(*g);
+  }
+  if (rules->graph) {
+    if (auto p = population::compile_rules(*rules); !p) return p.error();
+  }
   return rules;
 }
 

@@ -4,12 +4,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <nlohmann/json.hpp>
 
 #include "boodle/core/fs.hpp"
+#include "boodle/population/rules.hpp"
 #include "boodle/sim/graph.hpp"
 #include "boodle/sim/graph_swap.hpp"
+#include "boodle/sim/population_graph.hpp"
 
 namespace boodle::app {
 
@@ -52,6 +55,28 @@ std::string param_text(const sim::GraphParam& p) {
   return p.name + " = " + fmt::format("{}", p.value) + (p.gene ? " (gene)" : "");
 }
 
+/// The cell types a population graph names (its cell_type and is_type nodes), in node order.
+std::vector<std::string> named_types(const sim::GraphSpec& g) {
+  std::vector<std::string> names;
+  for (const sim::GraphNodeSpec& n : g.nodes) {
+    const sim::GraphParam* p = n.param("type");
+    if (!p || !p->text || *p->text == population::kSkip || n.type == "place") continue;
+    if (std::find(names.begin(), names.end(), *p->text) == names.end()) names.push_back(*p->text);
+  }
+  return names;
+}
+
+/// A graph compiled without its scene or rules: a behaviour graph for one cell type named
+/// "cell" with no fields; a population graph for the types it names.
+Expected<sim::GraphProgram> compile_alone(const sim::GraphSpec& g) {
+  if (g.kind == sim::GraphKind::kPopulation)
+    return sim::compile_population_graph(g, named_types(g));
+  sim::Model model;
+  model.types.push_back(sim::CellType{});
+  model.types[0].name = "cell";
+  return sim::compile_graph_for(model, 0, g);
+}
+
 }  // namespace
 
 Expected<GraphCheck> check_graph(const std::filesystem::path& file) {
@@ -66,10 +91,8 @@ Expected<GraphCheck> check_graph(const std::filesystem::path& file) {
   }
   c.nodes = g->nodes.size();
   c.edges = g->edges.size();
-  sim::Model model;
-  model.types.push_back(sim::CellType{});
-  model.types[0].name = "cell";
-  auto program = sim::compile_graph_for(model, 0, *g);
+  c.kind = g->kind == sim::GraphKind::kPopulation ? "population" : "behaviour";
+  auto program = compile_alone(*g);
   if (!program) {
     c.error = program.error();
     c.error->where = c.file + "#" + c.error->where;
@@ -90,6 +113,7 @@ nlohmann::json to_json(const GraphCheck& c) {
     return j;
   }
   j["name"] = c.name;
+  j["kind"] = c.kind;
   j["nodes"] = c.nodes;
   j["edges"] = c.edges;
   j["instructions"] = c.instructions;

@@ -1,5 +1,5 @@
 add_library(boodle_population STATIC rules.cpp populate.cpp)
 add_library(boodle::population ALIAS boodle_population)
 target_include_directories(boodle_population PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(boodle_population PUBLIC boodle::landmarks)
+target_link_libraries(boodle_population PUBLIC boodle::landmarks boodle::sim)
 boodle_target_defaults(boodle_population)

@@ -8,10 +8,13 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <tuple>
+#include <utility>
 
 #include "boodle/core/rng.hpp"
 #include "boodle/landmarks/detail/json_fields.hpp"
 #include "boodle/preprocess/processed_scan.hpp"
+#include "boodle/sim/population_graph.hpp"
 #include "uniform_grid.hpp"
 
 namespace boodle::population {
@@ -75,79 +78,116 @@ Expected<void> check_inputs(const preprocess::VoxelCloud& cloud,
 }
 }  // namespace
 
+namespace {
+/// The selection's voxels in double (the distance test is exact there), gathered through a
+/// grid, and what one gathering holds.
+class Gatherer {
+ public:
+  Gatherer(const preprocess::VoxelCloud& cloud, const landmarks::Selection& selection,
+           double cell_um)
+      : cloud_(cloud),
+        selection_(selection),
+        x_(points(0)),
+        y_(points(1)),
+        z_(points(2)),
+        grid_(x_, y_, z_, cell_um) {}
+
+  /// The voxels (local indices) within `radius` of voxel `seed` whose owner is kUnassigned.
+  const std::vector<std::uint32_t>& gather(std::uint32_t seed, double radius,
+                                           const std::vector<std::int32_t>& owner) {
+    gathered_.clear();
+    grid_.for_each_within({x_[seed], y_[seed], z_[seed]}, radius, [&](std::uint32_t local) {
+      if (owner[local] == kUnassigned) gathered_.push_back(local);
+    });
+    // Ascending order makes sums (mean grey, centroid) independent of the grid's layout.
+    std::sort(gathered_.begin(), gathered_.end());
+    return gathered_;
+  }
+  /// The centroid (LPS µm) and mean grey of the last gathering.
+  [[nodiscard]] std::pair<Eigen::Vector3d, double> centroid_and_grey() const {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    double sum_grey = 0.0;
+    for (auto local : gathered_) {
+      centroid += Eigen::Vector3d(x_[local], y_[local], z_[local]);
+      sum_grey += cloud_.grey[selection_.voxels[local]];
+    }
+    const auto n = static_cast<double>(gathered_.size());
+    return {centroid / n, sum_grey / n};
+  }
+
+ private:
+  std::vector<double> points(int axis) const {
+    const std::vector<float>& v = axis == 0 ? cloud_.x_um : axis == 1 ? cloud_.y_um : cloud_.z_um;
+    std::vector<double> out(selection_.voxels.size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = v[selection_.voxels[i]];
+    return out;
+  }
+
+  const preprocess::VoxelCloud& cloud_;
+  const landmarks::Selection& selection_;
+  std::vector<double> x_, y_, z_;
+  detail::UniformGrid grid_;
+  std::vector<std::uint32_t> gathered_;
+};
+}  // namespace
+
 Expected<PopulateResult> populate(const preprocess::VoxelCloud& cloud,
                                   const landmarks::Selection& selection,
                                   const PopulationRules& rules, const PopulateOptions& options) {
   if (auto v = check_inputs(cloud, selection, rules, options); !v) return v.error();
+  // The rules' graph (or their ranges as one) picks the types: one program, evaluated per
+  // candidate without allocation.
+  auto program = compile_rules(rules);
+  if (!program) return program.error();
+  sim::PopulationGraphRunner pick_type(*program, options.seed);
   const std::size_t n = selection.voxels.size();
   const double gather_r = rules.gather_radius();
-  // Selection voxels in double (the distance test is exact there), gathered through a grid.
-  std::vector<double> sx(n), sy(n), sz(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t c = selection.voxels[i];
-    sx[i] = cloud.x_um[c];
-    sy[i] = cloud.y_um[c];
-    sz[i] = cloud.z_um[c];
-  }
-  const detail::UniformGrid grid(sx, sy, sz, gather_r);
+  Gatherer gatherer(cloud, selection, gather_r);
   PopulateResult result;
   result.owner.assign(n, kUnassigned);
   UnassignedPool pool(n);
   CounterRng rng(options.seed, kPopulationStream);
-
-  std::vector<std::uint32_t> gathered;
-  auto gather = [&](std::uint32_t seed, double radius) {
-    gathered.clear();
-    grid.for_each_within({sx[seed], sy[seed], sz[seed]}, radius, [&](std::uint32_t local) {
-      if (result.owner[local] == kUnassigned) gathered.push_back(local);
-    });
-    // Ascending order makes sums (mean grey, centroid) independent of the grid's layout.
-    std::sort(gathered.begin(), gathered.end());
-  };
-  auto mean_grey = [&] {
-    double sum = 0.0;
-    for (auto local : gathered) sum += cloud.grey[selection.voxels[local]];
-    return sum / static_cast<double>(gathered.size());
-  };
 
   while (pool.size() > 0 &&
          (!options.target_count || result.population.cells.size() < *options.target_count)) {
     // 1. a random unassigned voxel of the selection
     const std::uint32_t seed = pool.at(static_cast<std::size_t>(rng.below(pool.size())));
     // 2. the unassigned selection voxels within the cell radius (the seed is among them)
-    gather(seed, gather_r);
-    // 3. their mean grey value picks the type
-    const double grey = mean_grey();
-    const CellType* type = rules.classify(grey);
-    if (!type) {
-      for (auto local : gathered) {
+    const std::vector<std::uint32_t>* gathered = &gatherer.gather(seed, gather_r, result.owner);
+    // 3. their mean grey value (and centroid, count) picks the type; draws keyed by the seed
+    auto [centroid, grey] = gatherer.centroid_and_grey();
+    const std::int32_t picked = pick_type.classify({grey,
+                                                    {centroid.x(), centroid.y(), centroid.z()},
+                                                    static_cast<double>(gathered->size()),
+                                                    selection.voxels[seed]});
+    if (picked == sim::kSkipCandidate) {
+      for (auto local : *gathered) {
         result.owner[local] = kSkipped;
         pool.remove(local);
       }
-      result.skipped_voxels += gathered.size();
+      result.skipped_voxels += gathered->size();
       continue;
     }
+    const CellType& type = rules.cell_types[static_cast<std::size_t>(picked)];
     // A type with its own radius takes the voxels within that radius.
-    if (type->radius_um != gather_r) gather(seed, type->radius_um);
+    if (type.radius_um != gather_r) {
+      gathered = &gatherer.gather(seed, type.radius_um, result.owner);
+      std::tie(centroid, grey) = gatherer.centroid_and_grey();
+    }
     // 4. the cell sits at the centroid of its voxels, which become assigned
     const auto cell = static_cast<std::int32_t>(result.population.cells.size());
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    double sum_grey = 0.0;
-    for (auto local : gathered) {
-      const std::uint32_t c = selection.voxels[local];
-      centroid += Eigen::Vector3d(sx[local], sy[local], sz[local]);
-      sum_grey += cloud.grey[c];
+    for (auto local : *gathered) {
       result.owner[local] = cell;
       pool.remove(local);
     }
     PlacedCell placed;
-    placed.type = type->name;
-    placed.position_um = centroid / static_cast<double>(gathered.size());
-    placed.mean_grey = sum_grey / static_cast<double>(gathered.size());
-    placed.voxel_count = static_cast<std::uint32_t>(gathered.size());
+    placed.type = type.name;
+    placed.position_um = centroid;
+    placed.mean_grey = grey;
+    placed.voxel_count = static_cast<std::uint32_t>(gathered->size());
     placed.seed_voxel = selection.voxels[seed];
     result.population.cells.push_back(std::move(placed));
-    result.assigned_voxels += gathered.size();
+    result.assigned_voxels += gathered->size();
   }
   result.covered = pool.size() == 0;
   return result;

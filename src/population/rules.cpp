@@ -9,11 +9,17 @@
 
 #include "boodle/core/fs.hpp"
 #include "boodle/landmarks/detail/json_fields.hpp"
+#include "boodle/sim/population_graph.hpp"
 
 namespace boodle::population {
 
 using nlohmann::json;
 namespace dj = landmarks::detail;
+
+namespace {
+/// Largest finite grey bound: graph parameters lie within ±1e30.
+constexpr double kMaxGreyBound = 1e30;
+}  // namespace
 
 const CellType* PopulationRules::find(std::string_view name) const {
   for (const auto& t : cell_types)
@@ -34,8 +40,7 @@ double PopulationRules::gather_radius() const {
   return r;
 }
 
-PopulationRules single_type_rules(double radius_um, std::string name,
-                                  std::uint32_t particles) {
+PopulationRules single_type_rules(double radius_um, std::string name, std::uint32_t particles) {
   PopulationRules rules;
   rules.cell_types.push_back({name, radius_um, particles, json::object()});
   rules.default_type = std::move(name);
@@ -69,6 +74,11 @@ Expected<void> validate(const PopulationRules& rules, std::string_view where) {
     if (std::isnan(r.min_grey) || std::isnan(r.max_grey) || !(r.min_grey < r.max_grey))
       return dj::json_error(where, ptr, fmt::format("empty range [{}, {})", r.min_grey, r.max_grey),
                             "min_grey < max_grey");
+    // The bounds become graph parameters, which lie within ±1e30 (far beyond any grey value).
+    for (const double b : {r.min_grey, r.max_grey})
+      if (std::isfinite(b) && std::abs(b) > kMaxGreyBound)
+        return dj::json_error(where, ptr, fmt::format("grey bound {}", b),
+                              "a bound within ±1e30, or none (unbounded)");
     if (!names.count(r.type))
       return dj::json_error(where, ptr + "/type", "unknown cell type '" + r.type + "'",
                             "the name of a cell type");
@@ -95,6 +105,95 @@ Expected<void> validate(const PopulationRules& rules, std::string_view where) {
       (!(*rules.gather_radius_um > 0.0) || !std::isfinite(*rules.gather_radius_um)))
     return dj::json_error(where, "/gather_radius_um", "not positive", "a radius > 0 µm");
   return ok();
+}
+
+namespace {
+
+sim::GraphParam text_param(std::string name, std::string text) {
+  sim::GraphParam p;
+  p.name = std::move(name);
+  p.text = std::move(text);
+  return p;
+}
+sim::GraphParam number_param(std::string name, double value) {
+  sim::GraphParam p;
+  p.name = std::move(name);
+  p.value = value;
+  return p;
+}
+
+/// Appends range i's condition (the candidate's mean grey in [min, max)) and returns the id of
+/// the node whose `out` holds it.
+std::string range_condition(sim::GraphSpec& g, const GreyRange& r, std::size_t i) {
+  const std::string id = "range" + std::to_string(i);
+  const double y = 160.0 * static_cast<double>(i);
+  std::vector<std::string> bounds;
+  auto bound = [&](const char* suffix, const char* op, double value) {
+    const std::string b = id + suffix;
+    g.nodes.push_back(
+        {b, "compare", 1, {text_param("op", op), number_param("b", value)}, {240, y}});
+    g.edges.push_back({"candidate", "mean_grey", b, "a"});
+    bounds.push_back(b);
+  };
+  if (std::isfinite(r.min_grey)) bound("_min", ">=", r.min_grey);
+  if (std::isfinite(r.max_grey)) bound("_max", "<", r.max_grey);
+  if (bounds.size() == 1) return bounds[0];
+  if (bounds.empty()) {
+    sim::GraphParam on = number_param("value", 1);
+    on.boolean = true;
+    g.nodes.push_back({id, "switch", 1, {on}, {240, y}});
+  } else {
+    g.nodes.push_back({id, "and", 1, {}, {480, y}});
+    g.edges.push_back({bounds[0], "out", id, "a"});
+    g.edges.push_back({bounds[1], "out", id, "b"});
+  }
+  return id;
+}
+
+}  // namespace
+
+sim::GraphSpec rules_graph(const PopulationRules& rules) {
+  sim::GraphSpec g;
+  g.loaded = true;
+  g.kind = sim::GraphKind::kPopulation;
+  g.name = "population rules";
+  g.nodes.push_back({"candidate", "candidate", 1, {}, {0, 0}});
+  const std::size_t n = rules.ranges.size();
+  const auto y_end = 160.0 * static_cast<double>(n);
+  g.nodes.push_back({"default",
+                     "cell_type",
+                     1,
+                     {text_param("type", rules.default_type.value_or(std::string(kSkip)))},
+                     {720, y_end}});
+  // pick0 = range0 ? type0 : pick1, ..., the last pick's b the default: the first range that
+  // holds the mean grey wins, as classify's loop.
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string cond = range_condition(g, rules.ranges[i], i);
+    const std::string k = std::to_string(i), type = "type" + k, pick = "pick" + k;
+    const double y = 160.0 * static_cast<double>(i);
+    g.nodes.push_back({type, "cell_type", 1, {text_param("type", rules.ranges[i].type)}, {720, y}});
+    g.nodes.push_back({pick, "select_type", 1, {}, {960, y}});
+    g.edges.push_back({cond, "out", pick, "cond"});
+    g.edges.push_back({type, "out", pick, "a"});
+    g.edges.push_back({i + 1 < n ? "pick" + std::to_string(i + 1) : "default", "out", pick, "b"});
+  }
+  g.nodes.push_back({"place", "place", 1, {}, {1200, 0}});
+  g.edges.push_back({n > 0 ? "pick0" : "default", "out", "place", "type"});
+  return g;
+}
+
+Expected<sim::GraphProgram> compile_rules(const PopulationRules& rules) {
+  std::vector<std::string> names;
+  for (const auto& t : rules.cell_types) names.push_back(t.name);
+  const sim::GraphSpec shorthand = rules.graph ? sim::GraphSpec{} : rules_graph(rules);
+  const sim::GraphSpec& g = rules.graph ? *rules.graph : shorthand;
+  auto program = sim::compile_population_graph(g, names);
+  if (!program) {
+    Error e = program.error();
+    e.where = (g.path.empty() ? std::string("population rules graph") : g.path) + "#" + e.where;
+    return e;
+  }
+  return program;
 }
 
 namespace {

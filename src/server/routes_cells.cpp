@@ -66,6 +66,16 @@ Expected<void> read_rules(const BodyFields& body, std::optional<population::Popu
   return ok();
 }
 
+// The body's "rules_graph" (a population-rule graph, as a `--rules-graph` file holds), when given.
+Expected<void> read_rules_graph(const BodyFields& body, std::optional<sim::GraphSpec>& out) {
+  const json* given = body.find("rules_graph");
+  if (given == nullptr) return ok();
+  auto g = sim::read_graph(*given, "request body", "/rules_graph");
+  if (!g) return g.error();
+  out = std::move(*g);
+  return ok();
+}
+
 // The request, and whether it is a preview.
 Expected<std::pair<app::PopulateRequest, bool>> decode_populate(const BodyFields& body,
                                                                 app::StateRef state) {
@@ -75,11 +85,11 @@ Expected<std::pair<app::PopulateRequest, bool>> decode_populate(const BodyFields
   std::optional<double> radius;
   std::optional<std::int64_t> particles, count, seed;
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-  if (auto e = first_error({body.only({"selection", "rules", "type", "radius_um", "particles",
-                                       "count", "seed", "keep", "preview"}),
+  if (auto e = first_error({body.only({"selection", "rules", "rules_graph", "type", "radius_um",
+                                       "particles", "count", "seed", "keep", "preview"}),
                             body.require("selection", "the stored selection to fill"),
                             body.read_string("selection", r.selection), read_rules(body, r.rules),
-                            body.read_string("type", r.type),
+                            read_rules_graph(body, r.rules_graph), body.read_string("type", r.type),
                             body.read_number("radius_um", 0.0, kMaxRadiusUm, radius),
                             body.read_integer("particles", 1, kMaxParticles, particles),
                             body.read_integer("count", 1, kMax, count),

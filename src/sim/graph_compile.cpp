@@ -50,6 +50,10 @@ std::string a_type(PortType t) {
   return (n[0] == 'e' ? "an " : "a ") + n;
 }
 
+const char* kind_name(GraphKind k) {
+  return k == GraphKind::kPopulation ? "population" : "behaviour";
+}
+
 const char* phase_name(int p) {
   static const char* const kNames[] = {"grow", "decide", "propagate", "act"};
   return kNames[p];
@@ -80,13 +84,20 @@ class GraphCompiler {
            std::to_string(g_.nodes.size()) + " nodes and " + std::to_string(g_.edges.size()) +
                " edges",
            "at most " + std::to_string(kMaxGraphNodes) + " nodes and 4 edges per node");
+    if (!error_ && g_.kind != env_.kind)
+      fail("/kind",
+           std::string("a ") + kind_name(g_.kind) + " graph where a " + kind_name(env_.kind) +
+               " graph belongs",
+           std::string("\"kind\": \"") + kind_name(env_.kind) + "\"");
     if (!error_) resolve_nodes();
+    if (!error_ && g_.kind == GraphKind::kPopulation) check_place();
     if (!error_) resolve_edges();
     if (!error_) check_inputs();
     if (!error_) order();
     for (int p = 0; p < kPhaseCount && !error_; ++p) schedule(p);
     if (error_) return *error_;
     prog_.nodes = static_cast<std::uint32_t>(g_.nodes.size());
+    prog_.kind = g_.kind;
     return std::move(prog_);
   }
 
@@ -114,6 +125,7 @@ class GraphCompiler {
                       const std::string& at);
   void check_gene(std::size_t i, const GraphParam& p, double lo, double hi, const std::string& at);
   void check_change_type(std::size_t i);
+  void check_place();
   void resolve_edges();
   void check_inputs();
   void order();
@@ -149,10 +161,14 @@ void GraphCompiler::resolve_nodes() {
                          "a unique id", "/id");
     }
     const NodeDef* d = find_node_def(s.type);
-    if (!d) {
+    if (!d || !d->allowed_in(g_.kind)) {
       std::string all;
-      for (const NodeDef& x : node_library()) all += (all.empty() ? "" : ", ") + x.type;
-      return fail_node(i, {}, "unknown node type '" + s.type + "'", "one of: " + all, "/type");
+      for (const NodeDef& x : node_library())
+        if (x.allowed_in(g_.kind)) all += (all.empty() ? "" : ", ") + x.type;
+      const std::string what =
+          !d ? "unknown node type '" + s.type + "'"
+             : "a '" + s.type + "' node has no place in a " + kind_name(g_.kind) + " graph";
+      return fail_node(i, {}, what, "one of: " + all, "/type");
     }
     if (s.version != d->version)
       return fail_node(i, {}, "type '" + s.type + "' has no version " + std::to_string(s.version),
@@ -204,6 +220,10 @@ void GraphCompiler::resolve_params(std::size_t i) {
     }
     if (error_) return;
   }
+  // A cell type value has no sensible default: the first type would be a silent guess.
+  for (const ParamDef& p : d.params)
+    if (p.type == ParamType::kTypeOrSkip && !s.param(p.name))
+      return fail_node(i, p.name, "missing parameter", "a cell type name or \"skip\"", "/params");
 }
 
 /// A number or switch parameter: finite, in [lo, hi], its gene inside; rounded to float, as the
@@ -221,6 +241,8 @@ double GraphCompiler::number_param(std::size_t i, const GraphParam& p, double lo
     return 0;
   }
   if (p.gene) check_gene(i, p, lo, hi, at);
+  // Population rules compare grey values in double, as the JSON rules' ranges do.
+  if (g_.kind == GraphKind::kPopulation) return p.value;
   return static_cast<double>(static_cast<float>(p.value));
 }
 
@@ -252,7 +274,15 @@ double GraphCompiler::text_param(std::size_t i, const ParamDef& d, const GraphPa
       return lookup(env_.type_names, "cell type");
     case ParamType::kBehaviour:
       for (const Behaviour& b : env_.behaviours) names.push_back(b.name);
+      if (names.empty()) {
+        fail_node(i, p.name, "a " + std::string(kind_name(g_.kind)) + " graph has no behaviours",
+                  "no '" + p.name + "' parameter (the node's own stream)", at);
+        return 0;
+      }
       return lookup(names, "behaviour");
+    case ParamType::kTypeOrSkip:
+      if (t == kSkip) return kSkipTypeValue;
+      return lookup(env_.type_names, "cell type");
     default:
       return 0;
   }
@@ -283,6 +313,23 @@ void GraphCompiler::check_change_type(std::size_t i) {
               "cell type '" + env_.type_names[to] + "' has " + std::to_string(want) +
                   " particles, this type " + std::to_string(have),
               "a cell type with the same particle count", "/params/type");
+}
+
+/// A population graph has one outcome: exactly one `place` node.
+void GraphCompiler::check_place() {
+  int first = -1;
+  for (std::size_t i = 0; i < n_.size(); ++i) {
+    if (n_[i].def->op != GraphOp::kPlace) continue;
+    if (first >= 0)
+      return fail_node(i, {},
+                       "a second 'place' node (node '" +
+                           g_.nodes[static_cast<std::size_t>(first)].id + "' is the first)",
+                       "one 'place' node: the graph's outcome");
+    first = static_cast<int>(i);
+  }
+  if (first < 0)
+    fail("/nodes", "a population graph without a 'place' node",
+         "one 'place' node, whose input is the cell type (or skip) of the candidate");
 }
 
 void GraphCompiler::resolve_edges() {
@@ -440,7 +487,7 @@ void GraphCompiler::fill(std::size_t i, GraphInstr& ins) const {
   ins.aux = d.aux;
   switch (static_cast<GraphOp>(ins.op)) {
     case GraphOp::kConst:
-      ins.k[0] = d.type == "on_tick" ? 1.0 : param("value");
+      ins.k[0] = d.type == "on_tick" ? 1.0 : d.type == "cell_type" ? param("type") : param("value");
       break;
     case GraphOp::kDivisionRole:
       ins.aux = static_cast<std::uint32_t>(param("role")) + 1;

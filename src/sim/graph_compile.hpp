@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "boodle/core/error.hpp"
@@ -21,7 +22,11 @@ struct GraphEnv {
   const std::vector<Behaviour>& behaviours;
   std::vector<int> type_particles;  ///< per type (change_type keeps the shell)
   std::uint32_t type = 0;           ///< the type whose graph this is
+  GraphKind kind = GraphKind::kBehaviour;  ///< the kind of graph expected here
 };
+
+/// The name a kTypeOrSkip parameter gives "place no cell".
+inline constexpr std::string_view kSkip = "skip";
 
 /// Checks `graph` and compiles it into a program. Errors name a pointer relative to the graph
 /// ("/nodes/3", "/nodes/3/params/level", "/edges/2/to") in `where`, and the node id and port in

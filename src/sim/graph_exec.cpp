@@ -11,6 +11,7 @@
 
 #include "boodle/core/rng.hpp"
 #include "boodle/sim/fields.hpp"
+#include "graph_math.hpp"
 #include "graph_ops.hpp"
 #include "internal.hpp"
 
@@ -28,6 +29,7 @@ struct Batch {
   double* regs;
 
   [[nodiscard]] double* r(std::uint16_t reg) const { return regs + std::size_t{reg} * n; }
+  [[nodiscard]] GraphRegisters view() const { return {regs, n, program.registers}; }
   [[nodiscard]] Vec3f centre(std::uint32_t i) const {
     const Cells& c = world.cells;
     return {c.cx[i], c.cy[i], c.cz[i]};
@@ -133,15 +135,6 @@ bool run_sampled(const Batch& b, const GraphInstr& in, GraphOp op) {
             .uniform();
       });
       return true;
-    case GraphOp::kLength: {
-      const double *x = b.r(in.in[0]), *y = x + b.n, *z = y + b.n;
-      for (std::size_t j = 0; j < b.n; ++j)
-        o[j] = std::sqrt(x[j] * x[j] + y[j] * y[j] + z[j] * z[j]);
-      return true;
-    }
-    case GraphOp::kCopy:
-      std::copy(b.r(in.in[0]), b.r(in.in[0]) + b.n, o);
-      return true;
     default:
       return false;
   }
@@ -149,11 +142,11 @@ bool run_sampled(const Batch& b, const GraphInstr& in, GraphOp op) {
 
 /// out[j] = f(a[j], b[j], c[j]) over the instruction's inputs.
 template <class F>
-void map3(const Batch& b, const GraphInstr& in, F&& f) {
+void map3(const GraphRegisters& b, const GraphInstr& in, F&& f) {
   double* o = b.r(in.out);
   const double* x = b.r(in.in[0]);
-  const double* y = in.in[1] < b.program.registers ? b.r(in.in[1]) : x;
-  const double* z = in.in[2] < b.program.registers ? b.r(in.in[2]) : x;
+  const double* y = in.in[1] < b.registers ? b.r(in.in[1]) : x;
+  const double* z = in.in[2] < b.registers ? b.r(in.in[2]) : x;
   for (std::size_t j = 0; j < b.n; ++j) o[j] = f(x[j], y[j], z[j]);
 }
 
@@ -180,10 +173,22 @@ bool compare(std::uint32_t op, double a, double b) {
   }
 }
 
+}  // namespace
+
 /// Math and logic (bools are 0 and 1); false when `op` is not one.
-bool run_math(const Batch& b, const GraphInstr& in, GraphOp op) {
+bool run_graph_math(const GraphRegisters& b, const GraphInstr& in, GraphOp op) {
   using D = double;
   switch (op) {
+    case GraphOp::kLength: {
+      const double *x = b.r(in.in[0]), *y = x + b.n, *z = y + b.n;
+      double* o = b.r(in.out);
+      for (std::size_t j = 0; j < b.n; ++j)
+        o[j] = std::sqrt(x[j] * x[j] + y[j] * y[j] + z[j] * z[j]);
+      return true;
+    }
+    case GraphOp::kCopy:
+      std::copy(b.r(in.in[0]), b.r(in.in[0]) + b.n, b.r(in.out));
+      return true;
     case GraphOp::kAdd:
       return map3(b, in, [](D x, D y, D) { return x + y; }), true;
     case GraphOp::kSub:
@@ -216,6 +221,8 @@ bool run_math(const Batch& b, const GraphInstr& in, GraphOp op) {
       return false;
   }
 }
+
+namespace {
 
 /// A value an action takes, within the range of the built-in doing the same (NaN: 0).
 float within(double v, double lo, double hi) {
@@ -284,7 +291,8 @@ void run_action(const Batch& b, const GraphInstr& in, GraphOp op) {
 void run_program(const Batch& b, const std::vector<GraphInstr>& code) {
   for (const GraphInstr& in : code) {
     const auto op = static_cast<GraphOp>(in.op);
-    if (run_input(b, in, op) || run_sampled(b, in, op) || run_math(b, in, op)) continue;
+    if (run_input(b, in, op) || run_sampled(b, in, op) || run_graph_math(b.view(), in, op))
+      continue;
     run_action(b, in, op);
   }
 }

@@ -159,11 +159,36 @@ void state_and_actions(std::vector<NodeDef>& v) {
          {{"type", ParamType::kTypeName, 0, 0, 0, {}}});
 }
 
+/// Population-rule graphs: the candidate cell's inputs, cell type values, and the outcome.
+void population(std::vector<NodeDef>& v) {
+  auto pop = [&](NodeDef d) {
+    d.kinds = kInPopulation;
+    v.push_back(std::move(d));
+  };
+  pop(node("candidate", "population", {},
+           {out("mean_grey", P::kNumber, Op::kCandidateGrey),
+            out("position", P::kVec3, Op::kCandidatePosition),
+            out("voxel_count", P::kNumber, Op::kCandidateVoxels)}));
+  pop(node("cell_type", "population", {}, {out("out", P::kCellType, Op::kConst)},
+           {{"type", ParamType::kTypeOrSkip, 0, 0, 0, {}}}));
+  pop(node("select_type", "population",
+           {in("cond", P::kBool), in("a", P::kCellType), in("b", P::kCellType)},
+           {out("out", P::kCellType, Op::kSelect)}));
+  NodeDef place = node("place", "population", {in("type", P::kCellType)}, {});
+  place.op = Op::kPlace;
+  place.phase = 0;  // a population program is one instruction list
+  pop(std::move(place));
+}
+
 std::vector<NodeDef> make_library() {
   std::vector<NodeDef> v;
   events_and_inputs(v);
   math(v);
   state_and_actions(v);
+  // Constants and math serve both kinds of graph.
+  for (NodeDef& d : v)
+    if (d.family == "math" || d.type == "constant" || d.type == "switch") d.kinds = kInBoth;
+  population(v);
   return v;
 }
 

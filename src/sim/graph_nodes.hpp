@@ -32,11 +32,18 @@ struct PortDef {
 enum class ParamType : std::uint8_t {
   kNumber,
   kBool,
-  kChoice,     ///< a text among `choices`; the value is its index
-  kField,      ///< a morphogen field by name (absent: the cell type's field)
-  kTypeName,   ///< a cell type by name
-  kBehaviour,  ///< a registered behaviour by name (a random node shares its stream)
+  kChoice,      ///< a text among `choices`; the value is its index
+  kField,       ///< a morphogen field by name (absent: the cell type's field)
+  kTypeName,    ///< a cell type by name
+  kBehaviour,   ///< a registered behaviour by name (a random node shares its stream)
+  kTypeOrSkip,  ///< a cell type by name, or "skip" (value kSkipTypeValue)
 };
+
+/// The value of a kTypeOrSkip parameter (and of a cell type register) that means "skip".
+inline constexpr double kSkipTypeValue = -1;
+
+/// Which graph kinds may use a node type (NodeDef::kinds).
+inline constexpr std::uint8_t kInBehaviour = 1, kInPopulation = 2, kInBoth = 3;
 
 struct ParamDef {
   std::string name;
@@ -47,7 +54,7 @@ struct ParamDef {
 
 struct NodeDef {
   std::string type;
-  std::string family;  ///< events, inputs, math, state, actions
+  std::string family;  ///< events, inputs, math, state, actions, population
   std::int64_t version = 1;
   std::vector<PortDef> inputs, outputs;
   std::vector<ParamDef> params;
@@ -56,6 +63,10 @@ struct NodeDef {
   std::uint32_t aux = 0;        ///< the instructions' aux unless a parameter sets it
   /// Only in Phase::kAct (division events exist once the engine has divided the cells).
   bool act_only = false;
+  std::uint8_t kinds = kInBehaviour;  ///< the graph kinds it may appear in
+  [[nodiscard]] bool allowed_in(GraphKind kind) const {
+    return (kinds & (kind == GraphKind::kPopulation ? kInPopulation : kInBehaviour)) != 0;
+  }
 };
 
 /// Every node type, in documentation order.

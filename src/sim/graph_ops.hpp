@@ -19,19 +19,19 @@ enum class GraphOp : std::uint16_t {
   kTensileStress,
   kVolume,
   kRestVolume,
-  kAge,        ///< time since the last division, s
-  kType,       ///< the cell's type index
-  kBondCount,  ///< cohesion bonds of the cell
+  kAge,             ///< time since the last division, s
+  kType,            ///< the cell's type index
+  kBondCount,       ///< cohesion bonds of the cell
   kNeighbourCount,  ///< neighbouring cells of the contact broadphase (StepScratch)
   kCellEvent,       ///< 1 when CellEvent bit aux happened to the cell in this step
   kGrey,            ///< Model::grey at the centre (0 without one)
-  kPosition,   ///< centre, 3 registers
-  kMorphogen,  ///< field aux at the centre (0 without a field)
-  kGradient,   ///< its gradient, 3 registers
-  kTime,       ///< simulation time, s
-  kDt,         ///< step, s
-  kRandom,     ///< uniform [0, 1) of stream (aux, key)
-  kStateLoad,  ///< state register aux, as stored at the end of the last step
+  kPosition,        ///< centre, 3 registers
+  kMorphogen,       ///< field aux at the centre (0 without a field)
+  kGradient,        ///< its gradient, 3 registers
+  kTime,            ///< simulation time, s
+  kDt,              ///< step, s
+  kRandom,          ///< uniform [0, 1) of stream (aux, key)
+  kStateLoad,       ///< state register aux, as stored at the end of the last step
   // math and logic over in[0..2]
   kAdd,
   kSub,
@@ -59,6 +59,11 @@ enum class GraphOp : std::uint16_t {
   kStateStore,  ///< state register aux = in[2]
   kMigrate,     ///< direction in[2] (3 registers), speed register aux
   kChangeType,  ///< to type aux, at the end of the biology stage
+  // population graphs (population_graph.hpp): the candidate's inputs, and the outcome
+  kCandidateGrey,      ///< mean grey value of the gathered voxels
+  kCandidatePosition,  ///< centroid of the gathered voxels, µm, 3 registers
+  kCandidateVoxels,    ///< number of gathered voxels
+  kPlace,              ///< the outcome: cell type in[0] (kSkipTypeValue: skip)
 };
 
 enum CompareOp : std::uint32_t { kLess, kLessEqual, kGreater, kGreaterEqual, kEqual, kNotEqual };

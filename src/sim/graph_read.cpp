@@ -150,17 +150,25 @@ GraphSpec detail::read_graph_object(JsonReader& top) {
   if (top.has("boodle_graph") && !top.failed() && version != 1)
     top.fail(top.at("boodle_graph"), "version " + std::to_string(version) + " is not supported",
              "1 (the format version)");
+  std::string kind = "behaviour";
+  top.string("kind", kind);
+  if (kind == "population")
+    g.kind = GraphKind::kPopulation;
+  else if (kind != "behaviour" && !top.failed())
+    top.fail(top.at("kind"), "unknown graph kind '" + kind + "'",
+             "\"behaviour\" (the default) or \"population\"");
   top.string("name", g.name);
   top.string("description", g.description);
   top.each("nodes", true, [&](Reader& r) { g.nodes.push_back(read_node(r)); });
   top.each("edges", false, [&](Reader& r) { g.edges.push_back(read_edge(r)); });
-  top.finish("boodle_graph, name, description, nodes, edges");
+  top.finish("boodle_graph, kind, name, description, nodes, edges");
   return g;
 }
 
-Expected<GraphSpec> read_graph(const json& graph, std::string_view where) {
+Expected<GraphSpec> read_graph(const json& graph, std::string_view where,
+                               std::string_view pointer) {
   std::optional<Error> error;
-  Reader top(graph, "", where, error);
+  Reader top(graph, std::string(pointer), where, error);
   GraphSpec g = detail::read_graph_object(top);
   if (error) return *error;
   return g;

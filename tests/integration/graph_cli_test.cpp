@@ -54,6 +54,26 @@ TEST(GraphCli, ErrorsNameTheNode) {
   EXPECT_EQ(missing.exit_code, 1);
 }
 
+TEST(GraphCli, ChecksAPopulationGraph) {
+  const TempDir dir("graph-cli-pop");
+  const std::string file = std::string(BOODLE_SOURCE_DIR) + "/scenes/graphs/population_demo.json";
+  const auto r = boodle_cli("graph check " + file, dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("population graph, 6 nodes"), std::string::npos) << r.out;
+  const auto j = boodle_cli("graph check " + file + " --json", dir.path());
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(nlohmann::json::parse(j.out)["kind"], "population");
+  const fs::path bad = dir.path() / "bad.json";
+  std::ofstream(bad) << R"({"boodle_graph": 1, "kind": "population", "nodes": [
+    {"id": "t", "type": "cell_type", "params": {"type": "skip"}}, {"id": "go", "type": "grow"},
+    {"id": "place", "type": "place"}], "edges": [{"from": ["t", "out"], "to": ["place", "type"]}]})";
+  const auto e = boodle_cli("graph check " + bad.string() + " --json", dir.path());
+  EXPECT_EQ(e.exit_code, 1);
+  const auto out = nlohmann::json::parse(e.out);
+  EXPECT_EQ(out["error"]["node"], "go");
+  EXPECT_NE(out["error"]["what"].get<std::string>().find("population graph"), std::string::npos);
+}
+
 TEST(GraphCli, DrawsGraphviz) {
   const TempDir dir("graph-cli-dot");
   const auto r = boodle_cli("graph dot " + kTable1, dir.path());

@@ -255,18 +255,27 @@ TEST_F(LandmarksCli, SelectionsReportAndCombine) {
   EXPECT_GE(list.size(), 4u);
 }
 
+/// Imports the stage's landmarks as set `set` and selects a sphere about them that holds the
+/// whole tissue, named `name`.
+void select_all(const TempDir& dir, int stage, const std::string& set = "pop",
+                const std::string& name = "all") {
+  const auto& f = fixture();
+  const std::string mrk = (f.phantom / f.manifest.stages[stage].landmarks_path).string();
+  ASSERT_EQ(
+      boodle_cli("landmarks import " + mrk + state(stage) + " --set " + set, dir.path()).exit_code,
+      0);
+  ASSERT_EQ(
+      boodle_cli("select sphere" + state(stage) + " --set " + set + " --radius 1mm --name " + name,
+                 dir.path())
+          .exit_code,
+      0);
+}
+
 TEST_F(LandmarksCli, PopulationMatchesGroundTruthTypesAndCount) {
   const auto& f = fixture();
   TempDir dir("lmcli");
   const int stage = 1;
-  const std::string mrk = (f.phantom / f.manifest.stages[stage].landmarks_path).string();
-  ASSERT_EQ(boodle_cli("landmarks import " + mrk + state(stage) + " --set pop", dir.path()).exit_code,
-            0);
-  // A sphere about the landmarks that holds the whole tissue.
-  ASSERT_EQ(boodle_cli("select sphere" + state(stage) + " --set pop --radius 1mm --name all",
-                       dir.path())
-                .exit_code,
-            0);
+  select_all(dir, stage);
   const double radius_um = 12.0;
   write_text(dir / "rules.json",
              population::to_json(demo::demo_rules(f.manifest.grey, radius_um)).dump());
@@ -317,6 +326,36 @@ TEST_F(LandmarksCli, PopulationMatchesGroundTruthTypesAndCount) {
   auto removed = boodle_cli("cells remove" + state(stage) + " --selection all", dir.path());
   ASSERT_EQ(removed.exit_code, 0) << removed.err;
   EXPECT_EQ(parse(boodle_cli("cells list" + state(stage) + " --json", dir.path())).size(), 1u);
+}
+
+// The demo rules and scenes/graphs/population_demo.json (the same rules as a population graph)
+// populate the same cells on the tiny phantom; a behaviour graph is refused and changes nothing.
+TEST_F(LandmarksCli, RulesGraphPopulatesTheRulesCells) {
+  const auto& f = fixture();
+  TempDir dir("lmcli");
+  const int stage = 1;
+  select_all(dir, stage, "popg", "allg");
+  write_text(dir / "rules.json", population::to_json(demo::demo_rules(f.manifest.grey, 12)).dump());
+  const std::string populate = "populate" + state(stage) + " --selection allg --seed 5 --rules " +
+                               (dir / "rules.json").string();
+  auto cells = [&](const std::string& extra) {
+    auto r = boodle_cli(populate + extra, dir.path());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    json list = parse(boodle_cli("cells list" + state(stage) + " --json", dir.path()));
+    for (auto& c : list) c.erase("id");  // ids are new on each population
+    return list;
+  };
+  const json by_rules = cells("");
+  const std::string graph = std::string(BOODLE_SOURCE_DIR) + "/scenes/graphs/population_demo.json";
+  const json by_graph = cells(" --rules-graph " + graph);
+  ASSERT_GT(by_rules.size(), 10u);
+  EXPECT_EQ(by_graph, by_rules);
+  const std::string table1 = std::string(BOODLE_SOURCE_DIR) + "/scenes/graphs/table1.json";
+  auto bad = boodle_cli(populate + " --rules-graph " + table1, dir.path());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("table1.json#/kind"), std::string::npos) << bad.err;
+  EXPECT_EQ(parse(boodle_cli("cells list" + state(stage) + " --json", dir.path())).size(),
+            by_rules.size());
 }
 
 TEST_F(LandmarksCli, BadInputGivesClearErrors) {

@@ -18,7 +18,7 @@ target_include_directories(test_landmarks PRIVATE ${PROJECT_SOURCE_DIR}/src/land
 boodle_add_test(test_population SOURCES population_test.cpp LIBS boodle::population)
 boodle_add_test(test_sim SOURCES sim_cell_test.cpp sim_behaviour_test.cpp sim_scene_test.cpp sim_alloc_test.cpp
   sim_registry_test.cpp sim_field_test.cpp sim_scene_limits_test.cpp sim_collider_test.cpp sim_order_test.cpp
-  sim_spec_test.cpp sim_graph_test.cpp
+  sim_spec_test.cpp sim_graph_test.cpp sim_population_graph_test.cpp
   LIBS boodle::sim boodle::io)
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 boodle_add_test(test_app SOURCES app_test.cpp app_optimise_test.cpp app_preview_test.cpp LIBS boodle::app)

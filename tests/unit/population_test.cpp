@@ -6,6 +6,7 @@
 #include <Eigen/Dense>  // volume.hpp (via processed_scan.hpp) uses inverse()
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <tuple>
@@ -335,4 +336,108 @@ TEST(Placement, PopulationJsonRoundTrip) {
   auto back = population_from_json(nlohmann::json::parse(to_json(pop).dump()), "store");
   ASSERT_TRUE(back) << back.error().message();
   EXPECT_EQ(*back, pop);
+}
+
+// The JSON rules are a shorthand for a population-rule graph: populate runs the compiled graph,
+// and the rules, their graph (rules_graph) and the same graph written by hand place the same
+// cells, each of the type the ranges give its mean grey.
+TEST(PopulationGraph, RulesAndTheirGraphPopulateTheSameCells) {
+  const auto t = two_density(20);
+  const Selection s = everything(t.cloud);
+  auto rules = two_type_rules(25);
+  // Three ranges with a gap in the middle (the default, skip, takes it).
+  rules.ranges = {{-std::numeric_limits<double>::infinity(), 120.5, "A"},
+                  {150, 170.25, "B"},
+                  {170.25, std::numeric_limits<double>::infinity(), "A"}};
+  ASSERT_TRUE(validate(rules, "rules"));
+  auto shorthand = populate(t.cloud, s, rules, {.seed = 4});
+  ASSERT_TRUE(shorthand) << shorthand.error().message();
+  std::size_t skipped = shorthand->skipped_voxels;
+  EXPECT_GT(skipped, 0u);
+  for (const auto& c : shorthand->population.cells) {
+    const CellType* want = rules.classify(c.mean_grey);
+    ASSERT_NE(want, nullptr) << c.mean_grey;
+    EXPECT_EQ(c.type, want->name) << c.mean_grey;
+  }
+  PopulationRules with_graph = rules;
+  with_graph.graph = rules_graph(rules);
+  with_graph.ranges.clear();  // the graph replaces them
+  auto graphed = populate(t.cloud, s, with_graph, {.seed = 4});
+  ASSERT_TRUE(graphed) << graphed.error().message();
+  EXPECT_EQ(graphed->population, shorthand->population);
+  EXPECT_EQ(graphed->owner, shorthand->owner);
+}
+
+TEST(PopulationGraph, TheDemoGraphFileEqualsTheDemoRules) {
+  auto g = boodle::sim::read_graph_file(std::string(BOODLE_SOURCE_DIR) +
+                                        "/scenes/graphs/population_demo.json");
+  ASSERT_TRUE(g) << g.error().message();
+  // Two types split at grey 1900, as demo::demo_rules; a cloud of greys about the split.
+  VoxelCloud cloud = two_density(16).cloud;
+  for (float& v : cloud.grey) v = 1400.0F + 10.0F * (v - 30.0F);
+  auto rules = rules_from_json(nlohmann::json::parse(R"({"cell_types": [
+      {"name": "epithelium", "radius_um": 20}, {"name": "mesenchyme", "radius_um": 20}],
+      "ranges": [{"max_grey": 1900, "type": "epithelium"}, {"min_grey": 1900, "type": "mesenchyme"}]})"),
+                               "rules");
+  ASSERT_TRUE(rules) << rules.error().message();
+  auto a = populate(cloud, everything(cloud), *rules, {.seed = 2});
+  rules->graph = *g;
+  auto b = populate(cloud, everything(cloud), *rules, {.seed = 2});
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(a->population, b->population);
+  std::map<std::string, int> per_type;
+  for (const auto& c : b->population.cells) ++per_type[c.type];
+  EXPECT_GT(per_type["epithelium"], 0);
+  EXPECT_GT(per_type["mesenchyme"], 0);
+}
+
+TEST(PopulationGraph, PositionPicksTheType) {
+  const auto t = two_density(16);
+  auto rules = two_type_rules(20);
+  auto g = boodle::sim::read_graph(nlohmann::json::parse(R"({"boodle_graph": 1,
+      "kind": "population", "nodes": [
+        {"id": "c", "type": "candidate"}, {"id": "xyz", "type": "vec3_split"},
+        {"id": "front", "type": "compare", "params": {"op": "<", "b": 60}},
+        {"id": "a", "type": "cell_type", "params": {"type": "A"}},
+        {"id": "b", "type": "cell_type", "params": {"type": "B"}},
+        {"id": "pick", "type": "select_type"}, {"id": "place", "type": "place"}],
+      "edges": [{"from": ["c", "position"], "to": ["xyz", "v"]},
+        {"from": ["xyz", "y"], "to": ["front", "a"]}, {"from": ["front", "out"], "to": ["pick", "cond"]},
+        {"from": ["a", "out"], "to": ["pick", "a"]}, {"from": ["b", "out"], "to": ["pick", "b"]},
+        {"from": ["pick", "out"], "to": ["place", "type"]}]})"),
+                                   "pos.json");
+  ASSERT_TRUE(g) << g.error().message();
+  rules.graph = *g;
+  auto res = populate(t.cloud, everything(t.cloud), rules, {.seed = 3});
+  ASSERT_TRUE(res) << res.error().message();
+  // Radii are equal, so a cell sits at its candidate's centroid.
+  for (const auto& c : res->population.cells)
+    EXPECT_EQ(c.type, c.position_um.y() < 60 ? "A" : "B") << c.position_um.transpose();
+}
+
+TEST(PopulationGraph, BadGraphsAndBoundsAreClearErrors) {
+  const auto t = two_density(8);
+  auto rules = two_type_rules(20);
+  auto g = boodle::sim::read_graph(nlohmann::json::parse(R"({"boodle_graph": 1,
+      "kind": "population", "nodes": [
+        {"id": "n", "type": "cell_type", "params": {"type": "neuron"}}, {"id": "place", "type": "place"}],
+      "edges": [{"from": ["n", "out"], "to": ["place", "type"]}]})"),
+                                   "bad.json");
+  ASSERT_TRUE(g);
+  g->path = "bad.json";
+  rules.graph = *g;
+  auto res = populate(t.cloud, everything(t.cloud), rules, {.seed = 3});
+  ASSERT_FALSE(res);
+  EXPECT_EQ(res.error().where, "bad.json#/nodes/0/params/type");
+  EXPECT_NE(res.error().what.find("node 'n', port 'type'"), std::string::npos);
+  // A behaviour graph is refused too.
+  rules.graph->kind = boodle::sim::GraphKind::kBehaviour;
+  EXPECT_EQ(compile_rules(rules).error().where, "bad.json#/kind");
+  // Grey bounds become graph parameters (within ±1e30).
+  auto far =
+      rules_from_json(nlohmann::json::parse(R"({"cell_types": [{"name": "A", "radius_um": 5}],
+      "ranges": [{"min_grey": 1e31, "type": "A"}]})"),
+                      "far");
+  ASSERT_FALSE(far);
+  EXPECT_EQ(far.error().where, "far#/ranges/0");
 }

@@ -32,12 +32,16 @@ struct StoredPopulation {
     const population::Population& population, const std::string& selection, bool replace);
 
 /// Fill a stored selection with cells. The rules: `rules` when set, else read from `rules_file`
-/// when given, else one type (`type`, `radius_um`, `particles`).
+/// when given, else one type (`type`, `radius_um`, `particles`). A population-rule graph
+/// (`rules_graph`, else read from `rules_graph_file`) then picks among the rules' types instead
+/// of their grey ranges and default (docs/graphs.md).
 struct PopulateRequest {
   StateRef state;
   std::string selection;
   std::optional<population::PopulationRules> rules;
   std::filesystem::path rules_file;
+  std::optional<sim::GraphSpec> rules_graph;
+  std::filesystem::path rules_graph_file;
   double radius_um = 10.0;
   std::string type = "cell";
   std::uint32_t particles = 64;

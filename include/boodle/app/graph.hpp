@@ -22,6 +22,7 @@ struct GraphCheck {
   std::optional<Error> error;
   std::string error_node;  ///< the id of the node the error names ("" when none)
   std::string name;
+  std::string kind = "behaviour";  ///< "behaviour" or "population"
   std::size_t nodes = 0, edges = 0;
   std::size_t instructions = 0;
   std::array<std::size_t, 4> phase_instructions{};  ///< grow, decide, propagate, act
@@ -36,13 +37,14 @@ struct GraphCheck {
   [[nodiscard]] bool ok() const { return !error; }
 };
 
-/// Reads and compiles the graph file. It is compiled for one cell type named "cell" with no
-/// fields (a graph naming a field or another type is checked against a scene when it runs);
-/// the built-in behaviours are known. Only an unreadable file is an Expected error: a graph's
-/// own errors are the result's `error`.
+/// Reads and compiles the graph file, of either kind. A behaviour graph is compiled for one cell
+/// type named "cell" with no fields (a graph naming a field or another type is checked against a
+/// scene when it runs); the built-in behaviours are known. A population graph is compiled for
+/// the cell types it names (checked against the rules' types when it populates). Only an
+/// unreadable file is an Expected error: a graph's own errors are the result's `error`.
 [[nodiscard]] Expected<GraphCheck> check_graph(const std::filesystem::path& file);
 
-/// {"file", "ok", "error": {"where", "what", "expected", "node"}} or {"file", "ok", "name",
+/// {"file", "ok", "error": {"where", "what", "expected", "node"}} or {"file", "ok", "name", "kind",
 /// "nodes", "edges", "instructions", "phases": {"grow", ...}, "registers", "states", "genes":
 /// [{"name", "min", "max", "bits"}]}.
 [[nodiscard]] nlohmann::json to_json(const GraphCheck& check);

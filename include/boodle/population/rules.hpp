@@ -9,9 +9,14 @@
 ///     "default": "skip",                // or a type name: for a mean grey in no range
 ///     "gather_radius_um": 20            // optional, see PopulationRules
 ///   }
-/// min_grey/max_grey may be omitted for −∞/+∞. "default" absent means skip, except for one cell
-/// type without ranges, which then takes every voxel. Overlapping ranges, unknown types, duplicate
-/// names, non-positive radii and unknown keys are errors (kFormat, with a JSON pointer).
+/// min_grey/max_grey may be omitted for −∞/+∞ (a finite bound lies within ±1e30). "default"
+/// absent means skip, except for one cell type without ranges, which then takes every voxel.
+/// Overlapping ranges, unknown types, duplicate names, non-positive radii and unknown keys are
+/// errors (kFormat, with a JSON pointer).
+///
+/// The ranges and default are a shorthand for a population-rule graph (sim/population_graph.hpp,
+/// docs/graphs.md): `rules_graph` writes them as one, and populate runs the compiled graph. A
+/// rules value may carry its own graph instead (`graph`, from `boodle populate --rules-graph`).
 
 #include <cstdint>
 #include <filesystem>
@@ -23,6 +28,7 @@
 #include <vector>
 
 #include "boodle/core/error.hpp"
+#include "boodle/sim/graph.hpp"
 
 namespace boodle::population {
 
@@ -54,9 +60,13 @@ struct PopulationRules {
   /// algorithm). nullopt: the smallest cell-type radius. When the chosen type's radius differs,
   /// the cell then takes the unassigned voxels within its own radius.
   std::optional<double> gather_radius_um;
+  /// A population-rule graph (`"kind": "population"`) that picks the types instead of `ranges`
+  /// and `default_type` (which it replaces). Not part of the rules' JSON: it has its own file.
+  std::optional<sim::GraphSpec> graph;
 
   [[nodiscard]] const CellType* find(std::string_view name) const;
-  /// The type for a mean grey value; nullptr means skip.
+  /// The type the ranges and default give a mean grey value; nullptr means skip. (populate runs
+  /// the compiled graph, compile_rules; tests hold the two equal.)
   [[nodiscard]] const CellType* classify(double mean_grey) const;
   [[nodiscard]] double gather_radius() const;
 };
@@ -64,6 +74,14 @@ struct PopulationRules {
 /// One cell type, every voxel → it (what `boodle populate` uses without --rules).
 [[nodiscard]] PopulationRules single_type_rules(double radius_um, std::string name = "cell",
                                                 std::uint32_t particles = 64);
+
+/// The rules' ranges and default as a population graph: a `select_type` chain, first range
+/// outermost, over `compare` nodes of the candidate's mean grey (>= min_grey, < max_grey).
+[[nodiscard]] sim::GraphSpec rules_graph(const PopulationRules& rules);
+/// The program populate runs: `rules.graph`, or else rules_graph(rules), compiled for the rules'
+/// cell types (type index = position in cell_types). Errors: the graph's, at its file's name
+/// (or "population rules graph") + "#/nodes/…".
+[[nodiscard]] Expected<sim::GraphProgram> compile_rules(const PopulationRules& rules);
 
 /// Checks the invariants listed above; `where` names the source in errors.
 [[nodiscard]] Expected<void> validate(const PopulationRules& rules, std::string_view where);

@@ -7,6 +7,10 @@
 /// batched over every cell of the type, in the registry's phases (behaviour.hpp).
 ///
 /// GraphSpec is the editable value (Spec), GraphProgram the compiled one (in CellType).
+///
+/// A second kind, population-rule graphs (`"kind": "population"`), maps a candidate cell of
+/// `populate` (the mean grey value of its gathered voxels, its position, its voxel count) to a
+/// cell type or to "skip" (population_graph.hpp).
 
 #include <array>
 #include <cstdint>
@@ -53,12 +57,16 @@ struct GraphEdgeSpec {
   std::string from_node, from_port, to_node, to_port;
 };
 
+/// What a graph is for: a cell type's behaviour (the default), or population rules.
+enum class GraphKind : std::uint8_t { kBehaviour, kPopulation };
+
 struct GraphSpec {
   /// The file it came from, relative to the scene's folder ("graphs/table1.json"); empty for an
   /// inline graph. A graph given by path only (nodes not read yet) is read by compile, through
   /// CompileOptions::base_dir; read_scene_spec_file and load_scene read it at once.
   std::string path;
   bool loaded = false;  ///< nodes and edges hold the graph (false: only `path` is known)
+  GraphKind kind = GraphKind::kBehaviour;  ///< `"kind"`: "behaviour" (default) or "population"
   std::string name, description;
   std::vector<GraphNodeSpec> nodes;
   std::vector<GraphEdgeSpec> edges;
@@ -72,8 +80,10 @@ struct GraphSpec {
 enum class GraphMode : std::uint8_t { kAdd, kReplace };
 
 /// Reads a parsed graph (shape only: JSON types, unknown keys, the version). Errors at
-/// `where` + "#/nodes/3/params/rate".
-[[nodiscard]] Expected<GraphSpec> read_graph(const nlohmann::json& graph, std::string_view where);
+/// `where` + "#" + `pointer` + "/nodes/3/params/rate" (`pointer`: where the graph sits in a
+/// larger document, e.g. "/rules_graph" in a request body).
+[[nodiscard]] Expected<GraphSpec> read_graph(const nlohmann::json& graph, std::string_view where,
+                                             std::string_view pointer = {});
 /// Reads a graph file (errors at the file's name); sets path to `path` as given.
 [[nodiscard]] Expected<GraphSpec> read_graph_file(const std::filesystem::path& path);
 
@@ -95,8 +105,10 @@ struct GraphInstr {
 
 /// A compiled graph: one instruction list per phase (behaviour.hpp's Phase), topologically
 /// ordered, over `registers` per-cell registers, and the per-cell state registers it keeps in the
-/// cell's attribute row (after the behaviours' attributes).
+/// cell's attribute row (after the behaviours' attributes). A population graph's program is its
+/// first list alone, over per-candidate registers.
 struct GraphProgram {
+  GraphKind kind = GraphKind::kBehaviour;
   std::array<std::vector<GraphInstr>, 4> phases;
   std::uint32_t registers = 0;  ///< most registers any phase uses
   struct State {
