@@ -381,9 +381,14 @@ std::uint64_t build_contacts(const Model& model, World& world, const ParallelFor
   parallel(pool, nc, grain, [&](std::size_t b, std::size_t e) {
     std::vector<std::uint32_t>& out = s.chunk_nbr[b / grain];
     out.clear();
-    for (std::size_t i = b; i < e; ++i)
-      s.neighbour_count[i] =
+    for (std::size_t i = b; i < e; ++i) {
+      const auto count =
           static_cast<std::uint16_t>(scan.candidates(i, out, s.nbr_start.data(), overflow));
+      s.neighbour_count[i] = count;
+      // Contact begin: a neighbour now, none in the step before.
+      if (count > 0 && c.neighbours_last[i] == 0) s.cell_events[i] |= kContactBeganEvent;
+      c.neighbours_last[i] = count;
+    }
     // Headroom, so that small changes in the contact count do not reallocate every step.
     if (out.capacity() < out.size() + out.size() / 4) out.reserve(out.size() + out.size() / 2);
   });

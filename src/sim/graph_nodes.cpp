@@ -57,6 +57,7 @@ void events_and_inputs(std::vector<NodeDef>& v) {
   };
   event("on_bond_formed", kBondFormedEvent);
   event("on_bond_broken", kBondBrokenEvent);
+  event("on_contact_begin", kContactBeganEvent);
   v.push_back(node(
       "cell", "inputs", {},
       {out("stress", P::kNumber, Op::kStress),

@@ -560,6 +560,28 @@ void count(json& nodes, json& edges, const std::string& id, const std::string& e
   edges.push_back(edge(event.c_str(), "out", id.c_str(), "trigger"));
 }
 
+// Contact begin fires in the step a cell first has a neighbour, not in every step it has one:
+// the touching pair fires once in 5 steps, the far cell never; after migrating apart and
+// (pulled back by nothing) staying apart, no second event.
+TEST(SimGraph, ContactBeginFiresOncePerContact) {
+  json nodes = {node("began", "on_contact_begin")}, edges = json::array();
+  count(nodes, edges, "n_began", "began");
+  const World still = stepped(touching_scene(graph_of(nodes, edges)), 5);
+  ASSERT_EQ(still.cells.size(), 3u);
+  std::size_t stride = still.cells.attributes.size() / 3;
+  EXPECT_EQ(still.cells.attributes[0], 1.0f);
+  EXPECT_EQ(still.cells.attributes[stride], 1.0f);
+  EXPECT_EQ(still.cells.attributes[2 * stride], 0.0f);
+  nodes.push_back(node("cell", "cell"));
+  nodes.push_back(node("go", "migrate", {{"speed_um_per_s", 1000}}));
+  edges.push_back(edge("cell", "position", "go", "direction"));
+  const World apart = stepped(touching_scene(graph_of(nodes, edges)), 12);
+  stride = apart.cells.attributes.size() / 3;
+  EXPECT_GT(apart.cells.cx[1] - apart.cells.cx[0], 80.0f);
+  EXPECT_EQ(apart.cells.attributes[0], 1.0f);
+  EXPECT_EQ(apart.cells.attributes[stride], 1.0f);
+}
+
 TEST(SimGraph, NeighbourAndBondCounts) {
   json nodes = {node("cell", "cell")}, edges = json::array();
   keep(nodes, edges, "nb", "cell", "neighbour_count");

@@ -73,6 +73,9 @@ struct Cells {
   std::vector<float> field_value;  ///< morphogen sampled at the centre
   std::vector<float> last_division_s;
   std::vector<std::uint16_t> bond_count;
+  /// Neighbouring cells of the contact broadphase in the last step (StepScratch::
+  /// neighbour_count, kept for the next step's contact begin events; not hashed). New cells: 0.
+  std::vector<std::uint16_t> neighbours_last;
   /// Behaviour attributes, Model::attribute_stride per cell (row i: cell i), laid out by
   /// BehaviourInstance::attribute_offset.
   std::vector<float> attributes;
@@ -124,6 +127,8 @@ void for_each_cell_column(C& c, F&& f) {
   // New cells are not refractory; a division sets both daughters' time.
   f(c.last_division_s, CellColumn{-1e30f, D::kDivision, true});
   f(c.bond_count, CellColumn{0, D::kResetB, false});
+  // Both daughters had the mother's neighbours in the step of the division.
+  f(c.neighbours_last, CellColumn{0, D::kCopy, false});
   f(c.attributes, CellColumn{0, D::kBehaviours, true, true});
 }
 
@@ -196,10 +201,11 @@ struct StepScratch {
   std::vector<std::uint32_t> graph_cells;
   std::vector<double> graph_registers;
   std::vector<std::uint8_t> division_role;
-  // per cell, for behaviour graphs: this step's CellEvent bits (bonds formed and broken), the
-  // neighbouring cells of the contact broadphase (bounding spheres within the contact margin,
-  // at most kMaxCellNeighbours) and a pending change of type (kNoIndex: none), applied at the
-  // end of the biology stage. Carried through divisions and deaths like division_role.
+  // per cell, for behaviour graphs: this step's CellEvent bits (bonds formed and broken,
+  // contact begin), the neighbouring cells of the contact broadphase (bounding spheres within
+  // the contact margin, at most kMaxCellNeighbours) and a pending change of type (kNoIndex:
+  // none), applied at the end of the biology stage. Carried through divisions and deaths like
+  // division_role.
   std::vector<std::uint8_t> cell_events;
   std::vector<std::uint16_t> neighbour_count;
   std::vector<std::uint32_t> change_type;
@@ -215,7 +221,13 @@ struct StepScratch {
 };
 
 /// Bits of StepScratch::cell_events: what happened to a cell in this step before the biology.
-enum CellEvent : std::uint8_t { kBondFormedEvent = 1, kBondBrokenEvent = 2 };
+/// kContactBeganEvent: the cell has a neighbour in the contact broadphase (neighbour_count > 0)
+/// and had none in the step before (Cells::neighbours_last == 0).
+enum CellEvent : std::uint8_t {
+  kBondFormedEvent = 1,
+  kBondBrokenEvent = 2,
+  kContactBeganEvent = 4
+};
 
 /// The mutable world. Plain data; the functions below and step() keep it consistent.
 struct World {
