@@ -113,7 +113,8 @@ async function frameTimes(page, api) {
 const server = serve();
 let browser;
 try {
-  const url = await server.url;
+  // perf=1: the 3D view times each frame's drawing to its end (data-render-ms; docs/ui.md).
+  const url = `${await server.url}&perf=1`;
   const base = new URL(url);
   const token = base.searchParams.get('token');
   const api = async (method, path, body) => {

@@ -121,3 +121,14 @@ describe('OptimiseModel.targetPlot', () => {
     expect(p.data).toEqual([[0, 1], [100, 101], [400, 400], [200, 201]]);
   });
 });
+
+describe('render timing flag', () => {
+  it('is on only for perf=1 in the page query', async () => {
+    const { measureRequested } = await import('../src/lib/scene3d');
+    expect(measureRequested('?token=abc&perf=1')).toBe(true);
+    expect(measureRequested('?perf=1')).toBe(true);
+    expect(measureRequested('?token=abc')).toBe(false);
+    expect(measureRequested('?token=abc&perf=0')).toBe(false);
+    expect(measureRequested('')).toBe(false);
+  });
+});

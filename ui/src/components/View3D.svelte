@@ -3,7 +3,7 @@
   // pick readout. A click is a press and release within a few pixels; anything longer orbits.
   import { onMount } from 'svelte';
   import type { App } from '../lib/app.svelte';
-  import { Scene3D } from '../lib/scene3d';
+  import { Scene3D, measureRequested } from '../lib/scene3d';
   import Param from './Param.svelte';
 
   let { app }: { app: App } = $props();
@@ -12,7 +12,7 @@
   let overlay = $state<{ x: number; y: number }[]>([]);
 
   onMount(() => {
-    const scene = new Scene3D(host);
+    const scene = new Scene3D(host, measureRequested(window.location.search));
     app.scene = scene;
     scene.onCameraChange = () => {
       app.cameraMoved();

@@ -7,9 +7,11 @@
 //   cells      the stored cells as instanced spheres coloured by type (set once per load)
 //   preview    the cells a populate preview would place, as points
 //   frame      simulation particles: one THREE.Points whose dynamic BufferAttributes are updated in
-//              place (grown by doubling, no per-particle matrices). The time from a frame's
-//              setFrame to the end of its renderNow (drawing finished) goes to the container's
-//              data-render-ms, the frames drawn to data-frames (bench/serve_perf.sh reads them).
+//              place (grown by doubling, no per-particle matrices). The frames drawn go to the
+//              container's data-frames; with `measure` (a page opened with ?perf=1, as
+//              bench/ui_perf.mjs opens it) the time from a frame's setFrame to the end of its
+//              renderNow (drawing finished: gl.finish, which stalls the GPU pipeline, so only
+//              then) goes to data-render-ms.
 //   fig8       the best phenotype's hull, the target hull and the shortest-distance segments
 
 import * as THREE from 'three';
@@ -84,6 +86,11 @@ function hullMesh(h: HullJson, colour: number, opacity: number): THREE.Mesh {
   return new THREE.Mesh(g, m);
 }
 
+/** Whether a page's query (location.search) asks for render timing: perf=1. */
+export function measureRequested(search: string): boolean {
+  return new URLSearchParams(search).get('perf') === '1';
+}
+
 export class Scene3D {
   readonly renderer: THREE.WebGLRenderer;
   readonly camera: THREE.PerspectiveCamera;
@@ -108,7 +115,11 @@ export class Scene3D {
   onCameraChange: (() => void) | null = null;
   frameSizeUm = 3;
 
-  constructor(container: HTMLElement) {
+  /** `measure`: time each simulation frame's drawing to the end (gl.finish) into data-render-ms. */
+  constructor(
+    container: HTMLElement,
+    private readonly measure = false,
+  ) {
     this.container = container;
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
@@ -164,12 +175,14 @@ export class Scene3D {
     if (this.frameStart !== null) this.frameDrawn(this.frameStart);
   }
 
-  // A simulation frame is on screen: its upload and drawing time (gl.finish, so the time is the
-  // drawing's and not only its submission's; a frame is drawn at most once per stream message).
+  // A simulation frame is on screen (drawn at most once per stream message). When measuring: its
+  // upload and drawing time (gl.finish, so the time is the drawing's and not only its submission's).
   private frameDrawn(start: number): void {
     this.frameStart = null;
-    this.renderer.getContext().finish();
-    this.container.dataset.renderMs = (performance.now() - start).toFixed(2);
+    if (this.measure) {
+      this.renderer.getContext().finish();
+      this.container.dataset.renderMs = (performance.now() - start).toFixed(2);
+    }
     this.container.dataset.frames = String(++this.framesDrawn);
   }
 
