@@ -196,6 +196,8 @@ export class App {
 
   async start(): Promise<void> {
     this.stream.connect();
+    // The project's listing does not depend on the session: both at once.
+    const project = this.refreshProject();
     const session = parseSession(await this.attempt(() => this.api.get<unknown>('/api/v1/session')));
     this.saver.restore(session);
     if (session.menu && kMenus.some((m) => m.id === session.menu)) this.menu = session.menu as Menu;
@@ -205,7 +207,7 @@ export class App {
     void this.attempt(() => this.sim.refresh());
     void this.attempt(() => this.opt.listRuns());
     this.restoredCamera = session.camera ?? null;
-    await this.refreshProject();
+    await project;
     const states = this.states();
     const first = session.state && states.some((s) => sameState(s.ref, session.state)) ? session.state : states[0]?.ref;
     if (first) await this.openState(first, session.threshold);
@@ -258,7 +260,9 @@ export class App {
     this.scene?.setFig8(null);
     this.cloudInfo = null;
     await this.attempt(async () => {
-      this.stateInfo = await this.api.get<Record<string, unknown>>(statePath(ref));
+      // The record and the first cloud at once: the picture does not wait for the record.
+      const info = this.api.get<Record<string, unknown>>(statePath(ref));
+      info.catch(() => {});  // awaited below; a failure is reported there
       this.loading = { label: `Voxels of ${ref.series} #${ref.index}`, fraction: 0 };
       const label = this.loading.label;
       // A first picture from at most kFirstCloudPoints voxels, then the whole cloud (up to the
@@ -270,6 +274,9 @@ export class App {
       this.showCloud(first, threshold, true);
       // The first picture now, not at the next animation frame (the benchmark reads this mark).
       performance.mark('boodle:cloud-shown');
+      const record = await info;
+      if (!sameState(this.state, ref)) return;
+      this.stateInfo = record;
       if (first.count < first.total) {
         const whole = decodeCloud(
           await this.api.binary(statePath(ref, '/cloud'), (f) => (this.loading = { label, fraction: 0.5 + 0.4 * f })),
