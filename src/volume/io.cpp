@@ -453,6 +453,58 @@ Expected<void> write_labels(const LabelVolume& labels, const fs::path& path) {
   return write_image(image.GetPointer(), path, f, true);
 }
 
+namespace {
+
+/// A NRRD of one 3D scalar grid of component type `component` read straight into `values` (no
+/// copy through an ITK image; NrrdIO inflates a gzip body into it too), with its geometry in µm.
+/// False when the file is another kind of NRRD (the caller reads it the general way); errors for
+/// a header or body ITK cannot read. The header has passed check_header.
+template <class T>
+Expected<bool> read_nrrd_into(const fs::path& path, itk::IOComponentEnum component,
+                              Geometry* geometry, std::vector<T>* values) {
+  auto io = itk::NrrdImageIO::New();
+  try {
+    io->SetFileName(path.string());
+    io->ReadImageInformation();
+    if (io->GetNumberOfDimensions() != 3 || io->GetNumberOfComponents() != 1 ||
+        io->GetComponentType() != component)
+      return false;
+    itk::ImageIORegion region(3);
+    for (unsigned d = 0; d < 3; ++d) {
+      geometry->size[d] = static_cast<std::int64_t>(io->GetDimensions(d));
+      geometry->spacing_um[d] = io->GetSpacing(d) * kUmPerMm;
+      geometry->origin_um[d] = io->GetOrigin(d) * kUmPerMm;
+      // As itk::ImageFileReader fills an image's direction: column d is axis d's direction.
+      for (unsigned e = 0; e < 3; ++e) geometry->direction(e, d) = io->GetDirection(d)[e];
+      region.SetSize(d, io->GetDimensions(d));
+    }
+    values->resize(static_cast<std::size_t>(geometry->voxel_count()));
+    io->SetIORegion(region);
+    io->Read(values->data());
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kFormat, path.string(),
+                      "cannot read the grid: " + detail::itk_message(e),
+                      "a NRRD grid as Boodle stores it");
+  }
+  return true;
+}
+
+}  // namespace
+
+Expected<Volume> read_stored_volume(const fs::path& path) {
+  if (format_from_extension(path) == Format::kNrrd) {
+    if (auto r = check_header(path, Format::kNrrd, {}); !r) return r.error();
+    Volume v;
+    auto read = read_nrrd_into(path, itk::IOComponentEnum::FLOAT, &v.geometry, &v.values);
+    if (!read) return read.error();
+    if (*read) {
+      if (auto r = detail::check_geometry(v.geometry, path.string()); !r) return r.error();
+      return v;
+    }
+  }
+  return read_volume(path);
+}
+
 Expected<LabelVolume> read_labels(const fs::path& path) {
   const Format f = format_from_extension(path);
   auto io = make_io(f);
@@ -462,6 +514,12 @@ Expected<LabelVolume> read_labels(const fs::path& path) {
   }
   // Label maps are the project's own blobs, but a damaged project must not crash ITK either.
   if (auto r = check_header(path, f, {}); !r) return r.error();
+  if (f == Format::kNrrd) {
+    LabelVolume v;
+    auto read = read_nrrd_into(path, itk::IOComponentEnum::UCHAR, &v.geometry, &v.labels);
+    if (!read) return read.error();
+    if (*read) return v;
+  }
   auto reader = itk::ImageFileReader<LabelImage>::New();
   reader->SetImageIO(io);
   reader->SetFileName(path.string());

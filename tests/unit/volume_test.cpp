@@ -574,3 +574,67 @@ TEST(BadInput, EmptyFolder) {
 
 }  // namespace
 }  // namespace boodle::volume
+
+namespace boodle::volume {
+namespace {
+
+void expect_same_volume(const Volume& a, const Volume& b) {
+  EXPECT_EQ(a.geometry.size, b.geometry.size);
+  EXPECT_EQ(a.geometry.spacing_um, b.geometry.spacing_um);  // exactly: the same doubles
+  EXPECT_EQ(a.geometry.origin_um, b.geometry.origin_um);
+  EXPECT_EQ(a.geometry.direction, b.geometry.direction);
+  EXPECT_EQ(a.source_pixel_type, b.source_pixel_type);
+  EXPECT_EQ(a.values, b.values);
+}
+
+// A store's grey blob reads with read_stored_volume straight into the volume, raw (as Boodle
+// stores it now) or gzip (as projects made before stored it): the same voxels and geometry, to
+// the bit, as read_volume's ITK image reader gives; a NRRD of another type reads as read_volume.
+TEST(StoredVolume, RawAndGzipBlobsReadAsReadVolumeReadsThem) {
+  TempDir dir("stored_volume");
+  Volume v = sample_volume(oblique());
+  v.source_pixel_type = PixelType::kFloat32;
+  for (std::size_t i = 0; i < v.values.size(); ++i) v.values[i] = 0.37F * static_cast<float>(i) - 11.0F;
+  for (const bool compress : {false, true}) {
+    const auto path = dir / (compress ? "gzip.nrrd" : "raw.nrrd");
+    ASSERT_TRUE(write_volume(v, path, {Format::kNrrd, PixelType::kFloat32, compress}));
+    auto itk = read_volume(path);
+    auto stored = read_stored_volume(path);
+    ASSERT_TRUE(itk && stored) << path;
+    expect_same_volume(*stored, *itk);
+    EXPECT_EQ(stored->values, v.values);
+  }
+  const auto path = dir / "int16.nrrd";
+  ASSERT_TRUE(write_volume(v, path, {Format::kNrrd, PixelType::kInt16, true}));
+  auto itk = read_volume(path);
+  auto stored = read_stored_volume(path);
+  ASSERT_TRUE(itk && stored);
+  expect_same_volume(*stored, *itk);
+  EXPECT_EQ(stored->source_pixel_type, PixelType::kInt16);
+  // A truncated raw blob is an error, not a short grid.
+  ASSERT_TRUE(write_volume(v, dir / "t.nrrd", {Format::kNrrd, PixelType::kFloat32, false}));
+  std::filesystem::resize_file(dir / "t.nrrd", std::filesystem::file_size(dir / "t.nrrd") - 100);
+  EXPECT_FALSE(read_stored_volume(dir / "t.nrrd"));
+}
+
+// Label maps read straight into the labels: the same as through ITK's image reader.
+TEST(StoredVolume, LabelsReadWithTheirGeometry) {
+  TempDir dir("stored_labels");
+  LabelVolume l;
+  l.geometry = sample_volume(oblique()).geometry;
+  l.labels.resize(static_cast<std::size_t>(l.geometry.voxel_count()));
+  for (std::size_t i = 0; i < l.labels.size(); ++i) l.labels[i] = static_cast<std::uint8_t>(i % 3);
+  ASSERT_TRUE(write_labels(l, dir / "labels.nrrd"));
+  auto back = read_labels(dir / "labels.nrrd");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back->labels, l.labels);
+  auto grey = read_volume(dir / "labels.nrrd");  // ITK's image reader: the same geometry
+  ASSERT_TRUE(grey);
+  EXPECT_EQ(back->geometry.spacing_um, grey->geometry.spacing_um);
+  EXPECT_EQ(back->geometry.origin_um, grey->geometry.origin_um);
+  EXPECT_EQ(back->geometry.direction, grey->geometry.direction);
+  EXPECT_TRUE(back->geometry.same_grid(l.geometry, 1e-9));
+}
+
+}  // namespace
+}  // namespace boodle::volume

@@ -106,7 +106,13 @@ struct WriteOptions {
 [[nodiscard]] Expected<void> write_volume(const Volume& volume, const std::filesystem::path& path,
                                           const WriteOptions& options = {});
 
-/// Label maps as (compressed) NRRD/NIfTI/MHA via ITK, uint8.
+/// A grey grid the project store wrote (a scan's "grey" blob): a float32 NRRD, raw or gzip, is
+/// read straight into the result's values (no copy through an ITK image); anything else as
+/// read_volume reads it. The same voxels and geometry as read_volume.
+[[nodiscard]] Expected<Volume> read_stored_volume(const std::filesystem::path& path);
+
+/// Label maps as (compressed) NRRD/NIfTI/MHA via ITK, uint8. A uint8 NRRD is read straight into
+/// the result's labels.
 [[nodiscard]] Expected<void> write_labels(const LabelVolume& labels,
                                           const std::filesystem::path& path);
 [[nodiscard]] Expected<LabelVolume> read_labels(const std::filesystem::path& path);
