@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
 
 namespace boodle::preprocess {
 
@@ -49,7 +50,10 @@ double TriangleMesh::enclosed_volume_um3() const {
   return volume;
 }
 
-VoxelCloud cloud_from_grids(const volume::Volume& grey, const volume::LabelVolume& labels) {
+namespace {
+/// The tissue voxels of `labels` in grid order, each with grey_of(linear index, cloud rank).
+template <class GreyOf>
+VoxelCloud cloud_of(const volume::LabelVolume& labels, GreyOf grey_of) {
   VoxelCloud cloud;
   const auto& g = labels.geometry;
   std::size_t n = 0;
@@ -64,10 +68,25 @@ VoxelCloud cloud_from_grids(const volume::Volume& grey, const volume::LabelVolum
         const Eigen::Vector3d p = g.index_to_world(
             {static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)});
         cloud.push_back(static_cast<float>(p[0]), static_cast<float>(p[1]),
-                        static_cast<float>(p[2]), grey.values[at], l);
+                        static_cast<float>(p[2]), grey_of(at, cloud.size()), l);
       }
     }
   }
+  return cloud;
+}
+}  // namespace
+
+VoxelCloud cloud_from_grids(const volume::Volume& grey, const volume::LabelVolume& labels) {
+  return cloud_of(labels, [&](std::size_t at, std::size_t) { return grey.values[at]; });
+}
+
+std::optional<VoxelCloud> cloud_from_labels(const volume::LabelVolume& labels,
+                                            const VoxelCloud& stored) {
+  std::size_t n = 0;
+  for (auto l : labels.labels) n += l != 0 ? 1 : 0;
+  if (n != stored.size() || stored.grey.size() != n) return std::nullopt;
+  VoxelCloud cloud = cloud_of(labels, [&](std::size_t, std::size_t rank) { return stored.grey[rank]; });
+  if (cloud.label != stored.label) return std::nullopt;
   return cloud;
 }
 

@@ -66,4 +66,44 @@ TEST(IoPly, AValidMeshStillReads) {
   EXPECT_EQ(mesh->triangles.size(), 1U);
 }
 
+// A scan's cloud and mesh blobs, as write_cloud_ply and write_mesh_ply write them, read back
+// without VTK: the cloud whole, the mesh's sizes from its header (what read_mesh_ply counts). A
+// PLY of another shape, or cut short, is refused.
+TEST(IoPly, BoodlesOwnCloudAndMeshPlysReadBack) {
+  boodle::preprocess::VoxelCloud cloud;
+  for (int i = 0; i < 5; ++i)
+    cloud.push_back(0.5F * i, -1.25F * i, 1e3F + i, 0.1F * i, static_cast<std::uint8_t>(1 + i % 2));
+  const fs::path c = write("cloud.ply", "");
+  ASSERT_TRUE(boodle::io::write_cloud_ply(cloud, c));
+  auto back = boodle::io::read_cloud_ply(c);
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_EQ(back->x_um, cloud.x_um);
+  EXPECT_EQ(back->y_um, cloud.y_um);
+  EXPECT_EQ(back->z_um, cloud.z_um);
+  EXPECT_EQ(back->grey, cloud.grey);
+  EXPECT_EQ(back->label, cloud.label);
+  fs::resize_file(c, fs::file_size(c) - 1);
+  EXPECT_FALSE(boodle::io::read_cloud_ply(c));
+  fs::remove(c);
+
+  boodle::preprocess::TriangleMesh mesh;
+  mesh.vertices_um = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  mesh.triangles = {{0, 1, 2}, {0, 1, 3}, {1, 2, 3}};
+  const fs::path m = write("mesh.ply", "");
+  ASSERT_TRUE(boodle::io::write_mesh_ply(mesh, m));
+  auto counts = boodle::io::read_mesh_ply_counts(m);
+  ASSERT_TRUE(counts) << counts.error().message();
+  EXPECT_EQ(counts->vertices, 4U);
+  EXPECT_EQ(counts->triangles, 3U);
+  EXPECT_FALSE(boodle::io::read_cloud_ply(m));  // a mesh is not a cloud
+  fs::remove(m);
+
+  const fs::path ascii = write("ascii.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                                            "property float y\nproperty float z\nelement face 1\n"
+                                            "property list uchar int vertex_indices\nend_header\n"
+                                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_FALSE(boodle::io::read_mesh_ply_counts(ascii));  // not Boodle's: read_mesh_ply reads it
+  fs::remove(ascii);
+}
+
 }  // namespace

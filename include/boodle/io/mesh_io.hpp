@@ -18,6 +18,16 @@ namespace boodle::io {
                                             const std::filesystem::path& path);
 /// Reads a triangle mesh from any PLY (ASCII or binary) through VTK.
 [[nodiscard]] Expected<preprocess::TriangleMesh> read_mesh_ply(const std::filesystem::path& path);
+/// A cloud that write_cloud_ply wrote (a scan's "cloud" blob), read without VTK. kFormat when
+/// the header or the file's size is not what write_cloud_ply writes.
+[[nodiscard]] Expected<preprocess::VoxelCloud> read_cloud_ply(const std::filesystem::path& path);
+/// The vertex and triangle counts of a mesh that write_mesh_ply wrote, from its header alone
+/// (what read_mesh_ply would return the sizes of). kFormat when the header or the file's size is
+/// not what write_mesh_ply writes.
+struct MeshCounts {
+  std::size_t vertices = 0, triangles = 0;
+};
+[[nodiscard]] Expected<MeshCounts> read_mesh_ply_counts(const std::filesystem::path& path);
 /// ParaView PolyData: the cloud as vertices with "grey" and "label" point arrays.
 [[nodiscard]] Expected<void> write_cloud_vtp(const preprocess::VoxelCloud& cloud,
                                              const std::filesystem::path& path);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "boodle/volume/volume.hpp"
@@ -61,5 +62,12 @@ struct ProcessedScan {
 /// Rebuilds the voxel cloud from the grids (used after loading a cached scan).
 [[nodiscard]] VoxelCloud cloud_from_grids(const volume::Volume& grey,
                                           const volume::LabelVolume& labels);
+
+/// The same cloud cloud_from_grids builds, without the grey grid: positions and labels from
+/// `labels`, grey values from `stored`, a cloud of the same grids in cloud order (the store's
+/// cloud PLY, written at import from the grey grid the store keeps). nullopt when `stored` is
+/// not the cloud of `labels` (another voxel count or other labels).
+[[nodiscard]] std::optional<VoxelCloud> cloud_from_labels(const volume::LabelVolume& labels,
+                                                          const VoxelCloud& stored);
 
 }  // namespace boodle::preprocess
