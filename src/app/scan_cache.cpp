@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <future>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 
 #include "boodle/scans/scans.hpp"
@@ -11,6 +12,7 @@ namespace boodle::app {
 
 namespace fs = std::filesystem;
 using ScanPtr = std::shared_ptr<const preprocess::ProcessedScan>;
+using CloudPtr = std::shared_ptr<const StateCloud>;
 
 namespace {
 
@@ -40,9 +42,29 @@ Expected<ScanPtr> load_fresh(const OpenState& s, const StateRef& ref) {
   return std::make_shared<const preprocess::ProcessedScan>(std::move(*scan));
 }
 
+Expected<CloudPtr> load_cloud_fresh(const OpenState& s, const StateRef& ref) {
+  auto loaded = scans::load_scan_cloud(s.project, ref.series, ref.index);
+  if (!loaded) return loaded.error();
+  return std::make_shared<const StateCloud>(
+      StateCloud{loaded->grid, std::make_shared<const preprocess::VoxelCloud>(std::move(loaded->cloud)),
+                 loaded->mesh_vertices, loaded->mesh_triangles});
+}
+
+// The StateCloud of a loaded full scan: its cloud shared, not copied.
+CloudPtr cloud_of(const ScanPtr& scan) {
+  return std::make_shared<const StateCloud>(
+      StateCloud{scan->labels.geometry, std::shared_ptr<const preprocess::VoxelCloud>(scan, &scan->cloud),
+                 scan->mesh.vertices_um.size(), scan->mesh.triangles.size()});
+}
+
 template <class T>
 std::uint64_t bytes_of(const std::vector<T>& v) {
   return static_cast<std::uint64_t>(v.size()) * sizeof(T);
+}
+
+std::uint64_t cloud_bytes(const preprocess::VoxelCloud& c) {
+  return bytes_of(c.x_um) + bytes_of(c.y_um) + bytes_of(c.z_um) + bytes_of(c.grey) +
+         bytes_of(c.label);
 }
 
 }  // namespace
@@ -50,19 +72,30 @@ std::uint64_t bytes_of(const std::vector<T>& v) {
 struct ScanCache::Entry {
   std::string project, series;
   int index = 0;
+  bool full = true;  ///< a full scan (else a StateCloud alone)
   std::string fingerprint;
-  std::shared_future<Expected<ScanPtr>> scan;
+  std::shared_future<Expected<ScanPtr>> scan;    ///< when full
+  std::shared_future<Expected<CloudPtr>> cloud;  ///< when not
   bool ready = false;  ///< loaded (a loading entry is never evicted)
   std::uint64_t bytes = 0, used = 0;
   [[nodiscard]] bool is(const std::string& p, const StateRef& ref) const {
     return index == ref.index && series == ref.series && project == p;
   }
+  template <class T>
+  [[nodiscard]] static constexpr bool is_full() {
+    return std::is_same_v<T, preprocess::ProcessedScan>;
+  }
+  template <class T>
+  auto& future() {
+    if constexpr (is_full<T>())
+      return scan;
+    else
+      return cloud;
+  }
 };
 
 std::uint64_t scan_bytes(const preprocess::ProcessedScan& scan) {
-  const auto& c = scan.cloud;
-  return bytes_of(scan.grey.values) + bytes_of(scan.labels.labels) + bytes_of(c.x_um) +
-         bytes_of(c.y_um) + bytes_of(c.z_um) + bytes_of(c.grey) + bytes_of(c.label) +
+  return bytes_of(scan.grey.values) + bytes_of(scan.labels.labels) + cloud_bytes(scan.cloud) +
          bytes_of(scan.mesh.vertices_um) + bytes_of(scan.mesh.triangles);
 }
 
@@ -72,32 +105,35 @@ ScanCache::ScanCache(ScanCacheLimits limits) : limits_(limits) {
 
 ScanCache::~ScanCache() = default;
 
-Expected<ScanPtr> ScanCache::get(const OpenState& s, const StateRef& ref) {
-  auto print = fingerprint(s);
-  if (!print) return print.error();
-  const std::string project = project_key(s.project.dir());
-  std::promise<Expected<ScanPtr>> promise;
+// The entry of kind T for `ref`, loaded by `load` on a miss: one load per unchanged state, other
+// states served meanwhile (the load runs outside the lock; the same state waits on its future).
+template <class T, class Load>
+Expected<std::shared_ptr<const T>> ScanCache::fetch(const std::string& project,
+                                                    const std::string& print, const StateRef& ref,
+                                                    Load load) {
+  using Ptr = std::shared_ptr<const T>;
+  constexpr bool kFull = Entry::is_full<T>();
+  std::promise<Expected<Ptr>> promise;
   std::shared_ptr<Entry> mine;
-  std::shared_future<Expected<ScanPtr>> hit;
+  std::shared_future<Expected<Ptr>> hit;
   {
     std::lock_guard lock(mutex_);
     auto it = std::find_if(entries_.begin(), entries_.end(),
-                           [&](const auto& e) { return e->is(project, ref); });
-    if (it != entries_.end() && (*it)->fingerprint == *print) {
+                           [&](const auto& e) { return e->full == kFull && e->is(project, ref); });
+    if (it != entries_.end() && (*it)->fingerprint == print) {
       (*it)->used = ++tick_;
-      hit = (*it)->scan;
+      hit = (*it)->template future<T>();
     } else {
       if (it != entries_.end()) entries_.erase(it);  // stale: the state or its blobs changed
-      mine = std::make_shared<Entry>(
-          Entry{project, ref.series, ref.index, *print, promise.get_future().share(), false, 0, 0});
-      mine->used = ++tick_;
+      mine = std::make_shared<Entry>();
+      *mine = Entry{project, ref.series, ref.index, kFull, print, {}, {}, false, 0, ++tick_};
+      mine->template future<T>() = promise.get_future().share();
       entries_.push_back(mine);
       ++loads_;
     }
   }
   if (hit.valid()) return hit.get();  // waits for a load in progress without holding the cache
-  // Load outside the lock: other states stay served meanwhile, the same state waits on the future.
-  Expected<ScanPtr> loaded = load_fresh(s, ref);
+  Expected<Ptr> loaded = load();
   promise.set_value(loaded);
   std::lock_guard lock(mutex_);
   auto it = std::find(entries_.begin(), entries_.end(), mine);
@@ -106,11 +142,42 @@ Expected<ScanPtr> ScanCache::get(const OpenState& s, const StateRef& ref) {
       entries_.erase(it);  // errors are not cached: the next request tries again
     } else {
       mine->ready = true;
-      mine->bytes = scan_bytes(**loaded);
+      if constexpr (kFull) {
+        mine->bytes = scan_bytes(**loaded);
+        // get_cloud answers from the full scan now: a cloud loaded alone is only a copy.
+        std::erase_if(entries_, [&](const auto& e) {
+          return !e->full && e->ready && e->is(project, ref) && e->fingerprint == print;
+        });
+      } else {
+        mine->bytes = cloud_bytes(*(*loaded)->cloud);
+      }
       evict_locked();
     }
   }
   return loaded;
+}
+
+Expected<ScanPtr> ScanCache::get(const OpenState& s, const StateRef& ref) {
+  auto print = fingerprint(s);
+  if (!print) return print.error();
+  return fetch<preprocess::ProcessedScan>(project_key(s.project.dir()), *print, ref,
+                                          [&] { return load_fresh(s, ref); });
+}
+
+Expected<CloudPtr> ScanCache::get_cloud(const OpenState& s, const StateRef& ref) {
+  auto print = fingerprint(s);
+  if (!print) return print.error();
+  const std::string project = project_key(s.project.dir());
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& e : entries_) {
+      if (!e->full || !e->ready || !e->is(project, ref) || e->fingerprint != *print) continue;
+      e->used = ++tick_;
+      const auto& scan = e->scan.get();  // ready: does not wait
+      if (scan) return cloud_of(*scan);
+    }
+  }
+  return fetch<StateCloud>(project, *print, ref, [&] { return load_cloud_fresh(s, ref); });
 }
 
 void ScanCache::evict_locked() {
@@ -161,6 +228,10 @@ std::uint64_t ScanCache::bytes() const {
 
 Expected<ScanPtr> state_scan(const OpenState& s, const StateRef& ref, ScanCache* cache) {
   return cache != nullptr ? cache->get(s, ref) : load_fresh(s, ref);
+}
+
+Expected<CloudPtr> state_cloud(const OpenState& s, const StateRef& ref, ScanCache* cache) {
+  return cache != nullptr ? cache->get_cloud(s, ref) : load_cloud_fresh(s, ref);
 }
 
 }  // namespace boodle::app

@@ -15,19 +15,30 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// An open state with its processed scan (shared with the cache, if any).
-struct LoadedState {
+/// An open state with what the cache (if any) gave for it: its processed scan (Loaded<ProcessedScan>)
+/// or what its views draw (Loaded<StateCloud>), shared with the cache.
+template <class T>
+struct Loaded {
   OpenState open;
-  std::shared_ptr<const preprocess::ProcessedScan> scan_ptr;
-  [[nodiscard]] const preprocess::ProcessedScan& scan() const { return *scan_ptr; }
+  std::shared_ptr<const T> got;
 };
 
-Expected<LoadedState> load_state(const StateRef& ref, ScanCache* cache) {
+/// The open state `ref` with get(state, ref, cache): state_scan or state_cloud.
+template <class T, class Get>
+Expected<Loaded<T>> load(const StateRef& ref, ScanCache* cache, Get get) {
   auto s = open_state(ref);
   if (!s) return s.error();
-  auto scan = state_scan(*s, ref, cache);
-  if (!scan) return scan.error();
-  return LoadedState{std::move(*s), std::move(*scan)};
+  auto got = get(*s, ref, cache);
+  if (!got) return got.error();
+  return Loaded<T>{std::move(*s), std::move(*got)};
+}
+
+Expected<Loaded<preprocess::ProcessedScan>> load_state(const StateRef& ref, ScanCache* cache) {
+  return load<preprocess::ProcessedScan>(ref, cache, state_scan);
+}
+
+Expected<Loaded<StateCloud>> load_cloud(const StateRef& ref, ScanCache* cache) {
+  return load<StateCloud>(ref, cache, state_cloud);
 }
 
 std::pair<float, float> grey_range(const preprocess::VoxelCloud& cloud) {
@@ -58,7 +69,7 @@ Expected<ProjectOverview> project_overview(const fs::path& project) {
 }
 
 Expected<StateSummary> state_summary(const StateRef& ref, ScanCache* cache) {
-  auto loaded = load_state(ref, cache);
+  auto loaded = load_cloud(ref, cache);
   if (!loaded) return loaded.error();
   auto record = loaded->open.project.scan(loaded->open.state.scan_id);
   if (!record) return record.error();
@@ -69,13 +80,13 @@ Expected<StateSummary> state_summary(const StateRef& ref, ScanCache* cache) {
   out.cache_key = record->cache_key;
   out.stats = nlohmann::json::parse(record->stats_json, nullptr, /*allow_exceptions=*/false);
   if (!out.stats.is_object()) out.stats = nlohmann::json::object();
-  const auto& scan = loaded->scan();
-  out.grid = scan.labels.geometry;
-  out.voxels = scan.cloud.size();
-  out.mesh_vertices = scan.mesh.vertices_um.size();
-  out.mesh_triangles = scan.mesh.triangles.size();
-  std::tie(out.grey_min, out.grey_max) = grey_range(scan.cloud);
-  const auto& c = scan.cloud;
+  const StateCloud& view = *loaded->got;
+  out.grid = view.grid;
+  out.voxels = view.cloud->size();
+  out.mesh_vertices = view.mesh_vertices;
+  out.mesh_triangles = view.mesh_triangles;
+  const auto& c = *view.cloud;
+  std::tie(out.grey_min, out.grey_max) = grey_range(c);
   for (std::size_t i = 0; i < c.size(); ++i) {
     const Eigen::Vector3d p(c.x_um[i], c.y_um[i], c.z_um[i]);
     out.bounds_min_um = i == 0 ? p : Eigen::Vector3d(out.bounds_min_um.cwiseMin(p));
@@ -88,9 +99,9 @@ Expected<VoxelCloudView> voxel_cloud(const StateRef& ref, std::size_t max_points
                                      ScanCache* cache) {
   if (max_points == 0)
     return make_error(ErrorCode::kInvalidArgument, "max_points", "0", "at least 1");
-  auto loaded = load_state(ref, cache);
+  auto loaded = load_cloud(ref, cache);
   if (!loaded) return loaded.error();
-  const auto& cloud = loaded->scan().cloud;
+  const auto& cloud = *loaded->got->cloud;
   const std::size_t n = cloud.size();
   // The binary format counts in u32; a cloud that large does not reach a browser anyway.
   if (n > std::numeric_limits<std::uint32_t>::max())
@@ -117,7 +128,7 @@ Expected<VoxelCloudView> voxel_cloud(const StateRef& ref, std::size_t max_points
 Expected<StateMesh> state_mesh(const StateRef& ref, ScanCache* cache) {
   auto loaded = load_state(ref, cache);
   if (!loaded) return loaded.error();
-  return StateMesh{loaded->open.name, loaded->scan().mesh};
+  return StateMesh{loaded->open.name, loaded->got->mesh};
 }
 
 Expected<ViewAxis> parse_view_axis(std::string_view name, std::string_view where) {
@@ -189,10 +200,9 @@ Expected<Thumbnail> thumbnail(const ThumbnailRequest& r, ScanCache* cache) {
   if (r.size < 8 || r.size > 1024)
     return make_error(ErrorCode::kInvalidArgument, "size", std::to_string(r.size),
                       "8 to 1024 pixels");
-  auto loaded = load_state(r.state, cache);
+  auto loaded = load_cloud(r.state, cache);
   if (!loaded) return loaded.error();
-  Thumbnail out =
-      project_max_intensity(loaded->scan().cloud, loaded->scan().labels.geometry, r.axis, r.size);
+  Thumbnail out = project_max_intensity(*loaded->got->cloud, loaded->got->grid, r.axis, r.size);
   out.state_name = loaded->open.name;
   return out;
 }
@@ -200,7 +210,7 @@ Expected<Thumbnail> thumbnail(const ThumbnailRequest& r, ScanCache* cache) {
 Expected<PickResult> pick_voxel(const PickRequest& r, ScanCache* cache) {
   auto loaded = load_state(r.state, cache);
   if (!loaded) return loaded.error();
-  auto hit = pick_voxel(loaded->scan(), r.origin_um, r.direction);
+  auto hit = pick_voxel(*loaded->got, r.origin_um, r.direction);
   if (!hit) return hit.error();
   hit->state_name = loaded->open.name;
   return hit;

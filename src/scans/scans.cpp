@@ -179,8 +179,10 @@ Expected<std::vector<store::ScanBlob>> store_blobs(store::Project& project,
     written.push_back({role, project.temp_blob_path(ext), ext, media});
     return written.back().temp;
   };
+  // The grey grid raw: float noise gzips poorly (55 -> 40 MB at 1 M voxels) and inflating it was
+  // most of a state's first load; the labels gzip to almost nothing and inflate fast.
   Expected<void> w = volume::write_volume(processed.grey, temp("grey", ".nrrd", "application/x-nrrd"),
-                                          {volume::Format::kNrrd, volume::PixelType::kFloat32, true});
+                                          {volume::Format::kNrrd, volume::PixelType::kFloat32, false});
   if (w) w = volume::write_labels(processed.labels, temp("labels", ".nrrd", "application/x-nrrd"));
   if (w) w = io::write_mesh_ply(processed.mesh, temp("mesh", ".ply", "model/ply"));
   if (w) w = io::write_cloud_ply(processed.cloud, temp("cloud", ".ply", "model/ply"));
@@ -310,7 +312,7 @@ Expected<preprocess::ProcessedScan> load_scan(const store::Project& project,
                       "blobs 'grey' and 'labels'");
   }
   preprocess::ProcessedScan out;
-  auto g = volume::read_volume(project.blob_path(*grey));
+  auto g = volume::read_stored_volume(project.blob_path(*grey));
   if (!g) return g.error();
   out.grey = std::move(*g);
   auto l = volume::read_labels(project.blob_path(*labels));
@@ -325,6 +327,36 @@ Expected<preprocess::ProcessedScan> load_scan(const store::Project& project,
   out.stats = stats_from_json(nlohmann::json::parse(scan->stats_json.empty() ? "{}"
                                                                              : scan->stats_json));
   return out;
+}
+
+Expected<ScanCloud> load_scan_cloud(const store::Project& project, const std::string& series,
+                                    int index) {
+  auto scan = scan_of(project, series, index);
+  if (!scan) return scan.error();
+  const auto* labels = blob(*scan, "labels");
+  const auto* cloud = blob(*scan, "cloud");
+  const auto* mesh = blob(*scan, "mesh");
+  std::optional<io::MeshCounts> mesh_counts(io::MeshCounts{});
+  if (mesh != nullptr) {
+    auto counts = io::read_mesh_ply_counts(project.blob_path(*mesh));
+    mesh_counts = counts ? std::optional(*counts) : std::nullopt;
+  }
+  std::optional<ScanCloud> out;
+  if (labels != nullptr && cloud != nullptr && mesh_counts) {
+    auto l = volume::read_labels(project.blob_path(*labels));
+    if (!l) return l.error();
+    auto stored = io::read_cloud_ply(project.blob_path(*cloud));
+    auto rebuilt = stored ? preprocess::cloud_from_labels(*l, *stored) : std::nullopt;
+    if (rebuilt)
+      out = ScanCloud{l->geometry, std::move(*rebuilt), mesh_counts->vertices,
+                      mesh_counts->triangles};
+  }
+  if (out) return std::move(*out);
+  // A scan whose blobs are not the ones Boodle writes now: the whole scan, as load_scan reads it.
+  auto full = load_scan(project, series, index);
+  if (!full) return full.error();
+  return ScanCloud{full->labels.geometry, std::move(full->cloud), full->mesh.vertices_um.size(),
+                   full->mesh.triangles.size()};
 }
 
 Expected<std::vector<fs::path>> export_scan(const store::Project& project,

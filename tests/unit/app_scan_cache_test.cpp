@@ -3,11 +3,14 @@
 // invalidate() reloads, threads asking at once load once, and the bounds evict the oldest.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <thread>
 #include <vector>
 
+#include "boodle/app/json.hpp"
 #include "boodle/app/scan_cache.hpp"
 #include "boodle/app/view.hpp"
+#include "boodle/scans/scans.hpp"
 #include "tiny_phantom.hpp"
 
 namespace boodle {
@@ -35,7 +38,9 @@ TEST(ScanCache, ASecondViewDoesNotReloadAndMatchesTheUncachedOne) {
   auto summary = app::state_summary(t.state(), &cache);
   auto image = app::thumbnail({t.state(), 32, app::ViewAxis::kY}, &cache);
   ASSERT_TRUE(cached && mesh && summary && image);
-  EXPECT_EQ(cache.loads(), 1u);  // one load served every view
+  // Two loads served every view: the cloud alone (without the grey grid), then the full scan
+  // for the mesh, which replaced the cloud's entry.
+  EXPECT_EQ(cache.loads(), 2u);
   EXPECT_EQ(cache.size(), 1u);
   EXPECT_GT(cache.bytes(), 0u);
 
@@ -61,7 +66,56 @@ TEST(ScanCache, ASecondViewDoesNotReloadAndMatchesTheUncachedOne) {
   ASSERT_TRUE(hit && fresh_hit);
   EXPECT_EQ(hit->hit, fresh_hit->hit);
   EXPECT_EQ(hit->voxel, fresh_hit->voxel);
+  EXPECT_EQ(cache.loads(), 2u);
+}
+
+// The views that frame and draw a state (summary, cloud, thumbnail) load its cloud alone once,
+// and the same values come from the full scan once it is cached (without another load), and from
+// scans::load_scan's cloud: byte for byte what the cloud route answered before it had its own load.
+TEST(ScanCache, TheCloudAloneGivesTheFullScansViews) {
+  const auto& t = imported_phantom();
+  auto project = store::Project::open(t.project, store::OpenMode::kOpenExisting);
+  ASSERT_TRUE(project);
+  auto full = scans::load_scan(*project, "ph", 0);
+  ASSERT_TRUE(full);
+  auto alone = scans::load_scan_cloud(*project, "ph", 0);
+  ASSERT_TRUE(alone) << alone.error().message();
+  EXPECT_EQ(alone->cloud.x_um, full->cloud.x_um);
+  EXPECT_EQ(alone->cloud.y_um, full->cloud.y_um);
+  EXPECT_EQ(alone->cloud.z_um, full->cloud.z_um);
+  EXPECT_EQ(alone->cloud.grey, full->cloud.grey);
+  EXPECT_EQ(alone->cloud.label, full->cloud.label);
+  EXPECT_EQ(alone->grid.size, full->labels.geometry.size);
+  EXPECT_TRUE(alone->grid.same_grid(full->labels.geometry, 0.0));
+  EXPECT_EQ(alone->mesh_vertices, full->mesh.vertices_um.size());
+  EXPECT_EQ(alone->mesh_triangles, full->mesh.triangles.size());
+  EXPECT_GT(alone->mesh_triangles, 0u);
+
+  // The cloud route's answer as it was: every stride-th voxel of load_scan's cloud.
+  app::ScanCache cache;
+  auto view = app::voxel_cloud(t.state(), 1000, &cache);
+  ASSERT_TRUE(view);
   EXPECT_EQ(cache.loads(), 1u);
+  std::vector<float> positions, grey;
+  for (std::size_t i = 0; i < full->cloud.size(); i += view->stride) {
+    positions.insert(positions.end(), {full->cloud.x_um[i], full->cloud.y_um[i], full->cloud.z_um[i]});
+    grey.push_back(full->cloud.grey[i]);
+  }
+  EXPECT_EQ(view->total, full->cloud.size());
+  EXPECT_EQ(view->positions_um, positions);
+  EXPECT_EQ(view->grey, grey);
+
+  auto summary = app::state_summary(t.state(), &cache);
+  ASSERT_TRUE(summary);
+  EXPECT_EQ(cache.loads(), 1u);
+  ASSERT_TRUE(app::state_mesh(t.state(), &cache));  // the full scan
+  EXPECT_EQ(cache.loads(), 2u);
+  auto from_full = app::state_summary(t.state(), &cache);
+  auto view_from_full = app::voxel_cloud(t.state(), 1000, &cache);
+  ASSERT_TRUE(from_full && view_from_full);
+  EXPECT_EQ(cache.loads(), 2u);
+  expect_same_cloud(*view, *view_from_full);
+  EXPECT_EQ(app::to_json(*summary), app::to_json(*from_full));
 }
 
 TEST(ScanCache, AReimportOrInvalidateReloads) {
@@ -97,6 +151,56 @@ TEST(ScanCache, AReimportOrInvalidateReloads) {
   EXPECT_EQ(cache.loads(), 3u);
   cache.invalidate_project(dir / "project" / ".");
   EXPECT_EQ(cache.size(), 0u);
+}
+
+// The path of the blob of `role` of state "ph #0".
+std::filesystem::path blob_of(const store::Project& project, const std::string& role) {
+  auto state = project.find_state("ph", 0);
+  EXPECT_TRUE(state && *state);
+  auto scan = project.scan((*state)->scan_id);
+  EXPECT_TRUE(scan);
+  for (const auto& b : scan->blobs)
+    if (b.role == role) return project.blob_path(b.blob);
+  ADD_FAILURE() << "no blob " << role;
+  return {};
+}
+
+// New imports store the grey grid raw; a project made before stored it gzip, and it still loads
+// to the same voxels. A cloud blob that is not the labels' cloud (here: cut short) is not
+// trusted: the cloud then comes from the full scan, with the same values.
+TEST(ScanCache, OldGzipGreyBlobsAndForeignCloudBlobsLoadTheSameScan) {
+  testing::TempDir dir("scan_cache_blobs");
+  auto manifest = testing::write_tiny_phantom(dir / "phantom");
+  ASSERT_TRUE(manifest);
+  ASSERT_TRUE(app::import_scan(tiny_import_request(*manifest, dir / "project")));
+  auto project = store::Project::open(dir / "project", store::OpenMode::kOpenExisting);
+  ASSERT_TRUE(project);
+  auto before = scans::load_scan(*project, "ph", 0);
+  ASSERT_TRUE(before);
+  const auto grey = blob_of(*project, "grey");
+  std::string header;
+  for (std::ifstream in(grey); std::getline(in, header) && header.rfind("encoding:", 0) != 0;) {
+  }
+  EXPECT_EQ(header, "encoding: raw");
+
+  // The grey blob as the store wrote it before (gzip), in its place.
+  ASSERT_TRUE(volume::write_volume(before->grey, dir / "old.nrrd",
+                                   {volume::Format::kNrrd, volume::PixelType::kFloat32, true}));
+  EXPECT_LT(std::filesystem::file_size(dir / "old.nrrd"), std::filesystem::file_size(grey));
+  std::filesystem::rename(dir / "old.nrrd", grey);
+  auto old = scans::load_scan(*project, "ph", 0);
+  ASSERT_TRUE(old) << old.error().message();
+  EXPECT_EQ(old->grey.values, before->grey.values);
+  EXPECT_TRUE(old->grey.geometry.same_grid(before->grey.geometry, 0.0));
+  EXPECT_EQ(old->cloud.grey, before->cloud.grey);
+
+  const auto cloud = blob_of(*project, "cloud");
+  std::filesystem::resize_file(cloud, std::filesystem::file_size(cloud) - 17);
+  auto alone = scans::load_scan_cloud(*project, "ph", 0);
+  ASSERT_TRUE(alone) << alone.error().message();
+  EXPECT_EQ(alone->cloud.x_um, before->cloud.x_um);
+  EXPECT_EQ(alone->cloud.grey, before->cloud.grey);
+  EXPECT_EQ(alone->mesh_triangles, before->mesh.triangles.size());
 }
 
 TEST(ScanCache, ThreadsAskingAtOnceLoadOnceAndAgree) {

@@ -49,6 +49,19 @@ struct ImportOutcome {
 [[nodiscard]] Expected<preprocess::ProcessedScan> load_scan(const store::Project& project,
                                                            const std::string& series, int index);
 
+/// What a viewer needs of a state's scan to frame and draw it, without the grey grid or the mesh.
+struct ScanCloud {
+  volume::Geometry grid;            ///< the processed grid
+  preprocess::VoxelCloud cloud;     ///< as load_scan rebuilds it
+  std::size_t mesh_vertices = 0, mesh_triangles = 0;  ///< of the mesh load_scan reads
+};
+/// load_scan's grid geometry, cloud and mesh sizes, the same values, read cheaply: the label
+/// grid, the stored cloud's grey values (the cloud PLY written at import from the grey grid the
+/// store keeps) and the mesh PLY's header. A scan without those blobs, or with blobs of another
+/// kind, is read with load_scan.
+[[nodiscard]] Expected<ScanCloud> load_scan_cloud(const store::Project& project,
+                                                  const std::string& series, int index);
+
 enum class ExportFormat { kPly, kVtp, kBoth };
 /// Writes cloud.ply/.vtp, mesh.ply/.vtp and the processed grids (grey.nrrd, labels.nrrd).
 [[nodiscard]] Expected<std::vector<std::filesystem::path>> export_scan(
