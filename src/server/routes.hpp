@@ -38,6 +38,15 @@ template <class Request, class Preview, class Store>
 /// files): ApiOptions::allowed_roots, or the project's parent folder when none are given.
 [[nodiscard]] std::vector<std::filesystem::path> allowed_roots(const ApiOptions& options);
 
+/// `file`, the value of the body's field `key`, made canonical when it lies inside
+/// allowed_roots(options); else kInvalidArgument at the field's JSON pointer naming the path and
+/// the roots (app::resolve_within_roots). Every path a request names is checked so: a session's
+/// token must not read any file of the machine (a scene, an experiment, a landmark file, a scan).
+[[nodiscard]] Expected<std::filesystem::path> file_within_roots(const BodyFields& body,
+                                                                std::string_view key,
+                                                                const std::string& file,
+                                                                const ApiOptions& options);
+
 /// GET /api/v1/version; GET /api/v1/jobs, /api/v1/jobs/{id}; POST /api/v1/jobs/{id}/cancel;
 /// GET/PUT /api/v1/session; POST /api/v1/save.
 void add_session_routes(Router& router, ApiContext& context);

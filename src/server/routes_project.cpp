@@ -159,6 +159,11 @@ std::vector<fs::path> allowed_roots(const ApiOptions& options) {
   return {fs::absolute(options.project).lexically_normal().parent_path()};
 }
 
+Expected<fs::path> file_within_roots(const BodyFields& body, std::string_view key,
+                                     const std::string& file, const ApiOptions& options) {
+  return app::resolve_within_roots(file, allowed_roots(options), body.where(key));
+}
+
 void add_project_routes(Router& router, ApiContext& context) {
   router.add("GET", "/api/v1/project", [&context](const Request&, const RouteArgs&) {
     return answer(app::project_overview(context.options.project));

@@ -67,7 +67,9 @@ Expected<app::OptimiseRequest> decode_run(const BodyFields& body, const ApiConte
   if (!experiment) return experiment.error();
   auto name = body.required_string("name", "the run's name");
   if (!name) return name.error();
-  r.experiment = *experiment;
+  auto inside = file_within_roots(body, "experiment", *experiment, context.options);
+  if (!inside) return inside.error();
+  r.experiment = *inside;
   r.run = *name;
   std::optional<std::int64_t> generations, population, particles, seed, threads;
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();

@@ -100,7 +100,11 @@ Expected<app::LiveSimulationRequest> decode_create(const BodyFields& body,
            body.read_object("speed", "{\"steps_per_s\", \"frame_every\"}", speed)});
       !e)
     return e.error();
-  if (!scene.empty()) r.model.scene = scene;
+  if (!scene.empty()) {
+    auto inside = file_within_roots(body, "scene", scene, context.options);
+    if (!inside) return inside.error();
+    r.model.scene = *inside;
+  }
   if (seed) r.options.seed = static_cast<std::uint64_t>(*seed);
   r.options.threads = static_cast<int>(threads.value_or(context.options.threads));
   if (speed) {

@@ -243,6 +243,30 @@ TEST_F(ServerSim, ASimulationStartsPausesStepsStopsAndStreams) {
   EXPECT_EQ(got.frames.back().step, at["step"]);
 }
 
+// A scene (POST /api/v1/simulation) or an experiment (POST /api/v1/runs) is read only from inside
+// the allowed roots (by default the project's parent folder), as a landmark file or a scan is:
+// not an absolute path elsewhere, not a ".." escape. Nothing starts.
+TEST_F(ServerSim, SceneAndExperimentPathsOutsideTheAllowedRootsAreRefused) {
+  Api api(options());
+  const fs::path experiment = write_experiment();
+  const fs::path root = dir_->path();
+  for (const fs::path& outside : {fs::path("/etc/boodle-scene.json"),
+                                  root / ".." / experiment.filename()}) {
+    const Response sim = call(api, "POST", "/api/v1/simulation",
+                              json{{"state", {{"series", "phantom"}, {"index", 0}}},
+                                   {"scene", outside.string()}}
+                                  .dump());
+    EXPECT_EQ(bad_field(sim), "request body#/scene") << sim.body;
+    EXPECT_NE(sim.body.find("outside the allowed folders"), std::string::npos) << sim.body;
+    const Response run = call(api, "POST", "/api/v1/runs",
+                              json{{"experiment", outside.string()}, {"name", "outside"}}.dump());
+    EXPECT_EQ(bad_field(run), "request body#/experiment") << run.body;
+    EXPECT_NE(run.body.find("outside the allowed folders"), std::string::npos) << run.body;
+  }
+  EXPECT_EQ(body_of(call(api, "GET", "/api/v1/simulation"))["status"], "none");
+  for (const auto& r : body_of(call(api, "GET", "/api/v1/runs"))) EXPECT_NE(r["name"], "outside");
+}
+
 TEST_F(ServerSim, ARunReportsGenerationsTakesRatingsAndShowsItsBest) {
   Api api(options());
   auto sub = api.hub().subscribe(nullptr);

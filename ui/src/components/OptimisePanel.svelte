@@ -94,7 +94,7 @@
 
 <div class="panel" data-testid="panel-optimise">
   <h2>Optimise</h2>
-  <label class="field" title="An experiment file (JSON): the targets, the genes and the GA settings"><span>Experiment</span>
+  <label class="field" title="An experiment file (JSON) under the allowed roots: the targets, the genes and the GA settings"><span>Experiment</span>
     <span class="row"><input type="text" bind:value={experiment} data-testid="opt-experiment" /><button class="small" data-testid="opt-browse" onclick={() => (browsing = !browsing)}>Browse…</button></span></label>
   {#if browsing}
     <FolderBrowser {app} start={experiment} testid="opt-browser" onclose={() => (browsing = false)} onpick={(p) => { experiment = p; browsing = false; }} />
