@@ -46,9 +46,11 @@ log="$work/log.txt"
 state_cells=$("$boodle" cells list --project "$work/demo/project" --series phantom --index 0 --json |
   node -e 'let s="";process.stdin.on("data",d=>s+=d).on("end",()=>{const j=JSON.parse(s);console.log((j.cells??j).length)})')
 
-# A scene adding a block of 64-particle cells (10 x 10 x k, far from the specimen) to the state's.
+# A scene adding a block of 64-particle cells (10 x 10 x k, far from the specimen) to the state's,
+# beside the demo project: the server reads scenes only from inside its allowed roots (the
+# project's parent folder).
 scene_for() {  # total cells → scene file
-  local k=$(( ($1 - state_cells + 99) / 100 )) file="$work/scene-$1.json"
+  local k=$(( ($1 - state_cells + 99) / 100 )) file="$work/demo/scene-$1.json"
   [ "$k" -ge 1 ] || k=1
   cat >"$file" <<EOF
 {"boodle_scene": 1, "name": "serve-perf", "substeps": $substeps, "damping_per_s": 5,

@@ -11,7 +11,7 @@
 // Exit code 77: something it needs is missing (ctest counts that as skipped).
 
 import { spawn, execFile } from 'node:child_process';
-import { mkdtempSync, mkdirSync, existsSync, rmSync, writeFileSync } from 'node:fs';
+import { copyFileSync, mkdtempSync, mkdirSync, existsSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -324,7 +324,8 @@ step('optimise-paused', async (page) => {
   await page.keyboard.press('Escape');
   await page.getByTestId('menu-optimise').click();
   await checkTooltips(page, 'panel-optimise');
-  await page.getByTestId('opt-experiment').fill(join(repo, 'scenes/mock-experiment.json'));
+  // The server reads an experiment only from inside its allowed roots: main() copied it there.
+  await page.getByTestId('opt-experiment').fill(join(demo, 'mock-experiment.json'));
   await page.getByTestId('opt-name').fill('e2e-ga');
   await fill(page, 'opt-generations', 2);
   await fill(page, 'opt-population', 4);
@@ -388,6 +389,7 @@ async function main() {
   const t0 = Date.now();
   try {
     await promisify(execFile)(boodle, ['demo-project', '--out', demo], { timeout: 300_000 });
+    for (const f of ['mock-experiment.json', 'mock-experiment-scene.json']) copyFileSync(join(repo, 'scenes', f), join(demo, f));
     current = 'serve';
     server = serve(join(demo, 'project'), work);
     const url = await server.url;
