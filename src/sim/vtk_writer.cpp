@@ -95,9 +95,11 @@ std::string cells_vtp(const Model& m, const World& w) {
       {"stress", &c.stress},
       {"tensile_stress", &c.tensile_stress},
       {"pressure", &c.pressure}};
-  for (const auto& [name, column] : outputs) {
-    data_array(s, "Float32", name, 1, n,
-               [&](std::string& o, std::size_t i) { o += fmt::format("{}", (*column)[i]); });
+  for (const auto& output : outputs) {
+    // Not a structured binding: clang 14 (the fuzz preset) cannot capture one in a lambda.
+    const std::vector<float>& column = *output.second;
+    data_array(s, "Float32", output.first, 1, n,
+               [&](std::string& o, std::size_t i) { o += fmt::format("{}", column[i]); });
   }
   data_array(s, "Float32", "collider_force", 1, n, [&](std::string& o, std::size_t i) {
     o += fmt::format("{}", i < c.collider_force.size() ? c.collider_force[i] : 0.0f);
