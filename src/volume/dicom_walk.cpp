@@ -116,9 +116,13 @@ class Walk {
     h.vr[0] = static_cast<char>(b[4]);
     h.vr[1] = static_cast<char>(b[5]);
     h.has_vr = letter(h.vr[0]) && letter(h.vr[1]);
-    if (!h.has_vr)
-      return fail(at, fmt::format("holds element ({:04X},{:04X}) without a value representation",
-                                  h.group, h.element));
+    if (!h.has_vr) {
+      // An implicit element in an explicit dataset, as some writers leave them: GDCM reads it
+      // with a 4-byte length, and so does the walk.
+      h.length = u32(b + 4, big);
+      h.value_at = at + 8;
+      return h;
+    }
     if (long_vr(h.vr)) {
       if (!read(at + 8, b + 8, 4)) return fail(at, "ends inside an element header");
       h.length = u32(b + 8, big);
@@ -169,7 +173,7 @@ class Walk {
         return fail(at, fmt::format("holds a stray item tag (FFFE,{:04X})", h->element));
       }
       const bool sequence = (h->has_vr && h->vr[0] == 'S' && h->vr[1] == 'Q') ||
-                            (h->length == kUndefined && !encoding_.explicit_vr);
+                            (h->length == kUndefined && (!encoding_.explicit_vr || !h->has_vr));
       if (h->length == kUndefined) {
         const bool pixels = h->group == 0x7FE0 && h->element == 0x0010;
         if (!sequence && !pixels && !(h->has_vr && h->vr[0] == 'U' && h->vr[1] == 'N'))
