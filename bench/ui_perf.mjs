@@ -3,14 +3,19 @@
 // opens the UI in Debian's headless Chromium with SwiftShader (CPU rendering, as ui/e2e/run.mjs
 // launches it), then measures
 //   - the time from opening the page to performance.mark('boodle:cloud-shown') (the first
-//     voxel cloud picture on screen), cold (the server loads the scan) and warm (a reload: the
-//     session's scan cache holds it);
+//     voxel cloud picture on screen): cold (a server just started, which loads the scan) and
+//     warm (a reload: the session's scan cache holds it), --repeats times, each cold load on a
+//     new server. The first cold load is also the browser's first page (Chromium just launched:
+//     its GPU process and renderer start); the others open a new tab of the running browser, as
+//     a user's browser is. Medians over the repeats, and the first apart;
 //   - the render time of simulation frames (the 3D view's data-render-ms: the particle buffers'
 //     update + renderer.render, drawing finished) while a live simulation of --scene streams,
 //     median and p90 over --frames frames after a few warm-up frames.
 // Prints TSV rows: metric, value, unit. Exits 77 when something it needs is missing.
 //
-//   node bench/ui_perf.mjs --boodle build/release/apps/boodle/boodle --project P --scene S.json
+//   node bench/ui_perf.mjs --boodle build/release/apps/boodle/boodle --project P [--scene S.json]
+//       [--repeats 5] [--ui DIR]
+// Without --scene only the cloud is measured; with it only the frames.
 
 import { spawn } from 'node:child_process';
 import { existsSync } from 'node:fs';
@@ -36,6 +41,8 @@ const frames = Number(arg('frames', '50'));
 const simThreads = Number(arg('sim-threads', '1'));
 const stepsPerS = Number(arg('steps-per-s', '5'));
 const timeoutMs = Number(arg('timeout-s', '300')) * 1000;
+const repeats = Math.max(2, Number(arg('repeats', '5')));
+const uiDir = resolve(arg('ui', join(repo, 'ui/dist')));  // another UI build, to compare
 
 function skip(why) {
   console.error(`ui_perf skipped: ${why}`);
@@ -43,7 +50,7 @@ function skip(why) {
 }
 if (!existsSync(boodle)) skip(`no ${boodle}`);
 if (!existsSync(kChromium)) skip(`no ${kChromium}`);
-if (!existsSync(join(repo, 'ui/dist/index.html'))) skip('no ui/dist (cd ui && npm run build)');
+if (!existsSync(join(uiDir, 'index.html'))) skip(`no ${uiDir}/index.html (cd ui && npm run build)`);
 let chromium;
 try {
   ({ chromium } = createRequire(join(repo, 'ui/package.json'))('playwright-core'));
@@ -53,7 +60,7 @@ try {
 
 /** `boodle serve` on the project; resolves with the printed URL. */
 function serve() {
-  const child = spawn(boodle, ['serve', '--project', project, '--port', '0', '--ui', join(repo, 'ui/dist')], {
+  const child = spawn(boodle, ['serve', '--project', project, '--port', '0', '--ui', uiDir], {
     stdio: ['ignore', 'pipe', 'inherit'],
   });
   const url = new Promise((ok, fail) => {
@@ -110,9 +117,11 @@ async function frameTimes(page, api) {
   return { particles: created.particles, times: times.slice(kWarmupFrames) };
 }
 
-const server = serve();
-let browser;
-try {
+const median = (xs) => quantile([...xs].sort((a, b) => a - b), 0.5);
+
+/** A running server with its API client; the page opens the state (series, index). */
+async function started() {
+  const server = serve();
   // perf=1: the 3D view times each frame's drawing to its end (data-render-ms; docs/ui.md).
   const url = `${await server.url}&perf=1`;
   const base = new URL(url);
@@ -127,22 +136,47 @@ try {
   };
   // The page opens the session's state: make it this one.
   await api('PUT', '/api/v1/session', { state: { series, index } });
+  return { server, url, api };
+}
+
+const servers = [];
+let browser;
+try {
   browser = await chromium.launch({
     executablePath: kChromium, headless: true,
     args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-dev-shm-usage'],
   });
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  page.setDefaultTimeout(timeoutMs);
-  // Cold: the first view of the state, the server loads its scan; warm: a reload, the session's
-  // scan cache holds it.
-  const cold = await cloudShown(page, url);
-  const warm = await cloudShown(page, url);
-  const summary = await api('GET', `/api/v1/states/${series}/${index}`);
-  console.log(`cloud_voxels\t${summary.voxels}\tvoxels`);
-  console.log(`cloud_shown_cold_ms\t${cold.toFixed(0)}\tms`);
-  console.log(`cloud_shown_warm_ms\t${warm.toFixed(0)}\tms`);
-  if (scene) {
-    const { particles, times } = await frameTimes(page, api);
+  const newPage = async () => {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    page.setDefaultTimeout(timeoutMs);
+    return page;
+  };
+  if (!scene) {
+    const cold = [], warm = [];
+    let voxels = 0;
+    for (let r = 0; r < repeats; ++r) {
+      const s = await started();
+      servers.push(s.server);
+      const page = await newPage();
+      cold.push(await cloudShown(page, s.url));
+      warm.push(await cloudShown(page, s.url));
+      voxels = (await s.api('GET', `/api/v1/states/${series}/${index}`)).voxels;
+      await page.close();
+      s.server.child.kill('SIGINT');
+    }
+    console.log(`cloud_voxels\t${voxels}\tvoxels`);
+    console.log(`cloud_repeats\t${repeats}\truns`);
+    console.log(`cloud_shown_first_ms\t${cold[0].toFixed(0)}\tms`);
+    console.log(`cloud_shown_cold_ms\t${median(cold.slice(1)).toFixed(0)}\tms`);
+    console.log(`cloud_shown_cold_max_ms\t${Math.max(...cold.slice(1)).toFixed(0)}\tms`);
+    console.log(`cloud_shown_warm_ms\t${median(warm).toFixed(0)}\tms`);
+    console.error(`ui_perf: cold ${cold.map((x) => x.toFixed(0)).join(' ')}; warm ${warm.map((x) => x.toFixed(0)).join(' ')}`);
+  } else {
+    const s = await started();
+    servers.push(s.server);
+    const page = await newPage();
+    await cloudShown(page, s.url);
+    const { particles, times } = await frameTimes(page, s.api);
     const sorted = [...times].sort((a, b) => a - b);
     console.log(`render_particles\t${particles}\tparticles`);
     console.log(`render_frames\t${times.length}\tframes`);
@@ -154,5 +188,5 @@ try {
   process.exitCode = 1;
 } finally {
   await browser?.close();
-  server.child.kill('SIGINT');
+  for (const server of servers) server.child.kill('SIGINT');
 }

@@ -10,7 +10,8 @@ const target = process.env.BOODLE_URL ?? 'http://127.0.0.1:8765';
 export default defineConfig({
   plugins: [svelte()],
   base: './',
-  build: { outDir: 'dist', emptyOutDir: true, chunkSizeWarningLimit: 1200, reportCompressedSize: true },
+  // es2022: src/ahead.ts's top-level await.
+  build: { target: 'es2022', outDir: 'dist', emptyOutDir: true, chunkSizeWarningLimit: 1200, reportCompressedSize: true },
   server: { proxy: { '/api/v1/stream': { target, ws: true }, '/api/v1': { target } } },
   test: { include: ['tests/**/*.test.ts'], environment: 'node' },
 });

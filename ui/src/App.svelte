@@ -2,7 +2,8 @@
   // The page: the main menu on top (as the paper's), the active menu's panel on the left, the 3D
   // view filling the rest, the time-series strip at the bottom. The grid has a column to spare
   // for the node editor of a later issue.
-  import { onMount } from 'svelte';
+  import { onMount, untrack } from 'svelte';
+  import { Api, type Fetch } from './lib/api';
   import { App, kMenus } from './lib/app.svelte';
   import { actionFor } from './lib/shortcuts';
   import CellsPanel from './components/CellsPanel.svelte';
@@ -17,7 +18,9 @@
   import Toasts from './components/Toasts.svelte';
   import View3D from './components/View3D.svelte';
 
-  const app = new App();
+  // fetch: main.ts's, which answers the requests sent ahead (lib/ahead.ts); read once.
+  const props: { fetch?: Fetch } = $props();
+  const app = new App(new Api(untrack(() => props.fetch)));
   // A handle for the end-to-end suite and the console (read-only use; the UI does not need it).
   (window as unknown as { boodle: App }).boodle = app;
   const running = $derived(app.jobs.filter((j) => j.state === 'running'));

@@ -6,6 +6,7 @@ import {
   type CellType, type JobStarted, type StoredCell, type JobStatus, type Landmark, type LandmarkEditResult,
   type LandmarkSetInfo, type ProjectInfo, type StateRef,
 } from './api';
+import { firstCloudPath } from './ahead';
 import { decodeCloud, decodeMesh } from './binary';
 import { JobBook } from './jobs';
 import { PolygonDraft, type Pin } from './polygon';
@@ -14,9 +15,6 @@ import { DebouncedSaver, parseSession, type UiSession } from './session';
 import { OptimiseModel } from './optimise.svelte';
 import { SimulationModel } from './simulation.svelte';
 import { Stream, streamUrl, type StreamEvent } from './stream';
-
-/** Voxels in a state's first picture; the whole cloud follows when the scan has more. */
-export const kFirstCloudPoints = 200_000;
 
 export type Menu = 'import' | 'landmarks' | 'cells' | 'simulate' | 'save' | 'optimise';
 
@@ -265,10 +263,10 @@ export class App {
       info.catch(() => {});  // awaited below; a failure is reported there
       this.loading = { label: `Voxels of ${ref.series} #${ref.index}`, fraction: 0 };
       const label = this.loading.label;
-      // A first picture from at most kFirstCloudPoints voxels, then the whole cloud (up to the
+      // A first picture from at most kFirstCloudPoints (ahead.ts) voxels, then the whole cloud (up to the
       // server's 1 M default) in its place: a large scan shows at once and fills in.
       const first = decodeCloud(
-        await this.api.binary(statePath(ref, `/cloud?max_points=${kFirstCloudPoints}`), (f) => (this.loading = { label, fraction: 0.5 * f })),
+        await this.api.binary(firstCloudPath(ref), (f) => (this.loading = { label, fraction: 0.5 * f })),
       );
       if (!sameState(this.state, ref)) return;
       this.showCloud(first, threshold, true);

@@ -73,6 +73,35 @@ function pointsMaterial(sizeUm: number, threshold: boolean): THREE.ShaderMateria
   });
 }
 
+/** The box around xyz triples. */
+export function boundsOf(xyz: ArrayLike<number>): THREE.Box3 {
+  const box = new THREE.Box3();
+  if (xyz.length < 3) return box;
+  let x0 = Infinity, y0 = Infinity, z0 = Infinity, x1 = -Infinity, y1 = -Infinity, z1 = -Infinity;
+  for (let i = 0; i + 2 < xyz.length; i += 3) {
+    const x = xyz[i], y = xyz[i + 1], z = xyz[i + 2];
+    if (x < x0) x0 = x;
+    if (x > x1) x1 = x;
+    if (y < y0) y0 = y;
+    if (y > y1) y1 = y;
+    if (z < z0) z0 = z;
+    if (z > z1) z1 = z;
+  }
+  box.min.set(x0, y0, z0);
+  box.max.set(x1, y1, z1);
+  return box;
+}
+
+/** The sphere about `centre` holding every xyz triple (three.js's computeBoundingSphere's). */
+export function sphereAbout(centre: THREE.Vector3, xyz: ArrayLike<number>): THREE.Sphere {
+  let r2 = 0;
+  for (let i = 0; i + 2 < xyz.length; i += 3) {
+    const dx = xyz[i] - centre.x, dy = xyz[i + 1] - centre.y, dz = xyz[i + 2] - centre.z;
+    r2 = Math.max(r2, dx * dx + dy * dy + dz * dz);
+  }
+  return new THREE.Sphere(centre, Math.sqrt(r2));
+}
+
 function flat(v: number[][] | number[]): number[] {
   return Array.isArray(v[0]) ? (v as number[][]).flat() : (v as number[]);
 }
@@ -147,6 +176,24 @@ export class Scene3D {
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
     this.resize();
+    this.precompileCloud();
+  }
+
+  // Sends the voxel cloud's shaders to the GPU now (three.js compiles without waiting for the
+  // result; it reads the link status at the first draw): they compile while the page waits for
+  // the state's cloud, instead of delaying its first picture (about 100 ms with SwiftShader).
+  private precompileCloud(): void {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(3), 3));
+    g.setAttribute('grey', new THREE.BufferAttribute(new Float32Array(1), 1));
+    g.setAttribute('rgb', new THREE.BufferAttribute(new Float32Array(3), 3));
+    const m = pointsMaterial(1, true);
+    const points = new THREE.Points(g, m);
+    this.scene.add(points);
+    this.renderer.compile(this.scene, this.camera);
+    this.scene.remove(points);
+    g.dispose();  // the program stays cached while the cloud's material uses it
+    m.dispose();
   }
 
   dispose(): void {
@@ -189,6 +236,11 @@ export class Scene3D {
   private resize(): void {
     const w = Math.max(1, this.container.clientWidth);
     const h = Math.max(1, this.container.clientHeight);
+    // The observer's first call repeats the constructor's: a canvas given its size again would
+    // still reallocate its buffers (about 100 ms with SwiftShader at 1280×800).
+    const now = this.renderer.getSize(new THREE.Vector2());
+    if (now.x === w && now.y === h && this.sized) return;
+    this.sized = true;
     this.renderer.setSize(w, h);
     this.labels.setSize(w, h);
     this.camera.aspect = w / h;
@@ -200,6 +252,7 @@ export class Scene3D {
     this.requestRender();
   }
   private projScale = 400;
+  private sized = false;
 
   private addPoints(geometry: THREE.BufferGeometry, sizeUm: number, threshold: boolean): THREE.Points {
     const material = pointsMaterial(sizeUm, threshold);
@@ -233,11 +286,14 @@ export class Scene3D {
     g.setAttribute('grey', new THREE.BufferAttribute(data.grey, 1));
     const rgb = new Float32Array(data.count * 3);
     g.setAttribute('rgb', new THREE.BufferAttribute(rgb, 3));
-    g.computeBoundingSphere();
-    const sphere = g.boundingSphere ?? new THREE.Sphere(new THREE.Vector3(), 1000);
+    // three.js's box and sphere (the box's centre, the farthest point's distance), found here in
+    // two passes over the typed array instead of through a Vector3 per point (40 ms for 200 k).
+    const box = boundsOf(data.positions);
+    g.boundingBox = box;
+    const sphere = box.isEmpty() ? new THREE.Sphere(new THREE.Vector3(), 1000) : sphereAbout(box.getCenter(new THREE.Vector3()), data.positions);
+    g.boundingSphere = sphere;
     // Voxel pitch of the subsampled cloud: the volume of its bounding box shared among its points.
-    const box = new THREE.Box3().setFromBufferAttribute(g.getAttribute('position') as THREE.BufferAttribute);
-    const size = box.getSize(new THREE.Vector3());
+    const size = box.isEmpty() ? new THREE.Vector3() : box.getSize(new THREE.Vector3());
     const pitch = Math.cbrt(Math.max(1, size.x * size.y * size.z) / Math.max(1, data.count));
     // The box overestimates a rounded specimen's volume by about 2×: 0.7 of the pitch leaves gaps.
     const points = this.addPoints(g, Math.max(0.5, pitch * 0.7), true);
