@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <stdexcept>
 #include <vector>
 
 #include "boodle/core/error.hpp"
@@ -78,6 +79,31 @@ TEST(ParallelFor, FixedChunksCoverTheRangeOnce) {
       for (std::size_t i = b; i < e; ++i) hits[i]++;
     });
     for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
+  }
+}
+
+// Both implementations (TBB; the std::thread pool under ThreadSanitizer): an exception in a
+// body reaches the caller, a run inside a run finishes, and the pool is reusable after either.
+TEST(ParallelFor, ExceptionsReachTheCallerAndNestedRunsFinish) {
+  for (int threads : {2, 3}) {
+    ParallelFor pool(threads);
+    EXPECT_THROW(pool.run(100, 1,
+                          [&](std::size_t b, std::size_t) {
+                            if (b == 57) throw std::runtime_error("chunk 57");
+                          }),
+                 std::runtime_error);
+    std::vector<std::atomic<int>> hits(40 * 50);
+    pool.run(40, 1, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        pool.run(50, 7, [&](std::size_t b2, std::size_t e2) {
+          for (std::size_t j = b2; j < e2; ++j) hits[i * 50 + j]++;
+        });
+    });
+    for (const auto& h : hits) EXPECT_EQ(h.load(), 1);
+    std::atomic<std::size_t> sum{0};
+    for (int k = 0; k < 200; ++k)
+      pool.run(9, 1, [&](std::size_t b, std::size_t e) { sum += e - b; });
+    EXPECT_EQ(sum.load(), 200u * 9u);
   }
 }
 

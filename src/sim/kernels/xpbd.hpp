@@ -192,9 +192,11 @@ template <int L>
 }
 
 /// The 8-lane kernel, compiled for AVX2 and a baseline; the loader picks one (ifunc). Both
-/// give the same bits: no FMA contraction (ISO C++ mode), IEEE sqrt and division.
+/// give the same bits: no FMA contraction (ISO C++ mode), IEEE sqrt and division. Not under a
+/// sanitizer: the ifunc resolver runs while the loader relocates, before the sanitizer's runtime
+/// is set up, and its instrumented entry crashes there (ThreadSanitizer: a segfault at start).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 inline void
