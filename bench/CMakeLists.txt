@@ -14,6 +14,12 @@ add_executable(bench_median median_bench.cpp)
 target_link_libraries(bench_median PRIVATE boodle::preprocess boodle_itk benchmark::benchmark)
 target_include_directories(bench_median PRIVATE ${PROJECT_SOURCE_DIR}/src)
 boodle_target_defaults(bench_median)
+# The biology stage with the Table 1 graph against the built-in behaviours (issue 12).
+add_executable(bench_graph graph_bench.cpp)
+target_link_libraries(bench_graph PRIVATE boodle::sim benchmark::benchmark)
+target_include_directories(bench_graph PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(bench_graph PRIVATE BOODLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+boodle_target_defaults(bench_graph)
 # N = 1 (or shell) cost per cell against population size: interleaved, same state age.
 add_executable(bench_sim_scaling sim_scaling.cpp)
 target_link_libraries(bench_sim_scaling PRIVATE boodle::sim)

@@ -282,6 +282,32 @@ Expected<void> set_parameter(SceneSpec& spec, std::string_view path, double valu
   return ok();
 }
 
+Expected<void> use_table1_graph(SceneSpec& spec, const GraphSpec& table1) {
+  for (CellTypeSpec& t : spec.cell_types) {
+    t.graph = table1;
+    t.graph_mode = GraphMode::kReplace;
+    const std::string base = "cell_types/" + detail::escape_pointer(t.name) + "/graph/";
+    // Node id/parameter of scenes/graphs/table1.json, and the Table 1 key it takes.
+    const std::pair<const char*, double> values[] = {
+        {"growth_rate/value", t.growth_rate_per_s},
+        {"apoptosis_rate/value", t.apoptosis_rate_per_s},
+        {"stress_division/value", t.stress_division ? 1 : 0},
+        {"stress_over/level", t.stress_level},
+        {"chemical_division/value", t.chemical_division ? 1 : 0},
+        {"signal_over/level", t.division_signal_strength},
+        {"bidirectional_division/value", t.bidirectional_division ? 1 : 0},
+        {"morphogen_reactivity/value", t.morphogen_reactivity ? 1 : 0},
+        {"chemotaxis/attraction", t.morphogen_reaction == MorphogenReaction::kAttraction ? 1 : 0},
+        {"chemotaxis/accel_um_per_s2", t.chemotaxis_accel_um_per_s2},
+        {"emission_rate/value", t.emission_rate},
+    };
+    for (const auto& [path, value] : values) {
+      if (auto r = set_parameter(spec, base + path, value); !r) return r.error();
+    }
+  }
+  return ok();
+}
+
 Expected<double> get_parameter(const SceneSpec& spec, std::string_view path,
                                const BehaviourRegistry* registry) {
   auto p = parse_path(path);

@@ -42,32 +42,10 @@ SceneSpec scene_spec(const std::string& file) {
   return *s;
 }
 
-/// Every type of `spec` gets the Table 1 graph in place of its Table 1 keys, its parameters set
-/// from those keys through the genes (set_parameter).
+/// Every type of `spec` gets the Table 1 graph in place of its Table 1 keys (use_table1_graph).
 void use_table1_graph(SceneSpec& spec) {
-  const GraphSpec g = table1_graph();
-  for (CellTypeSpec& t : spec.cell_types) {
-    t.graph = g;
-    t.graph_mode = GraphMode::kReplace;
-    const std::string base = "cell_types/" + t.name + "/graph/";
-    const std::pair<const char*, double> values[] = {
-        {"growth_rate/value", t.growth_rate_per_s},
-        {"apoptosis_rate/value", t.apoptosis_rate_per_s},
-        {"stress_division/value", t.stress_division ? 1 : 0},
-        {"stress_over/level", t.stress_level},
-        {"chemical_division/value", t.chemical_division ? 1 : 0},
-        {"signal_over/level", t.division_signal_strength},
-        {"bidirectional_division/value", t.bidirectional_division ? 1 : 0},
-        {"morphogen_reactivity/value", t.morphogen_reactivity ? 1 : 0},
-        {"chemotaxis/attraction", t.morphogen_reaction == MorphogenReaction::kAttraction},
-        {"chemotaxis/accel_um_per_s2", t.chemotaxis_accel_um_per_s2},
-        {"emission_rate/value", t.emission_rate},
-    };
-    for (const auto& [path, value] : values) {
-      auto r = set_parameter(spec, base + path, value);
-      ASSERT_TRUE(r.has_value()) << r.error().message();
-    }
-  }
+  auto r = sim::use_table1_graph(spec, table1_graph());
+  ASSERT_TRUE(r.has_value()) << r.error().message();
 }
 
 Hash128 run(const SceneSpec& spec, int steps, int threads = 1, World* out = nullptr) {

@@ -235,6 +235,13 @@ struct SpecParameter {
 /// no such type, Table 1 key, behaviour entry, or gene parameter of `registry`'s behaviour.
 [[nodiscard]] Expected<void> set_parameter(SceneSpec& spec, std::string_view path, double value,
                                            const BehaviourRegistry* registry = nullptr);
+/// Gives every cell type of `spec` the graph `table1` (scenes/graphs/table1.json: the paper's
+/// Table 1 behaviour as a graph) in place of its built-in Table 1 behaviours (GraphMode::kReplace),
+/// the graph's gene parameters set from the type's Table 1 keys, so that the spec runs the same
+/// biology through the graph (the bit-identity tests, bench_graph). Errors: set_parameter's, when
+/// `table1` lacks one of the nodes.
+[[nodiscard]] Expected<void> use_table1_graph(SceneSpec& spec, const GraphSpec& table1);
+
 /// Reads the value at `path` (switches 0/1, morphogen_reaction 0 attraction, 1 repulsion; a
 /// behaviour parameter the entry does not set: its default).
 [[nodiscard]] Expected<double> get_parameter(const SceneSpec& spec, std::string_view path,
