@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <sstream>
@@ -70,6 +71,9 @@ bool natural_less(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+/// Pages of a multi-page TIFF: ITK's reader counts them in a uint16.
+constexpr std::int64_t kMaxTiffPages = 65535;
+
 Expected<TiffInfo> inspect_tiff(const fs::path& file) {
   silence_libtiff();
   TiffHandle tif(TIFFOpen(file.c_str(), "r"));
@@ -112,24 +116,71 @@ Expected<TiffInfo> inspect_tiff(const fs::path& file) {
   if (TIFFGetField(tif.get(), TIFFTAG_IMAGEDESCRIPTION, &desc) == 1 && desc != nullptr) {
     description = desc;
   }
-  std::int64_t page = 0;
+  // Every page is read into one buffer sized from page 0 and the page count, so each must be a
+  // slice like page 0. ITK's reader also counts pages by NewSubfileType: it sizes the stack by
+  // the pages whose type is 0 when there are any, skips reduced-resolution and mask pages, and
+  // writes every other page at its directory index; a thumbnail page before the slices, or
+  // pages of type 0 mixed with others, overflow its buffer (a fuzz finding). So either every
+  // page has type 0 or none has, and no page is a thumbnail or a mask.
+  std::uint16_t photometric = 0, sample_format = 1;
+  TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &sample_format);
+  TIFFGetField(tif.get(), TIFFTAG_PHOTOMETRIC, &photometric);
+  std::int64_t page = 0, type_zero = 0;
+  const auto refuse_page = [&](std::int64_t k, const std::string& what, const std::string& expected) {
+    return make_error(ErrorCode::kFormat, file.string(), "page " + std::to_string(k) + " " + what,
+                      expected);
+  };
   do {
     std::uint32_t pw = 0, ph = 0;
     TIFFGetField(tif.get(), TIFFTAG_IMAGEWIDTH, &pw);
     TIFFGetField(tif.get(), TIFFTAG_IMAGELENGTH, &ph);
     if (pw != w || ph != h) {
-      return make_error(ErrorCode::kFormat, file.string(),
-                        "page " + std::to_string(page) + " is " + std::to_string(pw) + "x" +
-                            std::to_string(ph) + " but page 0 is " + std::to_string(w) + "x" +
-                            std::to_string(h),
-                        "all pages of one size");
+      return refuse_page(page,
+                         "is " + std::to_string(pw) + "x" + std::to_string(ph) + " but page 0 is " +
+                             std::to_string(w) + "x" + std::to_string(h),
+                         "all pages of one size");
     }
-    if (++page > static_cast<std::int64_t>(kMaxAxisVoxels)) {
+    std::uint16_t p_spp = 1, p_bits = 1, p_format = 1, p_photometric = 0;
+    TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLESPERPIXEL, &p_spp);
+    TIFFGetFieldDefaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &p_bits);
+    TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &p_format);
+    TIFFGetField(tif.get(), TIFFTAG_PHOTOMETRIC, &p_photometric);
+    if (p_spp != spp || p_bits != bits || p_format != sample_format || p_photometric != photometric) {
+      return refuse_page(page,
+                         "has " + std::to_string(p_spp) + " sample(s) of " + std::to_string(p_bits) +
+                             " bits (format " + std::to_string(p_format) + ", photometric " +
+                             std::to_string(p_photometric) + ") but page 0 has " +
+                             std::to_string(spp) + " of " + std::to_string(bits) + " (format " +
+                             std::to_string(sample_format) + ", photometric " +
+                             std::to_string(photometric) + ")",
+                         "every page with page 0's pixel type");
+    }
+    std::uint32_t subfile = 0;
+    if (TIFFGetField(tif.get(), TIFFTAG_SUBFILETYPE, &subfile) == 1) {
+      if ((subfile & (FILETYPE_REDUCEDIMAGE | FILETYPE_MASK)) != 0) {
+        char hex[16];
+        std::snprintf(hex, sizeof hex, "0x%X", static_cast<unsigned>(subfile));
+        return refuse_page(page,
+                           std::string("is a reduced-resolution image or a mask (NewSubfileType ") +
+                               hex + ")",
+                           "every page a full-resolution slice");
+      }
+      type_zero += subfile == 0 ? 1 : 0;
+    }
+    if (++page > kMaxTiffPages) {
       return make_error(ErrorCode::kFormat, file.string(),
-                        "the TIFF has more than " + std::to_string(kMaxAxisVoxels) + " pages",
-                        "at most " + std::to_string(kMaxAxisVoxels) + " slices");
+                        "the TIFF has more than " + std::to_string(kMaxTiffPages) + " pages",
+                        "at most " + std::to_string(kMaxTiffPages) +
+                            " pages (ITK's TIFF reader counts them in 16 bits; use a folder of "
+                            "numbered slices for more)");
     }
   } while (TIFFReadDirectory(tif.get()) == 1);
+  if (type_zero != 0 && type_zero != page) {
+    return make_error(ErrorCode::kFormat, file.string(),
+                      std::to_string(type_zero) + " of " + std::to_string(page) +
+                          " pages have NewSubfileType 0 and the others another type or none",
+                      "one NewSubfileType for every page");
+  }
   info.pages = page;
   // ImageJ: "ImageJ=1.x\nimages=30\nslices=30\nunit=micron\nspacing=2.0\n...", and
   // XResolution = pixels per unit.

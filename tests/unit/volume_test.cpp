@@ -563,6 +563,53 @@ TEST(BadInput, TiffSlicesOfDifferentSizes) {
   expect_error(read_volume(folder), ErrorCode::kFormat, "slice is 9x8", "s2.tif");
 }
 
+/// A multi-page TIFF of 8 x 8 pages: per page its NewSubfileType (-1: no tag) and bits.
+std::filesystem::path write_pages(const std::filesystem::path& file,
+                                  const std::vector<std::pair<int, int>>& pages) {
+  TIFF* t = TIFFOpen(file.c_str(), "w");
+  EXPECT_NE(t, nullptr);
+  for (const auto& [subfile, bits] : pages) {
+    TIFFSetField(t, TIFFTAG_IMAGEWIDTH, 8u);
+    TIFFSetField(t, TIFFTAG_IMAGELENGTH, 8u);
+    TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, static_cast<std::uint16_t>(bits));
+    TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, static_cast<std::uint16_t>(1));
+    TIFFSetField(t, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_MINISBLACK);
+    TIFFSetField(t, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+    TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, 8u);
+    if (subfile >= 0) TIFFSetField(t, TIFFTAG_SUBFILETYPE, static_cast<std::uint32_t>(subfile));
+    std::vector<std::uint8_t> row(static_cast<std::size_t>(bits), 7);
+    for (std::uint32_t y = 0; y < 8; ++y) TIFFWriteScanline(t, row.data(), y, 0);
+    TIFFWriteDirectory(t);
+  }
+  TIFFClose(t);
+  return file;
+}
+
+// ITK's TIFF reader sizes a stack by the pages of NewSubfileType 0 (when any), skips thumbnails
+// and masks, and writes the other pages at their directory index: a thumbnail page first, or
+// type-0 pages mixed with others, overflowed its buffer (a volume_read fuzz finding,
+// corpus/volume_read/finding-tiff-reduced-first-page.tif). Boodle refuses such files first.
+TEST(BadInput, TiffPagesThatItkWouldMiscountAreRefused) {
+  TempDir dir("volume");
+  expect_error(read_volume(write_pages(dir / "thumb.tif", {{1, 8}, {0, 8}, {0, 8}, {0, 8}})),
+               ErrorCode::kFormat, "page 0 is a reduced-resolution image or a mask (NewSubfileType 0x1)",
+               "thumb.tif");
+  expect_error(read_volume(write_pages(dir / "mask.tif", {{0, 8}, {0, 8}, {4, 8}})),
+               ErrorCode::kFormat, "page 2 is a reduced-resolution image or a mask", "mask.tif");
+  expect_error(read_volume(write_pages(dir / "mixed.tif", {{0, 8}, {2, 8}, {0, 8}})),
+               ErrorCode::kFormat, "2 of 3 pages have NewSubfileType 0", "mixed.tif");
+  expect_error(read_volume(write_pages(dir / "untagged.tif", {{0, 8}, {-1, 8}, {-1, 8}})),
+               ErrorCode::kFormat, "1 of 3 pages have NewSubfileType 0", "untagged.tif");
+  expect_error(read_volume(write_pages(dir / "bits.tif", {{0, 8}, {0, 8}, {0, 16}})),
+               ErrorCode::kFormat, "page 2 has 1 sample(s) of 16 bits", "bits.tif");
+  // One type for every page (0, the page flag, or none) reads.
+  for (const auto& [name, type] : {std::pair{"zero.tif", 0}, {"page.tif", 2}, {"none.tif", -1}}) {
+    auto v = read_volume(write_pages(dir / name, {{type, 8}, {type, 8}, {type, 8}}));
+    ASSERT_TRUE(v) << name << ": " << v.error().message();
+    EXPECT_EQ(v->geometry.size[2], 3) << name;
+  }
+}
+
 TEST(BadInput, EmptyFolder) {
   TempDir dir("volume");
   std::filesystem::create_directories(dir / "empty");
