@@ -9,6 +9,9 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "boodle/core/text.hpp"
@@ -515,6 +518,31 @@ std::optional<double> parse_real(std::string_view token) {
   return v;
 }
 
+/// MetaIO reads an ElementDataFile that holds a '%' and more than one word as a pattern of
+/// slice files, "NAME%03d.raw MIN MAX STEP", and divides by STEP: a pattern without a STEP (or
+/// with STEP 0) killed the process with a division by zero (a volume_read fuzz finding).
+Expected<void> check_meta_data_file(const fs::path& path, const std::string& value) {
+  if (value.find('%') == std::string::npos) return ok();
+  std::istringstream in(value);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  if (words.size() <= 1) return ok();  // one file name
+  std::optional<std::uint64_t> min, max, step;
+  if (words.size() == 4) {
+    min = parse_count(words[1]);
+    max = parse_count(words[2]);
+    step = parse_count(words[3]);
+  }
+  if (!min || !max || !step || *step == 0 || *min > *max ||
+      (*max - *min) / *step >= kMaxAxisVoxels)
+    return field_error(path, "MetaImage", "ElementDataFile", value,
+                       fmt::format("LOCAL, a file name, LIST, or a slice file pattern 'NAME%03d.raw "
+                                   "MIN MAX STEP' with whole numbers MIN <= MAX, STEP >= 1 and at "
+                                   "most {} files",
+                                   kMaxAxisVoxels));
+  return ok();
+}
+
 Expected<HeaderFacts> check_meta_header(const fs::path& path) {
   constexpr std::string_view kFormat = "MetaImage";
   auto f = read_fields(path, meta_fields);
@@ -544,6 +572,7 @@ Expected<HeaderFacts> check_meta_header(const fs::path& path) {
   if (const std::string* spacing = get("ElementSpacing"))
     if (auto r = check_spacings(path, kFormat, "ElementSpacing", *spacing, sizes->size()); !r)
       return r.error();
+  if (auto r = check_meta_data_file(path, f->values.at("elementdatafile")); !r) return r.error();
   if (const auto raw = meta_raw_data(path, *f))
     if (auto r = check_raw_size(path, kFormat, facts, *raw); !r) return r.error();
   return facts;

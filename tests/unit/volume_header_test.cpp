@@ -135,6 +135,28 @@ TEST(HeaderCheck, MetaImageRawDataMustBeAsLongAsDeclared) {
   EXPECT_EQ(good->values.at(5), 7.0f);
 }
 
+// MetaIO reads an ElementDataFile with a '%' and more than one word as a slice file pattern and
+// divides by its step: without one it died of a division by zero (a volume_read fuzz finding,
+// corpus/volume_read/finding-meta-pattern-without-step.mha).
+TEST(HeaderCheck, MetaImageSliceFilePatternsNeedAStep) {
+  TempDir dir("header");
+  const auto header = [](const std::string& file) {
+    return "ObjectType = Image\nNDims = 3\nBinaryData = True\nDimSize = 3 2 2\n"
+           "ElementType = MET_UCHAR\nElementDataFile = " + file + "\n";
+  };
+  write_bytes(dir / "s1.raw", "abcdef");
+  write_bytes(dir / "s2.raw", "ghijkl");
+  for (const std::string bad : {"s%d.raw 1 2", "s%d.raw 1 2 0", "s%d.raw 2 1 1", "s%d.raw 1 x 1",
+                                "s%d.raw 1 2 1 9", "LOCAL CompressedData =% True"}) {
+    write_bytes(dir / "pattern.mha", header(bad));
+    expect_refused(dir / "pattern.mha", {"ElementDataFile", "MIN MAX STEP"});
+  }
+  write_bytes(dir / "good.mhd", header("s%d.raw 1 2 1"));
+  auto good = read_volume(dir / "good.mhd");
+  ASSERT_TRUE(good) << good.error().message();
+  EXPECT_EQ(good->values.at(6), static_cast<float>('g'));
+}
+
 TEST(HeaderCheck, NrrdDimensionSizesAndType) {
   TempDir dir("header");
   const std::map<std::string, std::pair<std::string, std::string>> cases = {
