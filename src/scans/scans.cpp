@@ -248,7 +248,7 @@ Expected<ImportOutcome> import_scan(const ImportRequest& req, Progress* progress
 
   // Look in the existing project first: cache hits and index conflicts need no processing.
   std::optional<store::Project> project;
-  if (fs::exists(req.project / store::kCatalogueFileName)) {
+  if (std::error_code ec; fs::exists(req.project / store::kCatalogueFileName, ec)) {
     auto p = store::Project::open(req.project, store::OpenMode::kOpenExisting);
     if (!p) return p.error();
     project.emplace(std::move(*p));

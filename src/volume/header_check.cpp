@@ -192,10 +192,23 @@ struct MetaFields {
   std::size_t end = 0;  ///< offset just past the ElementDataFile line
 };
 
+/// A NUL byte in a header line: MetaIO and NrrdIO read keys and values as C strings, so they
+/// would see another field there than this check does (a fuzz finding: "ElementDataFile\0..."
+/// read as ElementDataFile by MetaIO only). Headers are text.
+Expected<void> no_nul(const fs::path& path, std::string_view format, const HeaderLine& line,
+                      std::size_t line_start) {
+  const std::size_t at = line.text.find('\0');
+  if (at == std::string_view::npos) return ok();
+  return make_error(ErrorCode::kFormat, path.string(),
+                    fmt::format("the {} header holds a NUL byte (byte {})", format, line_start + at),
+                    "a text header");
+}
+
 Expected<MetaFields> meta_fields(const fs::path& path, std::string_view head) {
   MetaFields f;
   std::size_t pos = 0;
   while (auto line = line_at(head, pos)) {
+    if (auto r = no_nul(path, "MetaImage", *line, pos); !r) return r.error();
     pos = line->end;
     const std::size_t eq = line->text.find('=');
     if (eq == std::string_view::npos) continue;
@@ -299,6 +312,7 @@ Expected<NrrdFields> nrrd_fields(const fs::path& path, std::string_view head) {
   std::size_t pos = magic->end;
   f.end = head.size();
   while (auto line = line_at(head, pos)) {
+    if (auto r = no_nul(path, "NRRD", *line, pos); !r) return r.error();
     pos = line->end;
     if (line->text.empty()) {
       f.end = pos;

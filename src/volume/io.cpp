@@ -269,9 +269,16 @@ Expected<SourceInfo> inspect_source(const fs::path& path, const ReadOptions& opt
       info.format = f;
       info.files.push_back(path);
       for (auto& data : detached_data_files(path, f)) {
-        if (!fs::exists(data)) {
+        // The non-throwing overload: a name the file system refuses (too long, say) is an
+        // error here, not an exception (a volume_read fuzz finding).
+        std::error_code ec;
+        if (!fs::exists(data, ec)) {
+          std::string name = data.string();
+          if (name.size() > 200) name = name.substr(0, 200) + "...";
           return make_error(ErrorCode::kNotFound, where,
-                            "the header names a data file that does not exist: " + data.string(),
+                            ec ? "the header names a data file that cannot be looked up (" +
+                                     ec.message() + "): " + name
+                               : "the header names a data file that does not exist: " + name,
                             "the detached data file beside its header");
         }
         info.files.push_back(std::move(data));

@@ -151,6 +151,15 @@ TEST(HeaderCheck, MetaImageSliceFilePatternsNeedAStep) {
     write_bytes(dir / "pattern.mha", header(bad));
     expect_refused(dir / "pattern.mha", {"ElementDataFile", "MIN MAX STEP"});
   }
+  // MetaIO reads keys as C strings: "ElementDataFile\0..." is ElementDataFile to it (the second
+  // finding, corpus/volume_read/finding-meta-nul-in-key.mha). A NUL in a header is refused.
+  write_bytes(dir / "nul.mha", "ObjectType = Image\nNDims = 3\nDimSize = 3 2 2\n"
+                               "ElementType = MET_UCHAR\nElementDataFile" + std::string(3, '\0') +
+                               " = s%d.raw 1 2\nElementDataFile = LOCAL\n" + std::string(12, 'a'));
+  expect_refused(dir / "nul.mha", {"holds a NUL byte (byte 84)"});
+  write_bytes(dir / "nul.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 3 2 2" +
+                                    std::string(1, '\0') + "\nencoding: raw\n\n" + std::string(12, 'a'));
+  expect_refused(dir / "nul.nrrd", {"holds a NUL byte"});
   write_bytes(dir / "good.mhd", header("s%d.raw 1 2 1"));
   auto good = read_volume(dir / "good.mhd");
   ASSERT_TRUE(good) << good.error().message();

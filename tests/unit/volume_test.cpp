@@ -610,6 +610,18 @@ TEST(BadInput, TiffPagesThatItkWouldMiscountAreRefused) {
   }
 }
 
+// A detached data file name the file system refuses (too long) threw std::filesystem_error out
+// of inspect_source (a volume_read fuzz finding,
+// corpus/volume_read/finding-nrrd-data-file-name-too-long.nrrd).
+TEST(BadInput, ADataFileNameTheFileSystemRefusesIsAnError) {
+  TempDir dir("volume");
+  std::ofstream(dir / "long.nhdr") << "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\n"
+                                      "encoding: raw\ndata file: "
+                                   << std::string(5000, 'a') << ".raw\n\n";
+  expect_error(read_volume(dir / "long.nhdr"), ErrorCode::kNotFound, "cannot be looked up",
+               "long.nhdr");
+}
+
 TEST(BadInput, EmptyFolder) {
   TempDir dir("volume");
   std::filesystem::create_directories(dir / "empty");
