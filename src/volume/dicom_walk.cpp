@@ -142,6 +142,17 @@ class Walk {
       if (!h) return h.error();
       if (h->length == kUndefined || h->length > size_ - h->value_at)
         return too_long(at, *h, size_);
+      // GDCM reads the group to the end its length (0002,0000) declares and asserts (aborts)
+      // when the file ends first (a volume_read fuzz finding).
+      if (h->element == 0x0000 && h->length == 4) {
+        unsigned char v[4];
+        if (!read(h->value_at, v, 4)) return fail(at, "ends inside a value");
+        const std::uint64_t group_length = u32(v, false);
+        if (group_length > size_ - (h->value_at + 4))
+          return fail(at, fmt::format("declares a File Meta group (0002,0000) of {} bytes, but "
+                                      "only {} bytes remain",
+                                      group_length, size_ - (h->value_at + 4)));
+      }
       if (h->element == 0x0010 && h->length <= 64) {
         std::string uid(h->length, '\0');
         if (!read(h->value_at, uid.data(), uid.size())) return fail(at, "ends inside a value");

@@ -429,6 +429,17 @@ TEST(HeaderCheck, DicomElementsThatDoNotFitTheFileAreRefused) {
   fs::create_directories(dir / "finding");
   fs::copy_file(finding, dir / "finding" / "slice.dcm");
   expect_refused(dir / "finding", {"slice.dcm", "(4601,C902)", "bytes remain"});
+  // A slice that ends after its first File Meta elements, whose group length (0002,0000)
+  // declares 258 bytes: GDCM asserted (aborted) reading past the end (the second finding,
+  // corpus/volume_read/finding-dicom-meta-group-length.dcm, cut where its slice ends).
+  std::string meta(128, '\0');
+  meta += "DICM";
+  meta += std::string("\x02\x00\x00\x00UL\x04\x00\x02\x01\x00\x00", 12);
+  meta += std::string("\x02\x00\x01\x00OB\x00\x00\x02\x00\x00\x00\x00\x01", 14);
+  meta += std::string("\x02\x00\x02\x00UI\x1a\x00", 8) + "1.2.840.10008.5.1.4.1.1.2" + '\0';
+  fs::create_directories(dir / "meta");
+  write_bytes(dir / "meta" / "slice.dcm", meta);
+  expect_refused(dir / "meta", {"slice.dcm", "File Meta group (0002,0000) of 258 bytes"});
 }
 
 /// Every file under `dir` with its bytes: a project's whole state on disk.
