@@ -199,7 +199,8 @@ Expected<MeshCounts> read_mesh_ply_counts(const fs::path& path) {
 
 Expected<preprocess::TriangleMesh> read_mesh_ply(const fs::path& path) {
   if (std::error_code ec; !fs::exists(path, ec))
-    return make_error(ErrorCode::kNotFound, path.string(), ec ? "cannot look it up: " + ec.message() : "no such file");
+    return make_error(ErrorCode::kNotFound, path.string(),
+                      ec ? "cannot look it up: " + ec.message() : "no such file");
   // VTK's reader crashes on broken headers and trusts the data: Boodle checks both first.
   auto facts = detail::check_ply(path);
   if (!facts) return facts.error();

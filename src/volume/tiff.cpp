@@ -126,7 +126,8 @@ Expected<TiffInfo> inspect_tiff(const fs::path& file) {
   TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &sample_format);
   TIFFGetField(tif.get(), TIFFTAG_PHOTOMETRIC, &photometric);
   std::int64_t page = 0, type_zero = 0;
-  const auto refuse_page = [&](std::int64_t k, const std::string& what, const std::string& expected) {
+  const auto refuse_page = [&](std::int64_t k, const std::string& what,
+                               const std::string& expected) {
     return make_error(ErrorCode::kFormat, file.string(), "page " + std::to_string(k) + " " + what,
                       expected);
   };
@@ -145,7 +146,8 @@ Expected<TiffInfo> inspect_tiff(const fs::path& file) {
     TIFFGetFieldDefaulted(tif.get(), TIFFTAG_BITSPERSAMPLE, &p_bits);
     TIFFGetFieldDefaulted(tif.get(), TIFFTAG_SAMPLEFORMAT, &p_format);
     TIFFGetField(tif.get(), TIFFTAG_PHOTOMETRIC, &p_photometric);
-    if (p_spp != spp || p_bits != bits || p_format != sample_format || p_photometric != photometric) {
+    if (p_spp != spp || p_bits != bits || p_format != sample_format ||
+        p_photometric != photometric) {
       return refuse_page(page,
                          "has " + std::to_string(p_spp) + " sample(s) of " + std::to_string(p_bits) +
                              " bits (format " + std::to_string(p_format) + ", photometric " +
